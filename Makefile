@@ -1,0 +1,41 @@
+# AGCL developer commands. `make demo` sets everything up and runs the main job; `make test` runs the tests.
+PY      ?= python3
+VENV    ?= .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+EXAMPLE ?= examples/pogo_stick.agcl
+DEMO    ?= runs/demo
+
+.PHONY: setup demo test test-all lint bench clean
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,ray]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: setup
+	$(BIN)/agclc compile $(EXAMPLE) -o $(DEMO)/plan.json --explain
+	$(BIN)/agcl run $(DEMO)/plan.json --out $(DEMO) --budget 30000 --seed 0
+
+test: setup
+	$(BIN)/ruff check .
+	$(BIN)/python -m pytest -q -n 2 --timeout 900
+
+test-all: setup
+	$(BIN)/python -m pytest -q -n 2 -m '' --timeout 3600
+
+lint: setup
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+bench: setup
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[bench]'
+	$(BIN)/python bench/ltlf.py
+	$(BIN)/python bench/search.py
+	$(BIN)/python bench/throughput.py
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache .hypothesis

@@ -1,0 +1,1 @@
+"""AGCL's runtime: trains DQN agents through a compiled plan (plan.json) on gymnasium environments."""
