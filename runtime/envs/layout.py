@@ -1,0 +1,154 @@
+"""What a crafting world is made of: the object classes and sensor layout of a plan, and one task's world spec.
+
+`CraftingLayout` is fixed for a whole plan (every task of a curriculum shares it, so Q-networks transfer); a
+`WorldSpec` is one task's OOMDP initial state turned into integers (size, object counts, initial inventory).
+
+Classes, from the plan: `world_size` (params `width`, `height`) gives the grid size, border walls included.
+Every other class with an `env` parameter is an object type placed in the world, in plan order; those that also
+have an `inv` parameter are collectable (the `break` action moves them to the inventory, event
+"collect <class>") and have an inventory sensor. Distractor classes are placed and sensed like any other.
+
+Settings (the plan's environment block):
+- `recipe.<class> = n`: the craft recipe; if any is given the recipe is exactly those entries (n = 0 drops a
+  class). Default: `recipe.trees = 2`, `recipe.rocks = 1`.
+- `craft_station = "<class>"`: the object the agent must face to craft. Default `crafting_table`; when the layout
+  has no such class and none was named, crafting never succeeds.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from runtime.envs.errors import EnvironmentConfigError
+from solver.plan import PlanClass
+
+SIZE_CLASS = "world_size"
+NUM_BEAMS = 8
+DEFAULT_STATION = "crafting_table"
+DEFAULT_RECIPE: tuple[tuple[str, int], ...] = (("trees", 2), ("rocks", 1))
+RECIPE_PREFIX = "recipe."
+STATION_SETTING = "craft_station"
+
+
+@dataclass(frozen=True, slots=True)
+class CraftingLayout:
+    """The object types (observation slot order), inventory sensors and craft rule shared by a plan's tasks."""
+
+    object_classes: tuple[str, ...]
+    inventory_classes: tuple[str, ...]
+    recipe: tuple[tuple[str, int], ...] = DEFAULT_RECIPE
+    station: str | None = DEFAULT_STATION
+
+    def __post_init__(self) -> None:
+        if len(set(self.object_classes)) != len(self.object_classes):
+            raise EnvironmentConfigError(f"duplicate object classes in {self.object_classes}")
+        if self.station is not None and self.station not in self.object_classes:
+            raise EnvironmentConfigError(
+                f"craft station {self.station!r} is not an object class of the world "
+                f"(object classes: {', '.join(self.object_classes) or 'none'})"
+            )
+        if self.station is not None:
+            missing = [c for c, _ in self.recipe if c not in self.inventory_classes]
+            if missing:
+                raise EnvironmentConfigError(
+                    f"craft recipe needs {', '.join(missing)} in the inventory, but no class with an `inv` "
+                    f"parameter has that name; set the recipe with `recipe.<class> = n` settings"
+                )
+        if any(n < 0 for _, n in self.recipe):
+            raise EnvironmentConfigError(f"recipe counts must be >= 0, got {dict(self.recipe)}")
+
+    @staticmethod
+    def from_classes(
+        classes: tuple[PlanClass, ...], settings: Mapping[str, Any] | None = None
+    ) -> CraftingLayout:
+        settings = settings or {}
+        objects = tuple(c.name for c in classes if c.name != SIZE_CLASS and "env" in c.params)
+        inventory = tuple(c.name for c in classes if c.name != SIZE_CLASS and "inv" in c.params)
+        if SIZE_CLASS not in {c.name for c in classes}:
+            raise EnvironmentConfigError(
+                f"the crafting world needs a class {SIZE_CLASS!r} with parameters width and height"
+            )
+        recipe_items = {k[len(RECIPE_PREFIX) :]: v for k, v in settings.items() if k.startswith(RECIPE_PREFIX)}
+        recipe = (
+            tuple((name, _count(f"{RECIPE_PREFIX}{name}", v)) for name, v in sorted(recipe_items.items()))
+            if recipe_items
+            else DEFAULT_RECIPE
+        )
+        recipe = tuple((name, n) for name, n in recipe if n > 0)
+        if STATION_SETTING in settings:
+            station: str | None = str(settings[STATION_SETTING])
+        else:
+            station = DEFAULT_STATION if DEFAULT_STATION in objects else None
+        return CraftingLayout(objects, inventory, recipe, station)
+
+    @property
+    def collectable(self) -> tuple[str, ...]:
+        """Object classes the agent can break into its inventory, in layout order."""
+        return tuple(c for c in self.object_classes if c in self.inventory_classes)
+
+    @property
+    def event_names(self) -> tuple[str, ...]:
+        return tuple(f"collect {c}" for c in self.collectable) + ("craft",)
+
+    @property
+    def beam_width(self) -> int:
+        """Slots per beam: one per object class, then the wall."""
+        return len(self.object_classes) + 1
+
+    @property
+    def observation_size(self) -> int:
+        return NUM_BEAMS * self.beam_width + len(self.inventory_classes)
+
+    def observation_labels(self) -> tuple[str, ...]:
+        """A name for every observation slot, in order (`beam<k>.<class>`, `beam<k>.wall`, `inv.<class>`)."""
+        slots = (*self.object_classes, "wall")
+        beams = tuple(f"beam{k}.{s}" for k in range(NUM_BEAMS) for s in slots)
+        return beams + tuple(f"inv.{c}" for c in self.inventory_classes)
+
+
+@dataclass(frozen=True, slots=True)
+class WorldSpec:
+    """One task's initial OOMDP state as integers: grid size (walls included), counts, inventory."""
+
+    width: int
+    height: int
+    counts: tuple[int, ...]  # per layout.object_classes
+    inventory: tuple[int, ...]  # per layout.inventory_classes
+
+    @staticmethod
+    def from_config(layout: CraftingLayout, config: Mapping[str, float]) -> WorldSpec:
+        """Read `world_size.width`, `<class>.env`, `<class>.inv` (missing counts are 0).
+
+        Values are rounded to the nearest integer (noisy descriptions give reals) and counts clipped at 0.
+        """
+        size = []
+        for param in ("width", "height"):
+            key = f"{SIZE_CLASS}.{param}"
+            if key not in config:
+                raise EnvironmentConfigError(f"the task's initial state has no {key!r}")
+            size.append(_count(key, config[key]))
+        width, height = size
+        if width < 3 or height < 3:
+            raise EnvironmentConfigError(f"world {width}x{height} is too small: width and height must be >= 3")
+        counts = tuple(_count(f"{c}.env", config.get(f"{c}.env", 0)) for c in layout.object_classes)
+        inventory = tuple(_count(f"{c}.inv", config.get(f"{c}.inv", 0)) for c in layout.inventory_classes)
+        free = (width - 2) * (height - 2)
+        if sum(counts) > free - 1:
+            raise EnvironmentConfigError(
+                f"{sum(counts)} objects do not fit a {width}x{height} world ({free} free cells, one is the "
+                f"agent's); use a larger world_size or fewer objects"
+            )
+        return WorldSpec(width, height, counts, inventory)
+
+
+def _count(key: str, value: Any) -> int:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise EnvironmentConfigError(f"{key} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise EnvironmentConfigError(f"{key} must be finite, got {value!r}")
+    return max(0, int(math.floor(v + 0.5)))

@@ -1,0 +1,152 @@
+"""`CraftingVecEnv`: many crafting worlds stepped at once as numpy arrays (what training uses).
+
+Same dynamics, observation and seeding as `CraftingEnv` (sub-env i seeded from (seed, i)); state is held as
+arrays over the envs (grids (N, H, W), positions, headings, inventories, step counters) and the 8 beams of all
+envs are cast together, one cell per iteration. No auto-reset: the caller resets finished envs with
+`reset_where`. Arrays returned by `reset`, `reset_where` and `step` are fresh and never modified afterwards.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from runtime.envs.layout import NUM_BEAMS, CraftingLayout, WorldSpec
+from runtime.envs.world import (
+    BEAM_DX,
+    BEAM_DY,
+    BREAK,
+    CRAFT,
+    EMPTY,
+    FORWARD,
+    HEADING_DX,
+    HEADING_DY,
+    NUM_ACTIONS,
+    Rules,
+    episode_rng,
+    inverse_distances,
+    sample_world,
+)
+
+TURN = np.array([0, -1, 1, 0, 0], dtype=np.int64)  # heading change per action
+BEAMS = np.arange(NUM_BEAMS, dtype=np.int64)
+
+
+@dataclass(frozen=True, slots=True)
+class EnvStep:
+    obs: np.ndarray  # (N, D) float32
+    reward: np.ndarray  # (N,) float32
+    truncated: np.ndarray  # (N,) bool: the episode hit max_steps
+    event: np.ndarray  # (N,) int16: index into event_names, -1 for none
+
+
+class CraftingVecEnv:
+    num_actions = NUM_ACTIONS
+
+    def __init__(
+        self,
+        layout: CraftingLayout,
+        config: Mapping[str, float],
+        num_envs: int,
+        seed: int,
+        max_steps: int = 150,
+        step_reward: float = -1.0,
+    ):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        self.layout = layout
+        self.spec = WorldSpec.from_config(layout, config)
+        self.num_envs = int(num_envs)
+        self.max_steps = int(max_steps)
+        self.step_reward = float(step_reward)
+        self.event_names = layout.event_names
+        self.observation_size = layout.observation_size
+        self._rules = Rules.from_layout(layout)
+        self._rngs = [episode_rng(seed, i) for i in range(self.num_envs)]
+        n, h, w = self.num_envs, self.spec.height, self.spec.width
+        self._inv_dist = inverse_distances(max(w, h))
+        self._grid = np.zeros((n, h, w), dtype=np.int8)
+        self._flat = self._grid.reshape(-1)  # a view: beams index cells as i*H*W + y*W + x
+        self._x = np.zeros(n, dtype=np.int64)
+        self._y = np.zeros(n, dtype=np.int64)
+        self._heading = np.zeros(n, dtype=np.int64)
+        self._inventory = np.zeros((n, len(layout.inventory_classes)), dtype=np.int32)
+        self._t = np.zeros(n, dtype=np.int64)
+        self._all = np.arange(n, dtype=np.int64)
+        self._obs = np.zeros((n, self.observation_size), dtype=np.float32)
+        self._reward = np.full(n, self.step_reward, dtype=np.float32)
+
+    def reset(self) -> np.ndarray:
+        return self.reset_where(np.ones(self.num_envs, dtype=bool))
+
+    def reset_where(self, mask: np.ndarray) -> np.ndarray:
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != (self.num_envs,):
+            raise ValueError(f"mask must have shape ({self.num_envs},), got {mask.shape}")
+        idx = np.flatnonzero(mask)
+        for i in idx.tolist():
+            world = sample_world(self._rngs[i], self.spec)
+            self._grid[i] = world.grid
+            self._x[i], self._y[i], self._heading[i] = world.x, world.y, world.heading
+            self._inventory[i] = world.inventory
+        self._t[idx] = 0
+        obs = self._obs.copy()
+        if len(idx):
+            obs[idx] = self._observe(idx)
+        self._obs = obs
+        return obs
+
+    def step(self, actions: np.ndarray) -> EnvStep:
+        a = np.asarray(actions).astype(np.int64, copy=False)
+        if a.shape != (self.num_envs,):
+            raise ValueError(f"actions must have shape ({self.num_envs},), got {a.shape}")
+        if a.size and (a.min() < 0 or a.max() >= NUM_ACTIONS):
+            raise ValueError(f"actions must be in 0..{NUM_ACTIONS - 1}")
+        rules = self._rules
+        fx = self._x + HEADING_DX[self._heading]
+        fy = self._y + HEADING_DY[self._heading]
+        ahead = self._grid[self._all, fy, fx]
+        move = (a == FORWARD) & (ahead == EMPTY)
+        self._x = np.where(move, fx, self._x)
+        self._y = np.where(move, fy, self._y)
+        self._heading = (self._heading + TURN[a]) & 3
+        event = np.full(self.num_envs, -1, dtype=np.int16)
+        broken = np.flatnonzero((a == BREAK) & (rules.collect_event[ahead] >= 0))
+        if len(broken):
+            codes = ahead[broken]
+            self._grid[broken, fy[broken], fx[broken]] = EMPTY
+            self._inventory[broken, rules.inventory_slot[codes]] += 1
+            event[broken] = rules.collect_event[codes]
+        if rules.station_code >= 0:
+            crafted = np.flatnonzero(
+                (a == CRAFT) & (ahead == rules.station_code) & (self._inventory >= rules.recipe).all(axis=1)
+            )
+            if len(crafted):
+                self._inventory[crafted] -= rules.recipe
+                event[crafted] = rules.craft_event
+        self._t += 1
+        self._obs = self._observe(self._all)
+        return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
+
+    def _observe(self, idx: np.ndarray) -> np.ndarray:
+        """Observations of the envs `idx`: the 8 beams cast together, then the inventory counts."""
+        h, w = self.spec.height, self.spec.width
+        direction = (2 * self._heading[idx, None] + BEAMS[None, :]) & 7  # (n, 8)
+        stride = BEAM_DY[direction] * w + BEAM_DX[direction]
+        pos = (idx * (h * w) + self._y[idx] * w + self._x[idx])[:, None] + stride
+        code = self._flat[pos]
+        steps = np.ones(pos.shape, dtype=np.int64)
+        open_ = code == EMPTY
+        while open_.any():  # walls on the border stop every beam before it leaves its grid
+            pos += stride * open_
+            steps += open_
+            code = np.where(open_, self._flat[pos], code)
+            open_ = code == EMPTY
+        width = self.layout.beam_width
+        obs = np.zeros((len(idx), self.observation_size), dtype=np.float32)
+        rows = np.arange(len(idx))[:, None]
+        obs[rows, BEAMS[None, :] * width + code - 1] = self._inv_dist[direction, steps]
+        obs[:, NUM_BEAMS * width :] = self._inventory[idx]
+        return obs
