@@ -1,18 +1,18 @@
-"""What a crafting world is made of: the object classes and sensor layout of a plan, and one task's world spec.
+"""What a crafting world is made of: a plan's object classes and sensor layout, and one task's world spec.
 
 `CraftingLayout` is fixed for a whole plan (every task of a curriculum shares it, so Q-networks transfer); a
 `WorldSpec` is one task's OOMDP initial state turned into integers (size, object counts, initial inventory).
 
 Classes, from the plan: `world_size` (params `width`, `height`) gives the grid size, border walls included.
-Every other class with an `env` parameter is an object type placed in the world, in plan order; those that also
-have an `inv` parameter are collectable (the `break` action moves them to the inventory, event
+Every other class with an `env` parameter is an object type placed in the world, in plan order; those that
+also have an `inv` parameter are collectable (the `break` action moves them to the inventory, event
 "collect <class>") and have an inventory sensor. Distractor classes are placed and sensed like any other.
 
 Settings (the plan's environment block):
 - `recipe.<class> = n`: the craft recipe; if any is given the recipe is exactly those entries (n = 0 drops a
   class). Default: `recipe.trees = 2`, `recipe.rocks = 1`.
-- `craft_station = "<class>"`: the object the agent must face to craft. Default `crafting_table`; when the layout
-  has no such class and none was named, crafting never succeeds.
+- `craft_station = "<class>"`: the object the agent must face to craft. Default `crafting_table`; when the
+  layout has no such class and none was named, crafting never succeeds.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ STATION_SETTING = "craft_station"
 
 @dataclass(frozen=True, slots=True)
 class CraftingLayout:
-    """The object types (observation slot order), inventory sensors and craft rule shared by a plan's tasks."""
+    """Object types (observation slot order), inventory sensors and craft rule shared by a plan's tasks."""
 
     object_classes: tuple[str, ...]
     inventory_classes: tuple[str, ...]
@@ -71,7 +71,9 @@ class CraftingLayout:
             raise EnvironmentConfigError(
                 f"the crafting world needs a class {SIZE_CLASS!r} with parameters width and height"
             )
-        recipe_items = {k[len(RECIPE_PREFIX) :]: v for k, v in settings.items() if k.startswith(RECIPE_PREFIX)}
+        recipe_items = {
+            k[len(RECIPE_PREFIX) :]: v for k, v in settings.items() if k.startswith(RECIPE_PREFIX)
+        }
         recipe = (
             tuple((name, _count(f"{RECIPE_PREFIX}{name}", v)) for name, v in sorted(recipe_items.items()))
             if recipe_items
@@ -132,7 +134,9 @@ class WorldSpec:
             size.append(_count(key, config[key]))
         width, height = size
         if width < 3 or height < 3:
-            raise EnvironmentConfigError(f"world {width}x{height} is too small: width and height must be >= 3")
+            raise EnvironmentConfigError(
+                f"world {width}x{height} is too small: width and height must be >= 3"
+            )
         counts = tuple(_count(f"{c}.env", config.get(f"{c}.env", 0)) for c in layout.object_classes)
         inventory = tuple(_count(f"{c}.inv", config.get(f"{c}.inv", 0)) for c in layout.inventory_classes)
         free = (width - 2) * (height - 2)

@@ -1,9 +1,9 @@
-"""`CraftingEnv`: one crafting gridworld as a gymnasium env, written plainly (the reference for the vector env).
+"""`CraftingEnv`: one crafting gridworld as a gymnasium env, written plainly (the vector env's reference).
 
 Actions: Discrete(5) = forward (one cell, if free), left, right (turn π/2), break (the collectable object in
 front goes to the inventory: info["event"] = "collect <class>"), craft (facing the craft station with the
-recipe in the inventory: the recipe is consumed, info["event"] = "craft"). Reward `step_reward` every step; the
-goal reward and the task's termination belong to the env × DFA product, so this env never terminates by
+recipe in the inventory: the recipe is consumed, info["event"] = "craft"). Reward `step_reward` every step;
+the goal reward and the task's termination belong to the env × DFA product, so this env never terminates by
 itself and is truncated after `max_steps` steps. Observation: see `runtime.envs.world` for the beams and
 `CraftingLayout.observation_labels` for the slot order; a beam slot holds 1 / (Euclidean distance in cells)
 of the first thing hit along the beam, in the slot of that thing's class (0 elsewhere); the inventory sensors
@@ -65,9 +65,7 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         self._inv_dist = inverse_distances(max(self.spec_world.width, self.spec_world.height)).tolist()
         self._beam_width = layout.beam_width
         self.action_space = gym.spaces.Discrete(NUM_ACTIONS)
-        self.observation_space = gym.spaces.Box(
-            low=0.0, high=self._observation_high(), dtype=np.float32
-        )
+        self.observation_space = gym.spaces.Box(low=0.0, high=self._observation_high(), dtype=np.float32)
         if seed is not None:
             self._np_random = episode_rng(seed, self.stream)
         self._rows: list[list[int]] = []
@@ -78,7 +76,10 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         beams = np.ones(NUM_BEAMS * self._beam_width, dtype=np.float32)
         spec, layout = self.spec_world, self.layout
         counts = dict(zip(layout.object_classes, spec.counts, strict=True))
-        inv = [start + counts.get(c, 0) for c, start in zip(layout.inventory_classes, spec.inventory, strict=True)]
+        inv = [
+            start + counts.get(c, 0)
+            for c, start in zip(layout.inventory_classes, spec.inventory, strict=True)
+        ]
         return np.concatenate([beams, np.asarray(inv, dtype=np.float32)])
 
     def reset(
@@ -121,7 +122,9 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         return self._observe(), self.step_reward, False, truncated, {"event": event}
 
     def _has_recipe(self) -> bool:
-        return all(have >= need for have, need in zip(self._inventory, self._rules.recipe.tolist(), strict=True))
+        return all(
+            have >= need for have, need in zip(self._inventory, self._rules.recipe.tolist(), strict=True)
+        )
 
     def _observe(self) -> np.ndarray:
         obs = np.zeros(self.observation_space.shape, dtype=np.float32)

@@ -5,8 +5,8 @@ the border. Headings 0..3 = north (y − 1), east, south, west; `left` turns to 
 heading + 1. Beam directions 0..7 run clockwise from north in π/4 steps; the agent's beam k points along
 absolute direction (2·heading + k) mod 8, so beam 0 looks forward, beam 2 right, beam 4 back, beam 6 left.
 
-Initial state (`sample_world`, consuming the generator in one fixed way so both envs agree): objects are placed
-one after another, scanning the interior cells in one random order, on the first cell that passes the
+Initial state (`sample_world`, consuming the generator in one fixed way so both envs agree): objects are
+placed one after another, scanning the interior cells in one random order, on the first cell that passes the
 strictest rule still satisfiable: (0) at least 2 cells from the border and no object in its 4-neighbourhood;
 (1) anywhere inside with no object in its 4-neighbourhood; (2) any free interior cell. Small worlds that
 cannot fit every object under rule 0 thus still get all of them (an object may then touch a wall or another
