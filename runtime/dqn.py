@@ -45,8 +45,6 @@ class DQNConfig:
     eps_decay: int = 20_000  # interactions over which ε decays linearly to eps_end
     num_envs: int = 16
     reward_scale: float = 0.01  # rewards are multiplied by this before learning (fixed, not z-scored)
-    goal_reward: float = 1000.0  # added by the product env when the task's DFA goal is reached
-    max_steps: int = 150  # episode time limit (truncation)
     distill_width_factor: float = 2.0  # a combined network wider than this × base width is distilled back
     distill_steps: int = 1_000
     distill_batch: int = 256
@@ -110,8 +108,14 @@ class ReplayBuffer:
         self.size = 0
         self.pos = 0
 
-    def add(self, obs: np.ndarray, action: np.ndarray, reward: np.ndarray, next_obs: np.ndarray,
-            terminated: np.ndarray) -> None:
+    def add(
+        self,
+        obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        next_obs: np.ndarray,
+        terminated: np.ndarray,
+    ) -> None:
         """Adds a batch of transitions (one per sub-env), wrapping around at capacity."""
         n = len(action)
         idx = (self.pos + np.arange(n)) % self.capacity
@@ -147,8 +151,9 @@ class Batch:
     terminated: torch.Tensor
 
 
-def td_targets(online: nn.Module, target: nn.Module, batch: Batch, gamma: float,
-               double: bool) -> torch.Tensor:
+def td_targets(
+    online: nn.Module, target: nn.Module, batch: Batch, gamma: float, double: bool
+) -> torch.Tensor:
     """r + γ·(1 − terminated)·Q_target(s', a*); a* = argmax of the online net (Double DQN) or the target."""
     with torch.no_grad():
         next_q = target(batch.next_obs)
@@ -163,8 +168,9 @@ def td_loss(online: nn.Module, target: nn.Module, batch: Batch, config: DQNConfi
     return nn.functional.huber_loss(q, y, delta=config.huber_delta)
 
 
-def td_update(online: nn.Module, target: nn.Module, optimizer: torch.optim.Optimizer, batch: Batch,
-              config: DQNConfig) -> float:
+def td_update(
+    online: nn.Module, target: nn.Module, optimizer: torch.optim.Optimizer, batch: Batch, config: DQNConfig
+) -> float:
     """One gradient step on the Huber TD loss; returns the loss before the step."""
     loss = td_loss(online, target, batch, config)
     optimizer.zero_grad(set_to_none=True)
@@ -183,14 +189,14 @@ def greedy_actions(net: nn.Module, obs: np.ndarray) -> np.ndarray:
         return net(torch.from_numpy(obs)).argmax(1).numpy()
 
 
-def epsilon_greedy(net: nn.Module, obs: np.ndarray, eps: float, num_actions: int,
-                   rng: np.random.Generator) -> np.ndarray:
+def epsilon_greedy(
+    net: nn.Module, obs: np.ndarray, eps: float, num_actions: int, rng: np.random.Generator
+) -> np.ndarray:
     """Greedy actions, each replaced by a uniform one with probability eps (one draw per sub-env)."""
     actions = greedy_actions(net, obs)
     explore = rng.random(len(actions)) < eps
     random_actions = rng.integers(0, num_actions, size=len(actions))
     return np.where(explore, random_actions, actions)
-
 
 
 def network_state(net: nn.Sequential) -> dict[str, Any]:

@@ -58,8 +58,15 @@ def needs_distillation(net: nn.Sequential, base_hidden: Sequence[int], width_fac
     return any(w > width_factor * b for w, b in zip(hidden_widths(net), base_hidden, strict=True))
 
 
-def distill(teacher: nn.Sequential, states: np.ndarray, hidden: Sequence[int], seed: int, steps: int,
-            batch_size: int, lr: float = 1e-3) -> nn.Sequential:
+def distill(
+    teacher: nn.Sequential,
+    states: np.ndarray,
+    hidden: Sequence[int],
+    seed: int,
+    steps: int,
+    batch_size: int,
+    lr: float = 1e-3,
+) -> nn.Sequential:
     """A base-width MLP trained (MSE, Adam) to reproduce the teacher's Q-values on the given states."""
     layers = linear_layers(teacher)
     gen = torch.Generator().manual_seed(seed)

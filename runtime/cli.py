@@ -1,0 +1,233 @@
+"""`agcl`: train DQN agents through a compiled plan.
+
+    agcl run plan.json --out DIR [--budget N] [--seed S] [--executor local|ray] [--ray-address A]
+                                 [--workers N] [--resume DIR] [--scratch]
+
+Everything about the input is checked before anything is written: a plan failing its schema, an unknown
+environment, a bad environment setting or training option, or a cyclic curriculum prints one clear message
+and exits 2. A run that stops part-way (a worker process died, a write failed, Ctrl-C) prints how to continue
+and exits 75; `--resume DIR` then skips the finished tasks. Any other failure is a bug: exit 70.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+import time
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+EXIT_USAGE = 2
+EXIT_INTERNAL = 70
+EXIT_INTERRUPTED = 75
+MANIFEST = "run.json"
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="agcl", description="Train DQN agents through a compiled AGCL plan."
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a plan's curriculum (or --scratch) and write results to DIR")
+    run.add_argument("plan", type=Path, help="plan.json written by `agclc compile`")
+    run.add_argument("--out", type=Path, help="output directory (default: the --resume directory)")
+    run.add_argument("--budget", type=int, help="total interactions, sources included (default: the plan's)")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--executor", choices=("local", "ray"), default="local")
+    run.add_argument("--ray-address", help="connect to this Ray cluster (with --executor ray)")
+    run.add_argument("--workers", type=int, default=2, help="parallel tasks per stage (default 2)")
+    run.add_argument("--resume", type=Path, metavar="DIR", help="continue the run in DIR")
+    run.add_argument("--scratch", action="store_true", help="learn the target alone (the baseline)")
+    return parser
+
+
+class UsageError(Exception):
+    pass
+
+
+def _fail(code: int, message: str) -> int:
+    print(f"agcl: error: {message}", file=sys.stderr)
+    return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _run(args)
+    except UsageError as exc:
+        return _fail(EXIT_USAGE, str(exc))
+    except KeyboardInterrupt:
+        return _fail(EXIT_INTERRUPTED, "interrupted; continue with `agcl run PLAN --resume DIR`")
+    except Exception:
+        traceback.print_exc()
+        return _fail(EXIT_INTERNAL, "internal error (a bug in agcl; please report it with the trace above)")
+
+
+def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
+    """Loads and checks everything; raises UsageError before anything is written."""
+    from runtime.dqn import DQNConfig
+    from runtime.envs import EnvironmentConfigError, UnknownEnvironment
+    from runtime.executor import CurriculumError, RunSettings, stages, task_specs
+    from runtime.train import make_product_env
+    from solver.plan import PlanError, load_plan
+
+    if args.out is None and args.resume is None:
+        raise UsageError("give --out DIR (or --resume DIR)")
+    if args.out is not None and args.resume is not None and args.out.resolve() != args.resume.resolve():
+        raise UsageError("--out and --resume name different directories")
+    out_dir: Path = args.resume if args.resume is not None else args.out
+    if args.budget is not None and args.budget < 1:
+        raise UsageError("--budget must be a positive number of interactions")
+    if args.workers < 1:
+        raise UsageError("--workers must be at least 1")
+    if args.ray_address and args.executor != "ray":
+        raise UsageError("--ray-address needs --executor ray")
+    try:
+        raw = args.plan.read_bytes()
+    except OSError as exc:
+        raise UsageError(f"{args.plan}: cannot read the plan ({exc.strerror})") from exc
+    try:
+        plan = load_plan(args.plan)
+        config = DQNConfig.from_options(dict(plan.training.options))
+        order = stages(plan, args.scratch)
+        specs = task_specs(plan)
+        for stage in order:
+            for vid in stage:
+                make_product_env(specs[vid], 1, 0)
+    except PlanError as exc:
+        raise UsageError(f"{args.plan}: {exc}") from exc
+    except UnknownEnvironment as exc:
+        raise UsageError(f"{args.plan}: unknown environment: {exc}") from exc
+    except (CurriculumError, EnvironmentConfigError, ValueError) as exc:
+        raise UsageError(f"{args.plan}: {exc}") from exc
+    settings = RunSettings(
+        budget=args.budget if args.budget is not None else plan.training.budget,
+        seed=args.seed,
+        scratch=args.scratch,
+        executor=args.executor,
+        workers=args.workers,
+        ray_address=args.ray_address,
+    )
+    manifest = {
+        "plan_sha256": hashlib.sha256(raw).hexdigest(),
+        "seed": settings.seed,
+        "budget": settings.budget,
+        "scratch": settings.scratch,
+    }
+    if args.resume is not None:
+        try:
+            previous = json.loads((out_dir / MANIFEST).read_text())
+        except (OSError, ValueError) as exc:
+            raise UsageError(f"{out_dir}: no run to resume here ({MANIFEST} missing or unreadable)") from exc
+        if previous != manifest:
+            diff = sorted(k for k in manifest if previous.get(k) != manifest[k])
+            raise UsageError(
+                f"{out_dir} holds a run with a different {', '.join(diff)}; "
+                "resume with the same plan, --seed, --budget and --scratch"
+            )
+    return plan, config, order, settings, manifest, out_dir
+
+
+def _run(args: argparse.Namespace) -> int:
+    plan, config, order, settings, manifest, out_dir = _prepare(args)
+
+    from rich.console import Console
+
+    from runtime.executor import CHECKPOINT_DIR, RunInterrupted, TaskFailed, execute
+    from runtime.results import atomic_write_text, build_results, summary_table, write_all
+
+    console = Console(stderr=True)
+    start = time.perf_counter()
+    try:
+        if args.resume is None:
+            _clear_previous(out_dir / CHECKPOINT_DIR)
+        atomic_write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        with _progress(console, plan, order, settings) as report:
+            outcome = execute(plan, out_dir, settings, config, progress=report.update, on_start=report.start)
+        run_info = {
+            "seed": settings.seed,
+            "budget": settings.budget,
+            "scratch": settings.scratch,
+            "executor": settings.executor,
+            "workers": settings.workers,
+            "resumed": list(outcome.resumed),
+        }
+        doc = build_results(
+            plan,
+            manifest["plan_sha256"],
+            outcome.order,
+            outcome.outcomes,
+            run_info,
+            config,
+            time.perf_counter() - start,
+        )
+        write_all(out_dir, doc, outcome.order, outcome.outcomes)
+    except RunInterrupted as exc:
+        return _fail(
+            EXIT_INTERRUPTED, f"run stopped: {exc}; continue with `agcl run {args.plan} --resume {out_dir}`"
+        )
+    except TaskFailed as exc:
+        return _fail(EXIT_INTERNAL, str(exc))
+    except OSError as exc:
+        return _fail(
+            EXIT_INTERRUPTED,
+            f"run stopped: cannot write to {out_dir}: {exc}; continue with "
+            f"`agcl run {args.plan} --resume {out_dir}`",
+        )
+    Console().print(summary_table(doc))
+    print(f"results: {out_dir / 'results.json'}  plot: {out_dir / 'learning_curve.png'}")
+    return 0
+
+
+def _clear_previous(checkpoints: Path) -> None:
+    """A fresh run in a directory that held one: its old checkpoints must not be picked up."""
+    if checkpoints.is_dir():
+        for path in checkpoints.glob("*.pt"):
+            path.unlink()
+
+
+class _Bars:
+    """rich progress: one bar per task, advanced from the workers' progress reports."""
+
+    def __init__(self, progress: Any):
+        self.progress = progress
+        self.tasks: dict[str, Any] = {}
+
+    def start(self, job: Any) -> None:
+        self.tasks[job.spec.vertex_id] = self.progress.add_task(
+            job.spec.vertex_id, total=max(1, job.budget), success=0.0
+        )
+
+    def update(self, vertex_id: str, interactions: int, success: float) -> None:
+        if vertex_id in self.tasks:
+            self.progress.update(self.tasks[vertex_id], completed=interactions, success=success)
+
+
+class _progress:  # noqa: N801 - used as a context manager
+    def __init__(self, console: Any, plan: Any, order: Any, settings: Any):
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.progress = Progress(
+            TextColumn("{task.description:>12}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("success {task.fields[success]:.2f}"),
+            TimeElapsedColumn(),
+            console=console,
+            transient=False,
+        )
+
+    def __enter__(self) -> _Bars:
+        self.progress.start()
+        return _Bars(self.progress)
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

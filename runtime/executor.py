@@ -1,0 +1,383 @@
+"""Running a plan's curriculum: topological stages, parallel tasks (process pool or Ray), checkpoints, resume.
+
+Order: the vertices are grouped into topological generations of the curriculum's edges (a cycle is a
+`CurriculumError`); the tasks of one stage are independent and run in parallel. A task's Q-network starts as
+Σ β Q* of its sources (`transfer.combine`; one source with β = 1 is a copy) or from scratch when it has none.
+
+Budgets, with N the run's total budget in interactions (sources included): each source task gets
+min(plan.training.source_budget, N / (2·#sources)) — together the sources never take more than half of N —
+and stops early when plan.training.source_threshold holds; the target gets N minus what the sources used and
+stops when plan.training.threshold holds. `scratch=True` trains the target alone with the whole N.
+
+Seeds: each task's seed is derived from (run seed, vertex id) by SHA-256, never from execution order, so a
+stage's tasks may finish in any order and `resume` gives the same numbers as an uninterrupted run. After each
+finished task, DIR/checkpoints/<vertex>.pt (network + result) is written atomically (temp file + os.replace).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import dataclasses
+import hashlib
+import multiprocessing
+import os
+import queue
+import re
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import torch
+
+from runtime.dqn import DQNConfig, network_from_state, network_state
+from runtime.train import CurvePoint, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
+from runtime.transfer import combine
+from solver.plan import Plan
+
+CHECKPOINT_DIR = "checkpoints"
+
+
+class CurriculumError(Exception):
+    """A plan whose curriculum cannot be run (a cycle, an edge to an unknown vertex, no target)."""
+
+
+class RunInterrupted(Exception):
+    """The run stopped before the end (a worker died, a write failed); `--resume DIR` continues it."""
+
+
+class TaskFailed(Exception):
+    """A task raised inside its worker: a bug, not an interruption."""
+
+
+@dataclass(frozen=True, slots=True)
+class RunSettings:
+    budget: int
+    seed: int
+    scratch: bool = False
+    executor: str = "local"  # "local" | "ray"
+    workers: int = 2
+    ray_address: str | None = None
+
+
+def task_seed(seed: int, vertex_id: str) -> int:
+    digest = hashlib.sha256(f"{seed}:{vertex_id}".encode()).digest()
+    return int.from_bytes(digest[:4], "little")
+
+
+def task_specs(plan: Plan) -> dict[str, TaskSpec]:
+    env = plan.environment
+    return {
+        v.id: TaskSpec(
+            vertex_id=v.id,
+            env_id=env.id,
+            classes=plan.classes,
+            initial=v.initial,
+            settings=env.settings,
+            dfa=plan.dfa,
+            accepting=v.accepting if v.accepting else (v.dfa_node,),
+            propositions=plan.propositions,
+            observe_dfa_state=plan.observe_dfa_state,
+            is_target=v.is_target,
+        )
+        for v in plan.curriculum.vertices
+    }
+
+
+def stages(plan: Plan, scratch: bool = False) -> tuple[tuple[str, ...], ...]:
+    """Topological generations of the curriculum (vertex ids sorted within a stage); the target is last."""
+    cur = plan.curriculum
+    ids = [v.id for v in cur.vertices]
+    targets = [v.id for v in cur.vertices if v.is_target]
+    if len(targets) != 1:
+        raise CurriculumError(f"the curriculum must have exactly one target vertex, found {len(targets)}")
+    if scratch:
+        return ((targets[0],),)
+    graph = nx.DiGraph()
+    graph.add_nodes_from(ids)
+    for e in cur.edges:
+        if e.src not in graph or e.dst not in graph:
+            raise CurriculumError(f"edge {e.src} -> {e.dst} names a vertex that is not in the curriculum")
+        graph.add_edge(e.src, e.dst)
+    if not nx.is_directed_acyclic_graph(graph):
+        cycle = " -> ".join(src for src, _ in nx.find_cycle(graph))
+        raise CurriculumError(f"the curriculum has a cycle ({cycle}); it must be a DAG")
+    generations = tuple(tuple(sorted(g)) for g in nx.topological_generations(graph))
+    if generations[-1] != (targets[0],):
+        raise CurriculumError("every curriculum vertex must lead to the target, which must come last")
+    return generations
+
+
+def task_budgets(plan: Plan, settings: RunSettings, sources: Sequence[str]) -> int:
+    """The per-source budget (see the module docstring)."""
+    if not sources:
+        return 0
+    share = settings.budget // (2 * len(sources))
+    given = plan.training.source_budget
+    return min(share, given) if given is not None else share
+
+
+# --- checkpoints -------------------------------------------------------------------------------------------
+
+
+def checkpoint_path(out_dir: Path, vertex_id: str) -> Path:
+    safe = re.sub(r"[^A-Za-z0-9_.-]", "_", vertex_id)
+    return out_dir / CHECKPOINT_DIR / f"{safe}.pt"
+
+
+def atomic_torch_save(obj: Any, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            torch.save(obj, fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def save_checkpoint(out_dir: Path, outcome: TaskOutcome) -> None:
+    result = dataclasses.asdict(outcome.result)
+    atomic_torch_save(
+        {"result": result, "network": outcome.network}, checkpoint_path(out_dir, result["vertex_id"])
+    )
+
+
+def load_checkpoint(path: Path) -> TaskOutcome:
+    data = torch.load(path, weights_only=True)
+    res = dict(data["result"])
+    res["curve"] = tuple(CurvePoint(**p) for p in res["curve"])
+    return TaskOutcome(TaskResult(**res), data["network"])
+
+
+def load_finished(out_dir: Path, vertex_ids: Sequence[str]) -> dict[str, TaskOutcome]:
+    found = {}
+    for vid in vertex_ids:
+        path = checkpoint_path(out_dir, vid)
+        if path.exists():
+            found[vid] = load_checkpoint(path)
+    return found
+
+
+# --- backends: run a stage's jobs, yield outcomes as they finish --------------------------------------------
+
+Progress = Callable[[str, int, float], None]
+
+
+class _QueueProgress:
+    """A picklable progress callback that forwards to a queue the driver drains."""
+
+    def __init__(self, q: Any):
+        self.q = q
+
+    def __call__(self, vertex_id: str, interactions: int, success: float) -> None:
+        with contextlib.suppress(Exception):
+            self.q.put_nowait((vertex_id, interactions, success))
+
+
+def _run_job(job: TaskJob, q: Any) -> TaskOutcome:
+    return train_task(job, _QueueProgress(q) if q is not None else None)
+
+
+def _drain(q: Any, progress: Progress) -> None:
+    while True:
+        try:
+            item = q.get_nowait()
+        except (queue.Empty, Exception):
+            return
+        progress(*item)
+
+
+class LocalBackend:
+    """A spawn-context process pool; one worker runs the jobs in this process instead."""
+
+    def __init__(self, workers: int):
+        self.workers = max(1, workers)
+        self._pool: cf.ProcessPoolExecutor | None = None
+        self._manager: Any = None
+        self._queue: Any = None
+
+    def __enter__(self) -> LocalBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._manager is not None:
+            self._manager.shutdown()
+
+    def _ensure_pool(self) -> None:
+        if self._pool is None:
+            ctx = multiprocessing.get_context("spawn")
+            self._manager = ctx.Manager()
+            self._queue = self._manager.Queue()
+            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+
+    def run(self, jobs: Sequence[TaskJob], progress: Progress) -> Iterator[TaskOutcome]:
+        if self.workers == 1 or len(jobs) == 1:
+            for job in jobs:
+                yield train_task(job, progress)
+            return
+        self._ensure_pool()
+        assert self._pool is not None
+        futures = {self._pool.submit(_run_job, job, self._queue): job for job in jobs}
+        pending = set(futures)
+        while pending:
+            done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
+            _drain(self._queue, progress)
+            for fut in done:
+                try:
+                    yield fut.result()
+                except cf.process.BrokenProcessPool as exc:
+                    raise RunInterrupted(f"a worker process died ({exc})") from exc
+                except Exception as exc:
+                    raise TaskFailed(f"task {futures[fut].spec.vertex_id!r} failed: {exc!r}") from exc
+
+
+class RayBackend:
+    """Each job is a Ray task; `ray.init(address=...)` when an address is given, else a local 2-CPU Ray."""
+
+    def __init__(self, address: str | None, workers: int):
+        self.address = address
+        self.workers = workers
+        self._started = False
+
+    def __enter__(self) -> RayBackend:
+        import ray
+
+        if not ray.is_initialized():
+            if self.address:
+                ray.init(address=self.address, logging_level="ERROR", log_to_driver=False)
+            else:
+                ray.init(
+                    num_cpus=max(1, self.workers),
+                    include_dashboard=False,
+                    logging_level="ERROR",
+                    log_to_driver=False,
+                )
+            self._started = True
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        import ray
+
+        if self._started:
+            ray.shutdown()
+
+    def run(self, jobs: Sequence[TaskJob], progress: Progress) -> Iterator[TaskOutcome]:
+        import ray
+        from ray.util.queue import Queue
+
+        q = Queue()
+        remote = ray.remote(num_cpus=1, max_retries=0)(_run_job)
+        refs = {remote.remote(job, q): job for job in jobs}
+        pending = list(refs)
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1, timeout=0.25)
+                _drain(q, progress)
+                for ref in done:
+                    try:
+                        yield ray.get(ref)
+                    except (
+                        ray.exceptions.WorkerCrashedError,
+                        ray.exceptions.NodeDiedError,
+                        ray.exceptions.RaySystemError,
+                    ) as exc:
+                        raise RunInterrupted(f"a Ray worker died ({type(exc).__name__})") from exc
+                    except ray.exceptions.RayTaskError as exc:
+                        raise TaskFailed(f"task {refs[ref].spec.vertex_id!r} failed: {exc}") from exc
+        finally:
+            for ref in pending:
+                with contextlib.suppress(Exception):
+                    ray.cancel(ref, force=True)
+            with contextlib.suppress(Exception):
+                q.shutdown()
+
+
+def make_backend(settings: RunSettings) -> LocalBackend | RayBackend:
+    if settings.executor == "ray":
+        return RayBackend(settings.ray_address, settings.workers)
+    if settings.executor == "local":
+        return LocalBackend(settings.workers)
+    raise ValueError(f"unknown executor {settings.executor!r} (local or ray)")
+
+
+# --- the run -----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class RunOutcome:
+    order: tuple[tuple[str, ...], ...]  # the stages that ran
+    outcomes: dict[str, TaskOutcome]
+    resumed: tuple[str, ...]  # vertices loaded from checkpoints, not trained in this invocation
+
+
+def initial_network(
+    plan: Plan, vid: str, finished: dict[str, TaskOutcome], scratch: bool
+) -> dict[str, Any] | None:
+    """Σ β Q* of the vertex's sources (network_state), or None for a task without sources."""
+    edges = () if scratch else plan.curriculum.in_edges(vid)
+    if not edges:
+        return None
+    nets = [network_from_state(finished[e.src].network) for e in sorted(edges, key=lambda e: e.src)]
+    betas = [e.beta for e in sorted(edges, key=lambda e: e.src)]
+    return network_state(combine(nets, betas))
+
+
+def execute(
+    plan: Plan,
+    out_dir: Path,
+    settings: RunSettings,
+    config: DQNConfig,
+    progress: Progress | None = None,
+    on_start: Callable[[TaskJob], None] | None = None,
+) -> RunOutcome:
+    """Runs (or resumes) the curriculum; every finished task is checkpointed under out_dir."""
+    order = stages(plan, settings.scratch)
+    specs = task_specs(plan)
+    sources = [vid for stage in order[:-1] for vid in stage]
+    source_budget = task_budgets(plan, settings, sources)
+    finished = load_finished(out_dir, [vid for stage in order for vid in stage])
+    resumed = tuple(sorted(finished))
+    report = progress or (lambda *_: None)
+    with make_backend(settings) as backend:
+        for stage in order:
+            todo = [vid for vid in stage if vid not in finished]
+            if not todo:
+                continue
+            jobs = []
+            for vid in todo:
+                spec = specs[vid]
+                if spec.is_target:
+                    used = sum(finished[s].result.interactions for s in sources)
+                    budget, threshold = max(0, settings.budget - used), plan.training.threshold
+                else:
+                    budget, threshold = source_budget, plan.training.source_threshold
+                job = TaskJob(
+                    spec,
+                    config,
+                    threshold,
+                    budget,
+                    task_seed(settings.seed, vid),
+                    initial_network(plan, vid, finished, settings.scratch),
+                )
+                jobs.append(job)
+                if on_start is not None:
+                    on_start(job)
+            for outcome in backend.run(jobs, report):
+                try:
+                    save_checkpoint(out_dir, outcome)
+                except OSError as exc:
+                    raise RunInterrupted(
+                        f"could not write the checkpoint of {outcome.result.vertex_id!r}: {exc}"
+                    ) from exc
+                finished[outcome.result.vertex_id] = outcome
+    return RunOutcome(order, finished, resumed)

@@ -1,0 +1,218 @@
+"""What a run leaves behind: DIR/results.json (schema-versioned), DIR/curves.csv, DIR/learning_curve.png, and
+the summary table `agcl run` prints.
+
+Time-to-threshold counts every interaction the agent had: all source tasks of the curriculum plus the target's
+interactions until its threshold first held. A target that never reached it within the budget is *censored*:
+its time-to-threshold is then the interactions spent, a lower bound, and is flagged so. Tasks are laid end to
+end in stage order (vertex ids sorted within a stage) to give each one an x-offset, as the paper plots them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import io
+import json
+import os
+import tempfile
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+from rich.table import Table
+
+from runtime.dqn import DQNConfig
+from runtime.train import TaskOutcome
+from solver.plan import Plan, PlanThreshold
+
+RESULTS_VERSION = "agcl-results/1"
+
+
+@cache
+def results_schema() -> dict[str, Any]:
+    return json.loads(resources.files("runtime").joinpath("schema/results.schema.json").read_text())
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    atomic_write_bytes(path, text.encode())
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _threshold(t: PlanThreshold) -> dict[str, Any]:
+    return {"metric": t.metric, "value": t.value, "window": t.window}
+
+
+def build_results(
+    plan: Plan,
+    plan_sha256: str,
+    order: tuple[tuple[str, ...], ...],
+    outcomes: dict[str, TaskOutcome],
+    run: dict[str, Any],
+    config: DQNConfig,
+    wall_time_s: float,
+) -> dict[str, Any]:
+    """The results.json document (validated against the schema)."""
+    tasks, offset = [], 0
+    for stage_index, stage in enumerate(order):
+        for vid in stage:
+            res = outcomes[vid].result
+            row = {k: v for k, v in dataclasses.asdict(res).items() if k != "curve"}
+            row.update(stage=stage_index, offset=offset)
+            tasks.append(row)
+            offset += res.interactions
+    target = outcomes[order[-1][0]].result
+    curriculum = sum(t["interactions"] for t in tasks if not t["is_target"])
+    reached = target.threshold_interactions is not None
+    doc = {
+        "schema": RESULTS_VERSION,
+        "plan": {
+            "task_name": plan.task_name,
+            "kind": "scratch" if run["scratch"] else plan.curriculum.kind,
+            "plan_sha256": plan_sha256,
+            "source_file": plan.source_file,
+            "source_sha256": plan.source_sha256,
+        },
+        "run": run,
+        "dqn": {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()},
+        "threshold": _threshold(plan.training.threshold),
+        "source_threshold": _threshold(plan.training.source_threshold),
+        "stages": [list(s) for s in order],
+        "tasks": tasks,
+        "curriculum_interactions": curriculum,
+        "target": {
+            "vertex_id": target.vertex_id,
+            "reached": reached,
+            "censored": not reached,
+            "time_to_threshold": curriculum
+            + (target.threshold_interactions if reached else target.interactions),
+            "target_interactions": target.interactions,
+            "final_success": target.final_success,
+        },
+        "total_interactions": offset,
+        "wall_time_s": wall_time_s,
+    }
+    jsonschema.validate(doc, results_schema())
+    return doc
+
+
+def curves_csv(order: tuple[tuple[str, ...], ...], outcomes: dict[str, TaskOutcome]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(
+        [
+            "vertex",
+            "stage",
+            "interactions",
+            "global_interactions",
+            "episodes",
+            "success",
+            "mean_return",
+            "epsilon",
+        ]
+    )
+    offset = 0
+    for stage_index, stage in enumerate(order):
+        for vid in stage:
+            res = outcomes[vid].result
+            for p in res.curve:
+                writer.writerow(
+                    [
+                        vid,
+                        stage_index,
+                        p.interactions,
+                        offset + p.interactions,
+                        p.episodes,
+                        f"{p.success:.4f}",
+                        f"{p.mean_return:.3f}",
+                        f"{p.epsilon:.4f}",
+                    ]
+                )
+            offset += res.interactions
+    return buf.getvalue()
+
+
+def plot_learning_curve(path: Path, doc: dict[str, Any], outcomes: dict[str, TaskOutcome]) -> None:
+    """Rolling success of every task against interactions, the target offset by the curriculum's."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for task in doc["tasks"]:
+        curve = outcomes[task["vertex_id"]].result.curve
+        xs = [task["offset"] + p.interactions for p in curve]
+        ys = [p.success for p in curve]
+        if task["is_target"]:
+            ax.plot(xs, ys, color="C0", linewidth=2, label=f"target ({doc['plan']['kind']})")
+        else:
+            ax.plot(xs, ys, color="0.6", linewidth=1)
+    if doc["curriculum_interactions"]:
+        ax.axvline(doc["curriculum_interactions"], color="0.3", linestyle=":", label="curriculum ends")
+    threshold = doc["threshold"]
+    if threshold["metric"] == "success":
+        ax.axhline(threshold["value"], color="C3", linestyle="--", label=f"threshold {threshold['value']}")
+    ax.set_xlabel("interactions (curriculum included)")
+    ax.set_ylabel(f"success rate (last {threshold['window']} episodes)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title(doc["plan"]["task_name"])
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def write_all(
+    out_dir: Path, doc: dict[str, Any], order: tuple[tuple[str, ...], ...], outcomes: dict[str, TaskOutcome]
+) -> None:
+    atomic_write_text(out_dir / "curves.csv", curves_csv(order, outcomes))
+    plot_learning_curve(out_dir / "learning_curve.png", doc, outcomes)
+    atomic_write_text(out_dir / "results.json", json.dumps(doc, indent=2, sort_keys=True) + "\n")
+
+
+def summary_table(doc: dict[str, Any]) -> Table:
+    table = Table(title=f"{doc['plan']['task_name']} — {doc['plan']['kind']}, seed {doc['run']['seed']}")
+    for name, justify in (
+        ("task", "left"),
+        ("stage", "right"),
+        ("interactions", "right"),
+        ("episodes", "right"),
+        ("success", "right"),
+        ("threshold", "center"),
+        ("time (s)", "right"),
+    ):
+        table.add_column(name, justify=justify)  # type: ignore[arg-type]
+    for t in doc["tasks"]:
+        table.add_row(
+            t["vertex_id"],
+            str(t["stage"]),
+            f"{t['interactions']:,}",
+            f"{t['episodes']:,}",
+            f"{t['final_success']:.2f}",
+            "reached" if t["reached_threshold"] else "—",
+            f"{t['wall_time_s']:.1f}",
+        )
+    target = doc["target"]
+    verdict = "censored at" if target["censored"] else "reached at"
+    table.caption = (
+        f"time-to-threshold: {verdict} {target['time_to_threshold']:,} interactions "
+        f"(curriculum {doc['curriculum_interactions']:,})"
+    )
+    return table
