@@ -1,4 +1,4 @@
-"""Source positions: `Span` (file, 1-based line and column, end exclusive) and source excerpts with a caret."""
+"""Source positions: `Span` (file, 1-based line and column, end exclusive) and source excerpts with carets."""
 
 from __future__ import annotations
 

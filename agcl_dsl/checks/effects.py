@@ -1,0 +1,99 @@
+"""Model pass: event effects stay inside the declared ranges (E032), and every event can happen (W003).
+
+Rule: start from the target's initial state, restricted to the parameters that some event reads or writes, and
+explore every sequence of events, one event per step, an event being possible when all its preconditions hold.
+An effect is an error when, in some state reached this way, its event is possible and applying it would take a
+parameter outside its declared range (e.g. `inv += 1` with `inv` at its upper bound). An event whose
+preconditions hold in no reached state is a warning: the target task could never report it. The search stops
+(reporting nothing more) after `MAX_STATES` states.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterator
+
+from agcl_dsl.checks.types import fmt_number
+from agcl_dsl.diagnostics import Diagnostic
+from agcl_dsl.model import Effect, Model, Proposition
+
+MAX_STATES = 100_000
+
+State = tuple[float, ...]
+
+
+def check_effects(m: Model) -> Iterator[Diagnostic]:
+    refs = sorted({x.param for p in m.propositions for x in p.requires + p.effects})
+    if not refs:
+        return
+    index = {r: i for i, r in enumerate(refs)}
+    bounds = {r: (m.param(r).lo, m.param(r).hi) for r in refs}
+    initial = m.target.initial_dict()
+    start: State = tuple(initial[r] for r in refs)
+    seen = {start}
+    queue = deque([start])
+    possible: set[str] = set()
+    leaving: dict[tuple[str, int], tuple[State, float]] = {}
+    while queue:
+        state = queue.popleft()
+        for prop in m.propositions:
+            if not all(c.holds({c.param: state[index[c.param]]}) for c in prop.requires):
+                continue
+            possible.add(prop.name)
+            nxt = list(state)
+            for k, eff in enumerate(prop.effects):
+                value = _applied(eff, nxt[index[eff.param]])
+                lo, hi = bounds[eff.param]
+                if not lo <= value <= hi and (prop.name, k) not in leaving:
+                    leaving[(prop.name, k)] = (state, value)
+                nxt[index[eff.param]] = min(max(value, lo), hi)
+            succ = tuple(nxt)
+            if succ not in seen:
+                if len(seen) >= MAX_STATES:
+                    queue.clear()
+                    break
+                seen.add(succ)
+                queue.append(succ)
+    for prop in m.propositions:
+        span = m.span(f"proposition.{prop.name}")
+        for k, eff in enumerate(prop.effects):
+            if (prop.name, k) in leaving:
+                yield _leaving(prop, eff, leaving[(prop.name, k)], refs, bounds[eff.param], span)
+        if prop.name not in possible and len(seen) < MAX_STATES:
+            yield Diagnostic(
+                "W003",
+                f"event \"{prop.event}\" of proposition '{prop.name}' can never happen "
+                "from the target's initial state",
+                span,
+                ("its preconditions hold in no state reachable from `target { initial { … } }`",),
+            )
+
+
+def _applied(eff: Effect, value: float) -> float:
+    config = {eff.param: value}
+    eff.apply(config)
+    return config[eff.param]
+
+
+def _leaving(
+    prop: Proposition,
+    eff: Effect,
+    found: tuple[State, float],
+    refs: list[str],
+    bounds: tuple[float, float],
+    span: object,
+) -> Diagnostic:
+    state, value = found
+    lo, hi = bounds
+    where = ", ".join(f"{r} = {fmt_number(v)}" for r, v in zip(refs, state, strict=True))
+    return Diagnostic(
+        "E032",
+        f"effect `{eff.param} {eff.op} {fmt_number(eff.value)}` of proposition '{prop.name}' can take "
+        f"{eff.param} to {fmt_number(value)}, outside its range [{fmt_number(lo)}, {fmt_number(hi)}]",
+        span,  # type: ignore[arg-type]
+        (
+            f"reachable from the target's initial state: {where}",
+            f"add a precondition such as `{eff.param} {'<=' if value > bounds[1] else '>='} "
+            f"{fmt_number(bounds[1] - eff.value if value > bounds[1] else bounds[0] + eff.value)}`",
+        ),
+    )

@@ -1,0 +1,250 @@
+"""Pass and schema for `key = value;` settings of noise, environment, curriculum and training blocks
+(E018, E019, E026–E028, E036, E038).
+
+One table (`BLOCKS`) says which keys a block accepts and what each value must be; `interpret` is the single
+place that turns a written value into the model's value, used to report mistakes and, after the checks, by
+lowering.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Literal
+
+from agcl_dsl import ast
+from agcl_dsl.checks.context import Context, did_you_mean, error
+from agcl_dsl.checks.types import fmt_number
+from agcl_dsl.diagnostics import Diagnostic
+from agcl_dsl.model import Threshold
+
+# Jump-score variants the curriculum search implements (the solver extends this list).
+JUMP_SCORES: tuple[str, ...] = ("paper", "smooth")
+CURRICULUM_KINDS: tuple[str, ...] = ("graph", "sequence")
+NOISE_KINDS: tuple[str, ...] = ("gaussian",)
+METRICS: tuple[str, ...] = ("success", "return")
+
+Kind = Literal["number", "int", "name", "threshold", "candidates", "sigma", "events", "scalar"]
+
+_EXPECTS: dict[str, str] = {
+    "number": "a number",
+    "int": "an integer",
+    "name": "a name",
+    "threshold": "`success <value> over <n> episodes`",
+    "candidates": "`all` or `fraction <f> seed <n>`",
+    "sigma": "`range / <n>` or a number",
+    "events": "an integer or `any`",
+    "scalar": "a number, a string or a name",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Spec:
+    kind: Kind
+    lo: float | None = None  # inclusive bound on a number / integer
+    hi: float | None = None
+    choices: tuple[str, ...] = ()  # for names
+    required: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Block:
+    name: str
+    specs: dict[str, Spec] = field(default_factory=dict)
+    open: bool = False  # other keys are accepted as scalars
+
+
+BLOCKS: dict[str, Block] = {
+    "noise": Block("noise", {"sigma": Spec("sigma", required=True), "seed": Spec("int", lo=0)}),
+    "environment": Block("environment", {"events_per_step": Spec("events")}, open=True),
+    "curriculum": Block(
+        "curriculum",
+        {
+            "eta": Spec("number", lo=0),
+            "jump": Spec("name", choices=JUMP_SCORES),
+            "samples_per_node": Spec("int", lo=1),
+            "candidates": Spec("candidates"),
+            "max_tasks": Spec("int", lo=1),
+            "min_tasks": Spec("int", lo=1),
+            "seed": Spec("int", lo=0),
+        },
+    ),
+    "training": Block(
+        "training",
+        {
+            "algorithm": Spec("name"),
+            "threshold": Spec("threshold"),
+            "source_threshold": Spec("threshold"),
+            "budget": Spec("int", lo=1),
+            "source_budget": Spec("int", lo=1),
+            "seeds": Spec("int", lo=1),
+        },
+        open=True,
+    ),
+}
+
+
+class _Bad(Exception):
+    def __init__(self, diagnostic: Diagnostic):
+        self.diagnostic = diagnostic
+
+
+def interpret(key: str, spec: Spec, value: ast.Value) -> object:
+    """The model's value for `key = value` under `spec`; raises `_Bad` with the diagnostic otherwise."""
+    kind = spec.kind
+    if kind in ("number", "int") and isinstance(value, ast.Number):
+        return _number(key, spec, value)
+    if kind == "name" and isinstance(value, ast.Ident):
+        if spec.choices and value.text not in spec.choices:
+            raise _Bad(_unknown_choice(key, value, spec.choices))
+        return value.text
+    if kind == "threshold" and isinstance(value, ast.ThresholdValue):
+        if value.metric.text not in METRICS:
+            raise _Bad(_unknown_choice(f"{key} metric", value.metric, METRICS))
+        hi = 1.0 if value.metric.text == "success" else None
+        level = _number(f"{key} {value.metric.text} level", Spec("number", lo=0, hi=hi), value.value)
+        window = _number(f"{key} window", Spec("int", lo=1), value.window)
+        return Threshold(value.metric.text, level, window)  # type: ignore[arg-type]
+    if kind == "candidates" and isinstance(value, ast.Ident) and value.text == "all":
+        return (None, 0)
+    if kind == "candidates" and isinstance(value, ast.FractionValue):
+        fraction = _number("candidates fraction", Spec("number", hi=1), value.fraction)
+        if fraction <= 0:
+            raise _Bad(_out_of_range("candidates fraction", value.fraction, "greater than 0"))
+        seed = _number("candidates seed", Spec("int", lo=0), value.seed) if value.seed is not None else 0
+        return (fraction, seed)
+    if kind == "sigma" and isinstance(value, ast.RelativeValue | ast.Number):
+        number = value.divisor if isinstance(value, ast.RelativeValue) else value
+        amount = _number(key, Spec("number"), number)
+        if amount <= 0:
+            raise _Bad(_out_of_range(key, number, "greater than 0"))
+        return (1.0 / amount, True) if isinstance(value, ast.RelativeValue) else (amount, False)
+    if kind == "events" and isinstance(value, ast.Ident) and value.text == "any":
+        return None
+    if kind == "events" and isinstance(value, ast.Number):
+        return _number(key, Spec("int", lo=1), value)
+    if kind == "scalar" and isinstance(value, ast.Number):
+        return int(value.value) if value.is_int else value.value
+    if kind == "scalar" and isinstance(value, ast.String):
+        return value.value
+    if kind == "scalar" and isinstance(value, ast.Ident):
+        return {"true": True, "false": False}.get(value.text, value.text)
+    raise _Bad(error("E026", f"'{key}' expects {_EXPECTS[kind]}, not {_describe(value)}", value))
+
+
+def _number(key: str, spec: Spec, value: ast.Number) -> float | int:
+    if spec.kind == "int" and not value.value.is_integer():
+        raise _Bad(error("E026", f"'{key}' expects an integer, not {fmt_number(value.value)}", value))
+    if spec.lo is not None and value.value < spec.lo:
+        raise _Bad(_out_of_range(key, value, f"at least {fmt_number(spec.lo)}"))
+    if spec.hi is not None and value.value > spec.hi:
+        raise _Bad(_out_of_range(key, value, f"at most {fmt_number(spec.hi)}"))
+    return int(value.value) if spec.kind == "int" else value.value
+
+
+def _out_of_range(key: str, value: ast.Number, bound: str) -> Diagnostic:
+    return error("E027", f"'{key}' must be {bound}, not {fmt_number(value.value)}", value)
+
+
+def _unknown_choice(key: str, value: ast.Ident, choices: tuple[str, ...]) -> Diagnostic:
+    return error(
+        "E028",
+        f"unknown {key} '{value.text}'",
+        value,
+        *did_you_mean(value.text, choices),
+        f"choose one of: {', '.join(choices)}",
+    )
+
+
+def _describe(value: ast.Value) -> str:
+    if isinstance(value, ast.Number):
+        return f"the number {fmt_number(value.value)}"
+    if isinstance(value, ast.String):
+        return "a string"
+    if isinstance(value, ast.Ident):
+        return f"the name '{value.text}'"
+    if isinstance(value, ast.RelativeValue):
+        return "`range / …`"
+    if isinstance(value, ast.ThresholdValue):
+        return "a threshold"
+    return "a fraction"
+
+
+def spec_for(block: Block, key: str) -> Spec | None:
+    if key in block.specs:
+        return block.specs[key]
+    return Spec("scalar") if block.open else None
+
+
+def values(block_name: str, settings: tuple[ast.Setting, ...]) -> dict[str, object]:
+    """The valid settings of a block as model values (first occurrence of a key wins)."""
+    block = BLOCKS[block_name]
+    out: dict[str, object] = {}
+    for s in settings:
+        spec = spec_for(block, s.key.text)
+        if spec is None or s.key.text in out:
+            continue
+        try:
+            out[s.key.text] = interpret(s.key.text, spec, s.value)
+        except _Bad:
+            continue
+    return out
+
+
+def check_block(block_name: str, settings: tuple[ast.Setting, ...], owner: object) -> Iterator[Diagnostic]:
+    block = BLOCKS[block_name]
+    seen: dict[str, ast.Setting] = {}
+    for s in settings:
+        key = s.key.text
+        if key in seen:
+            yield error(
+                "E018",
+                f"'{key}' is set twice in the {block.name} block",
+                s.key,
+                f"the first value is at line {seen[key].span.line}",
+            )
+            continue
+        seen[key] = s
+        spec = spec_for(block, key)
+        if spec is None:
+            yield error(
+                "E019",
+                f"unknown {block.name} setting '{key}'",
+                s.key,
+                *did_you_mean(key, tuple(block.specs)),
+                f"known settings: {', '.join(block.specs)}",
+            )
+            continue
+        try:
+            interpret(key, spec, s.value)
+        except _Bad as bad:
+            yield bad.diagnostic
+    for key, spec in block.specs.items():
+        if spec.required and key not in seen:
+            yield error("E038", f"the {block.name} block needs a '{key}' setting", owner)
+
+
+def check_settings(ctx: Context) -> Iterator[Diagnostic]:
+    noise = ctx.noise()
+    for o in ctx.sections(ast.Oomdp):
+        for item in o.items:
+            if isinstance(item, ast.NoiseDecl):
+                if item is not noise:
+                    yield error("E016", "duplicate 'noise' declaration", item, "declare noise once")
+                if item.kind.text not in NOISE_KINDS:
+                    yield _unknown_choice("noise kind", item.kind, NOISE_KINDS)
+                yield from check_block("noise", item.settings, item)
+    for env in ctx.sections(ast.Environment):
+        yield from check_block("environment", env.settings, env)
+    for cur in ctx.sections(ast.Curriculum):
+        if cur.kind.text not in CURRICULUM_KINDS:
+            yield _unknown_choice("curriculum kind", cur.kind, CURRICULUM_KINDS)
+        settings = tuple(i for i in cur.items if isinstance(i, ast.Setting))
+        yield from check_block("curriculum", settings, cur)
+        found = values("curriculum", settings)
+        lo, hi = found.get("min_tasks"), found.get("max_tasks")
+        if isinstance(lo, int) and isinstance(hi, int) and lo > hi:
+            min_setting = next(s for s in settings if s.key.text == "min_tasks")
+            yield error("E036", f"min_tasks = {lo} is greater than max_tasks = {hi}", min_setting)
+    for tr in ctx.sections(ast.Training):
+        yield from check_block("training", tr.settings, tr)
