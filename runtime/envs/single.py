@@ -10,7 +10,8 @@ of the first thing hit along the beam, in the slot of that thing's class (0 else
 hold raw counts.
 
 Seeding: `seed` and `stream` pick the generator `episode_rng(seed, stream)`; sub-env i of a `CraftingVecEnv`
-seeded with s is reproduced exactly by `CraftingEnv(..., seed=s, stream=i)`. `reset(seed=s)` restarts it.
+seeded with s is reproduced exactly by `CraftingEnv(..., seed=s, stream=i)`. `reset(seed=s)` restarts it;
+`reset(options={"world": World(...)})` starts from a given world instead of a sampled one.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from runtime.envs.world import (
     NUM_ACTIONS,
     RIGHT,
     Rules,
+    World,
     episode_rng,
     inverse_distances,
     sample_world,
@@ -88,12 +90,20 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         super().reset(seed=seed)
         if seed is not None:
             self._np_random = episode_rng(seed, self.stream)
-        world = sample_world(self.np_random, self.spec_world)
+        world = (options or {}).get("world") or sample_world(self.np_random, self.spec_world)
+        self._check_world(world)
         self._rows = world.grid.tolist()
         self._x, self._y, self._heading = world.x, world.y, world.heading
         self._inventory = list(world.inventory)
         self._t = 0
         return self._observe(), {"event": None}
+
+    def _check_world(self, world: World) -> None:
+        shape = (self.spec_world.height, self.spec_world.width)
+        if world.grid.shape != shape or len(world.inventory) != len(self.layout.inventory_classes):
+            raise ValueError(f"world does not fit this env: grid {world.grid.shape}, expected {shape}")
+        if world.grid[world.y, world.x] != EMPTY or not 0 <= world.heading < 4:
+            raise ValueError("the agent must stand on an empty cell with a heading in 0..3")
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = int(action)

@@ -1,0 +1,49 @@
+"""make_vec_env: dispatch by id, settings, and the errors a bad plan gets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from runtime.envs import CRAFTING_ID, EnvironmentConfigError, UnknownEnvironment, make_vec_env
+from runtime.envs.crafting import CraftingVecEnv
+
+from .worlds import POGO_CLASSES, TARGET
+
+
+def test_builds_the_crafting_vec_env_with_settings():
+    settings = {"max_steps": 7, "step_reward": -0.5, "goal_reward": 1000, "recipe.trees": 3}
+    env = make_vec_env(CRAFTING_ID, POGO_CLASSES, TARGET, 4, 0, settings)
+    assert isinstance(env, CraftingVecEnv)
+    assert (env.num_envs, env.num_actions, env.max_steps) == (4, 5, 7)
+    assert env.layout.recipe == (("trees", 3),)
+    env.reset()
+    out = env.step(np.zeros(4, dtype=np.int64))
+    assert out.reward.dtype == np.float32 and (out.reward == -0.5).all()
+    assert out.obs.shape == (4, env.observation_size) and out.event.dtype == np.int16
+
+
+def test_same_seed_same_worlds_other_seed_other_worlds():
+    a, b, c = (make_vec_env(CRAFTING_ID, POGO_CLASSES, TARGET, 8, s, {}).reset() for s in (1, 1, 2))
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_unknown_environment():
+    with pytest.raises(UnknownEnvironment, match="'agcl/Maze-v9'") as info:
+        make_vec_env("agcl/Maze-v9", POGO_CLASSES, TARGET, 1, 0, {})
+    assert info.value.env_id == "agcl/Maze-v9" and CRAFTING_ID in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("settings", "message"),
+    [
+        ({"max_step": 150}, "no setting 'max_step'"),
+        ({"max_steps": 0}, "positive integer"),
+        ({"max_steps": 10.5}, "positive integer"),
+        ({"step_reward": "low"}, "must be a number"),
+    ],
+)
+def test_bad_settings(settings, message):
+    with pytest.raises(EnvironmentConfigError, match=message):
+        make_vec_env(CRAFTING_ID, POGO_CLASSES, TARGET, 1, 0, settings)

@@ -1,0 +1,56 @@
+"""sample_world: placement rules, their relaxation in small worlds, determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from runtime.envs.layout import WorldSpec
+from runtime.envs.world import EMPTY, episode_rng, inverse_distances, sample_world, wall_code
+
+from .worlds import LAYOUT, TARGET, world_config
+
+
+def _objects(grid: np.ndarray) -> list[tuple[int, int]]:
+    wall = wall_code(len(LAYOUT.object_classes))
+    return [(int(y), int(x)) for y, x in zip(*np.nonzero((grid != EMPTY) & (grid != wall)), strict=True)]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_target_world_follows_the_strict_placement_rule(seed):
+    spec = WorldSpec.from_config(LAYOUT, TARGET)
+    world = sample_world(episode_rng(seed, 0), spec)
+    grid, wall = world.grid, wall_code(4)
+    assert (grid[0] == wall).all() and (grid[-1] == wall).all()
+    assert (grid[:, 0] == wall).all() and (grid[:, -1] == wall).all()
+    assert (grid[1:-1, 1:-1] != wall).all()
+    assert [int((grid == code).sum()) for code in range(1, 5)] == list(spec.counts)
+    cells = _objects(grid)
+    for y, x in cells:
+        assert 2 <= x <= spec.width - 3 and 2 <= y <= spec.height - 3
+        assert all(grid[y + dy, x + dx] == EMPTY for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0)))
+    assert grid[world.y, world.x] == EMPTY and 0 <= world.heading < 4
+
+
+def test_small_world_relaxes_the_rules_but_places_everything():
+    spec = WorldSpec.from_config(LAYOUT, world_config(6, 6, trees=4, rocks=2, crafting_table=1, gems=2))
+    for seed in range(5):
+        world = sample_world(episode_rng(seed, 3), spec)
+        assert [int((world.grid == code).sum()) for code in range(1, 5)] == [4, 2, 1, 2]
+        assert world.grid[world.y, world.x] == EMPTY
+
+
+def test_same_seed_and_stream_give_the_same_world():
+    spec = WorldSpec.from_config(LAYOUT, TARGET)
+    a, b = (sample_world(episode_rng(11, 2), spec) for _ in range(2))
+    assert np.array_equal(a.grid, b.grid) and (a.x, a.y, a.heading) == (b.x, b.y, b.heading)
+    c = sample_world(episode_rng(11, 3), spec)
+    assert not (np.array_equal(a.grid, c.grid) and (a.x, a.y, a.heading) == (c.x, c.y, c.heading))
+
+
+def test_inverse_distances_are_euclidean():
+    table = inverse_distances(3)
+    assert table[0, 0] == 0.0
+    assert table[0, 2] == pytest.approx(0.5)
+    assert table[1, 1] == pytest.approx(1 / np.sqrt(2))
+    assert table[7, 3] == pytest.approx(1 / (3 * np.sqrt(2)))
