@@ -1,11 +1,13 @@
-"""Diagnostics: a stable code, a severity, a message, a span and hints; `AgclError` carries a list of them."""
+"""Diagnostics: a stable code, a severity, a message, a span and hints; `AgclError` carries a list of them;
+`render` prints one the way compilers do (position, source line, carets, hints)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
-from agcl_dsl.source import Span
+from agcl_dsl.source import Span, excerpt
 
 Severity = Literal["error", "warning", "note"]
 
@@ -25,3 +27,40 @@ class AgclError(Exception):
     def __init__(self, diagnostics: list[Diagnostic] | tuple[Diagnostic, ...]):
         self.diagnostics = tuple(diagnostics)
         super().__init__("; ".join(f"{d.code}: {d.message}" for d in self.diagnostics))
+
+
+def render(diagnostic: Diagnostic, source: str | None = None) -> str:
+    """`file:line:col: error[E012]: message`, the source line with carets under the span, then `= hint:` lines.
+
+    `source` is the text the span points into; when it is None the file named by the span is read if it exists.
+    """
+    d = diagnostic
+    head = f"{d.severity}[{d.code}]: {d.message}"
+    lines = [f"{d.span}: {head}" if d.span is not None else head]
+    if d.span is not None:
+        text = source if source is not None else _read(d.span.file)
+        if text is not None:
+            lines += excerpt(text, d.span)
+    lines += [f"  = hint: {h}" for h in d.hints]
+    return "\n".join(lines)
+
+
+def render_all(diagnostics: tuple[Diagnostic, ...] | list[Diagnostic], source: str | None = None) -> str:
+    """Every diagnostic, then a count of errors and warnings (when there are any)."""
+    blocks = [render(d, source) for d in diagnostics]
+    errors = sum(d.severity == "error" for d in diagnostics)
+    warnings = sum(d.severity == "warning" for d in diagnostics)
+    if errors or warnings:
+        blocks.append(f"{_count(errors, 'error')}, {_count(warnings, 'warning')}")
+    return "\n\n".join(blocks)
+
+
+def _count(n: int, what: str) -> str:
+    return f"{n} {what}" + ("" if n == 1 else "s")
+
+
+def _read(file: str) -> str | None:
+    try:
+        return Path(file).read_text(encoding="utf-8", errors="replace")
+    except (OSError, ValueError):
+        return None

@@ -1,0 +1,135 @@
+"""`agclc`: the command line of the front end (check, fmt, dfa), open to more subcommands.
+
+Each subcommand is a `Command`; `main(argv, extra_commands)` adds the caller's (the solver adds `compile`), so
+this package never imports the solver. Exit codes: 0 fine, 1 `fmt --check` found a difference, 2 a user error
+(diagnostics on stderr), 70 an internal error (a short "please report" note; the traceback with --debug).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from agcl_dsl import __version__
+from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
+from agcl_dsl.frontend import check_file, load_model
+from agcl_dsl.parser import parse_document
+from agcl_dsl.printer import format_document
+
+EXIT_OK, EXIT_DIFFERS, EXIT_USER, EXIT_INTERNAL = 0, 1, 2, 70
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    name: str
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+# ---- check --------------------------------------------------------------------------------------------------
+def _check_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", type=Path, help="the .agcl file")
+
+
+def _check(args: argparse.Namespace) -> int:
+    result = check_file(args.file)
+    if result.diagnostics:
+        print(render_all(result.diagnostics), file=sys.stderr)
+    if not result.ok:
+        return EXIT_USER
+    print(f"{args.file}: ok")
+    return EXIT_OK
+
+
+# ---- fmt ----------------------------------------------------------------------------------------------------
+def _fmt_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", type=Path, help="the .agcl file")
+    p.add_argument("--check", action="store_true", help="print nothing; exit 1 if the file is not canonical")
+
+
+def _fmt(args: argparse.Namespace) -> int:
+    result = check_file(args.file)
+    unreadable = [d for d in result.diagnostics if d.code in ("E004", "E008")]
+    if unreadable:
+        raise AgclError(unreadable)
+    text = args.file.read_text(encoding="utf-8").removeprefix("\ufeff")
+    doc, diagnostics = parse_document(text, str(args.file))
+    if doc is None or diagnostics:
+        raise AgclError(diagnostics)
+    canonical = format_document(doc)
+    if args.check:
+        if canonical != text:
+            print(f"{args.file}: not in canonical form (run `agclc fmt {args.file}`)", file=sys.stderr)
+            return EXIT_DIFFERS
+        return EXIT_OK
+    sys.stdout.write(canonical)
+    return EXIT_OK
+
+
+# ---- dfa ----------------------------------------------------------------------------------------------------
+def _dfa_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", type=Path, help="the .agcl file")
+    p.add_argument("--format", choices=("dot", "json", "text"), default="text", help="output form (text)")
+    p.add_argument("--state-limit", type=int, default=10_000, metavar="N", help="refuse DFAs above N states")
+
+
+def _dfa(args: argparse.Namespace) -> int:
+    from agcl_dsl.ltlf.construct import StateLimitExceeded, to_dfa
+    from agcl_dsl.ltlf.render import render_dfa
+
+    model = load_model(args.file)
+    atoms = tuple(p.name for p in model.propositions)
+    try:
+        dfa = to_dfa(model.objective, atoms, args.state_limit)
+    except StateLimitExceeded as e:
+        raise AgclError([Diagnostic("E040", "error", str(e), model.span("objective"))]) from e
+    sys.stdout.write(render_dfa(dfa, args.format))
+    return EXIT_OK
+
+
+COMMANDS: tuple[Command, ...] = (
+    Command("check", "check a .agcl file and report every problem", _check_arguments, _check),
+    Command("fmt", "print a .agcl file in canonical form", _fmt_arguments, _fmt),
+    Command("dfa", "print the minimal DFA of a task's objective", _dfa_arguments, _dfa),
+)
+
+
+def build_parser(commands: tuple[Command, ...]) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="agclc", description="AGCL compiler: check .agcl tasks, build their automata and curricula."
+    )
+    parser.add_argument("--version", action="version", version=f"agclc {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for c in commands:
+        p = sub.add_parser(c.name, help=c.help, description=c.help)
+        c.add_arguments(p)
+        p.set_defaults(run=c.run)
+    return parser
+
+
+def main(argv: list[str] | None = None, extra_commands: tuple[Command, ...] = ()) -> int:
+    args = build_parser(COMMANDS + extra_commands).parse_args(argv)
+    try:
+        return args.run(args)
+    except AgclError as e:
+        print(render_all(e.diagnostics), file=sys.stderr)
+        return EXIT_USER
+    except Exception as e:  # everything else is a bug of ours
+        if args.debug:
+            traceback.print_exc()
+        print(
+            f"agclc: internal error ({type(e).__name__}: {e}); please report it with the input file"
+            + ("" if args.debug else " (rerun with --debug for a traceback)"),
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())
