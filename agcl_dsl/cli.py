@@ -31,7 +31,7 @@ class Command:
     run: Callable[[argparse.Namespace], int]
 
 
-# ---- check --------------------------------------------------------------------------------------------------
+# ---- check ------------------------------------------------------------------------------------------------
 def _check_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", type=Path, help="the .agcl file")
 
@@ -46,7 +46,7 @@ def _check(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-# ---- fmt ----------------------------------------------------------------------------------------------------
+# ---- fmt --------------------------------------------------------------------------------------------------
 def _fmt_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", type=Path, help="the .agcl file")
     p.add_argument("--check", action="store_true", help="print nothing; exit 1 if the file is not canonical")
@@ -71,7 +71,7 @@ def _fmt(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-# ---- dfa ----------------------------------------------------------------------------------------------------
+# ---- dfa --------------------------------------------------------------------------------------------------
 def _dfa_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", type=Path, help="the .agcl file")
     p.add_argument("--format", choices=("dot", "json", "text"), default="text", help="output form (text)")

@@ -30,9 +30,9 @@ class AgclError(Exception):
 
 
 def render(diagnostic: Diagnostic, source: str | None = None) -> str:
-    """`file:line:col: error[E012]: message`, the source line with carets under the span, then `= hint:` lines.
+    """`file:line:col: error[E012]: message`, the source line with carets under the span, `= hint:` lines.
 
-    `source` is the text the span points into; when it is None the file named by the span is read if it exists.
+    `source` is the text the span points into; when it is None, the file the span names is read if it exists.
     """
     d = diagnostic
     head = f"{d.severity}[{d.code}]: {d.message}"

@@ -15,7 +15,7 @@ from agcl_dsl.ltlf import formula as f
 INDENT = "  "
 MAX_LINE = 100
 
-# ---- formulas -----------------------------------------------------------------------------------------------
+# ---- formulas ---------------------------------------------------------------------------------------------
 # (symbol, precedence, associativity) per binary operator; higher precedence binds tighter.
 _BINARY: dict[type, tuple[str, int, str]] = {
     f.Iff: ("<->", 1, "left"),
@@ -63,7 +63,7 @@ def _grouped(node: f.Formula, min_prec: int) -> str:
     return f"({text})" if _precedence(node) < min_prec else text
 
 
-# ---- documents ----------------------------------------------------------------------------------------------
+# ---- documents --------------------------------------------------------------------------------------------
 def format_document(doc: ast.Document) -> str:
     header = f"task {doc.header.name.text}"
     if doc.header.description is not None:
