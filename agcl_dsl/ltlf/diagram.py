@@ -94,6 +94,13 @@ class Diagram:
         memo[key] = out
         return out
 
+    def evaluate(self, root: int, letter: list[bool]) -> int:
+        """The leaf reached from `root` when variable i has value `letter[i]`."""
+        n = root
+        while n >= 0:
+            n = self.hi[n] if letter[self.var[n]] else self.lo[n]
+        return n
+
     def leaves_under(self, root: int) -> list[int]:
         """The leaves reachable from `root`, in low-first depth-first order (deterministic)."""
         out: list[int] = []

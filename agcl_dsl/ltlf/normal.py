@@ -28,7 +28,7 @@ FALSE_ID = 2
 def minimal_terms(terms: Iterable[Term]) -> Dnf:
     """The canonical antichain of `terms`: drop every term that is a superset of another (it implies it).
 
-    A term holding `FALSE_ID` can only be met by the trace ending now: with `NEXT_EXISTS` it is dropped, without
+    A term holding `FALSE_ID` is met only by the trace ending now: with `NEXT_EXISTS` it is dropped, without
     it every other (weak) obligation is vacuous, so it becomes `{FALSE_ID}`.
     """
     unique = {_normal_term(t) for t in terms}
