@@ -8,10 +8,12 @@ the pogo-stick recipe: collect the recipe's items one by one, then craft at the 
 
 from __future__ import annotations
 
+import statistics
 from collections import deque
 
 import numpy as np
 
+from runtime.envs.layout import CraftingLayout
 from runtime.envs.single import CraftingEnv
 from runtime.envs.world import BREAK, CRAFT, EMPTY, FORWARD, HEADING_DX, HEADING_DY, LEFT, RIGHT
 
@@ -63,3 +65,28 @@ def pogo_stick_actions(env: CraftingEnv) -> list[int]:
             env.step(action)
             taken.append(action)
     return taken
+
+
+def expert_lengths(config: dict[str, float], seeds: range, layout: CraftingLayout) -> list[int]:
+    """Episode lengths of the expert on `config`, one per seed (stream 0)."""
+    lengths = []
+    for seed in seeds:
+        env = CraftingEnv(layout, config, max_steps=10_000, seed=seed)
+        env.reset()
+        lengths.append(len(pogo_stick_actions(env)))
+    return lengths
+
+
+def main() -> None:
+    """`python -m runtime.envs.planner`: how many steps the expert needs on the pogo-stick target."""
+    from runtime.envs.speed import CLASSES, TARGET
+
+    lengths = expert_lengths(TARGET, range(200), CraftingLayout.from_classes(CLASSES))
+    print(
+        f"expert on the 12x12 target, 200 seeds: median {statistics.median(lengths)} steps, "
+        f"min {min(lengths)}, max {max(lengths)}"
+    )
+
+
+if __name__ == "__main__":
+    main()

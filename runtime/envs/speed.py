@@ -1,0 +1,85 @@
+"""Steps per second of the crafting env, single and vectorised: `python -m runtime.envs.speed`.
+
+Random actions on the pogo-stick target world (12×12, 4 trees, 2 rocks, 1 table, 2 gems), finished episodes
+reset as training does. Each configuration is timed `repeats` times, interleaved (single, 64, 256, 1024,
+single, …) so a busy neighbour affects all of them alike; the median, min and max are printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
+from solver.plan import PlanClass
+
+CLASSES = (
+    PlanClass("world_size", False, ("width", "height")),
+    PlanClass("trees", False, ("env", "inv")),
+    PlanClass("rocks", False, ("env", "inv")),
+    PlanClass("crafting_table", False, ("env",)),
+    PlanClass("gems", True, ("env", "inv")),
+)
+TARGET = {
+    "world_size.width": 12.0,
+    "world_size.height": 12.0,
+    "trees.env": 4.0,
+    "rocks.env": 2.0,
+    "crafting_table.env": 1.0,
+    "gems.env": 2.0,
+}
+
+
+def single_rate(steps: int, seed: int = 0) -> float:
+    """Steps/s of one `CraftingEnv` (gymnasium API, numpy observation per step)."""
+    env = CraftingEnv(CraftingLayout.from_classes(CLASSES), TARGET, seed=seed)
+    actions = np.random.default_rng(seed).integers(5, size=steps).tolist()
+    env.reset()
+    start = time.perf_counter()
+    for a in actions:
+        if env.step(a)[3]:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def vector_rate(num_envs: int, steps: int, seed: int = 0) -> float:
+    """Env steps/s (summed over sub-envs) of a `CraftingVecEnv` with `num_envs` envs."""
+    env = CraftingVecEnv(CraftingLayout.from_classes(CLASSES), TARGET, num_envs, seed)
+    actions = np.random.default_rng(seed).integers(5, size=(max(1, steps // num_envs), num_envs))
+    env.reset()
+    start = time.perf_counter()
+    for a in actions:
+        out = env.step(a)
+        if out.truncated.any():
+            env.reset_where(out.truncated)
+    return actions.size / (time.perf_counter() - start)
+
+
+def measure(sizes: tuple[int, ...], steps: int, repeats: int) -> dict[str, list[float]]:
+    runs: dict[str, Callable[[], float]] = {"single": lambda: single_rate(steps)}
+    for n in sizes:
+        runs[f"vector {n}"] = lambda n=n: vector_rate(n, steps * 10)
+    rates: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            rates[name].append(run())
+    return rates
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[64, 256, 1024])
+    parser.add_argument("--steps", type=int, default=30_000, help="single-env steps per timing (x10 vector)")
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args(argv)
+    print(f"{'env':<12} {'median steps/s':>15} {'min':>12} {'max':>12}")
+    for name, values in measure(tuple(args.sizes), args.steps, args.repeats).items():
+        print(f"{name:<12} {statistics.median(values):>15,.0f} {min(values):>12,.0f} {max(values):>12,.0f}")
+
+
+if __name__ == "__main__":
+    main()

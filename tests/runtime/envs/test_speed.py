@@ -1,0 +1,11 @@
+"""The throughput measurement runs and reports a positive rate for every configuration."""
+
+from __future__ import annotations
+
+from runtime.envs.speed import measure
+
+
+def test_measure_reports_every_configuration():
+    rates = measure(sizes=(4, 16), steps=200, repeats=2)
+    assert sorted(rates) == ["single", "vector 16", "vector 4"]
+    assert all(len(v) == 2 and min(v) > 0 for v in rates.values())
