@@ -111,9 +111,10 @@ def _describe(tok: Token, words: dict[str, str]) -> str:
     value = str(tok)
     shown = value if len(value) <= 30 else value[:27] + "..."
     kind = words.get(tok.type, "")
-    if kind.startswith("'"):
+    if kind.startswith("'") or not kind:
         return f"'{shown}'"
-    return f"{kind} '{shown}'" if kind else f"'{shown}'"
+    noun = kind.removeprefix("a ").removeprefix("an ")
+    return f"{noun} '{shown}'"
 
 
 def _expected_hint(expected: set[str] | frozenset[str], words: dict[str, str]) -> tuple[str, ...]:

@@ -62,6 +62,7 @@ def check_effects(m: Model) -> Iterator[Diagnostic]:
         if prop.name not in possible and len(seen) < MAX_STATES:
             yield Diagnostic(
                 "W003",
+                "warning",
                 f"event \"{prop.event}\" of proposition '{prop.name}' can never happen "
                 "from the target's initial state",
                 span,
@@ -88,6 +89,7 @@ def _leaving(
     where = ", ".join(f"{r} = {fmt_number(v)}" for r, v in zip(refs, state, strict=True))
     return Diagnostic(
         "E032",
+        "error",
         f"effect `{eff.param} {eff.op} {fmt_number(eff.value)}` of proposition '{prop.name}' can take "
         f"{eff.param} to {fmt_number(value)}, outside its range [{fmt_number(lo)}, {fmt_number(hi)}]",
         span,  # type: ignore[arg-type]

@@ -12,10 +12,11 @@ FORMULA_KEYWORDS = frozenset({"X", "WX", "F", "G", "U", "R", "W", "true", "false
 
 
 def check_names(ctx: Context) -> Iterator[Diagnostic]:
-    yield from _duplicates((c.name for c in all_classes(ctx.doc)), "E013", "class")
+    yield from _duplicates((c.name for c in all_classes(ctx.doc)), "E013", "duplicate class '{}'")
     for c in all_classes(ctx.doc):
-        yield from _duplicates((p.name for p in c.params), "E014", f"parameter in class '{c.name.text}'")
-    yield from _duplicates((p.name for p in all_props(ctx.doc)), "E015", "proposition")
+        what = f"duplicate parameter '{{}}' in class '{c.name.text}'"
+        yield from _duplicates((p.name for p in c.params), "E014", what)
+    yield from _duplicates((p.name for p in all_props(ctx.doc)), "E015", "duplicate proposition '{}'")
     for p in all_props(ctx.doc):
         if p.name.text in FORMULA_KEYWORDS:
             yield error(
@@ -31,12 +32,13 @@ def check_names(ctx: Context) -> Iterator[Diagnostic]:
     yield from _objective_atoms(ctx)
 
 
-def _duplicates(names: Iterable[ast.Ident], code: str, what: str) -> Iterator[Diagnostic]:
+def _duplicates(names: Iterable[ast.Ident], code: str, message: str) -> Iterator[Diagnostic]:
+    """`message` has one `{}` for the name."""
     seen: dict[str, ast.Ident] = {}
     for n in names:
         if n.text in seen:
             first = seen[n.text].span.line
-            yield error(code, f"duplicate {what} '{n.text}'", n, f"first declared at line {first}")
+            yield error(code, message.format(n.text), n, f"first declared at line {first}")
         else:
             seen[n.text] = n
 

@@ -93,36 +93,38 @@ def interpret(key: str, spec: Spec, value: ast.Value) -> object:
     """The model's value for `key = value` under `spec`; raises `_Bad` with the diagnostic otherwise."""
     kind = spec.kind
     if kind in ("number", "int") and isinstance(value, ast.Number):
-        return _number(key, spec, value)
+        return _number(f"'{key}'", spec, value)
     if kind == "name" and isinstance(value, ast.Ident):
         if spec.choices and value.text not in spec.choices:
             raise _Bad(_unknown_choice(key, value, spec.choices))
         return value.text
     if kind == "threshold" and isinstance(value, ast.ThresholdValue):
         if value.metric.text not in METRICS:
-            raise _Bad(_unknown_choice(f"{key} metric", value.metric, METRICS))
+            raise _Bad(_unknown_choice("threshold metric", value.metric, METRICS))
         hi = 1.0 if value.metric.text == "success" else None
-        level = _number(f"{key} {value.metric.text} level", Spec("number", lo=0, hi=hi), value.value)
-        window = _number(f"{key} window", Spec("int", lo=1), value.window)
+        level = _number(f"the {value.metric.text} level of '{key}'", Spec("number", lo=0, hi=hi), value.value)
+        window = _number(f"the episode window of '{key}'", Spec("int", lo=1), value.window)
         return Threshold(value.metric.text, level, window)  # type: ignore[arg-type]
     if kind == "candidates" and isinstance(value, ast.Ident) and value.text == "all":
         return (None, 0)
     if kind == "candidates" and isinstance(value, ast.FractionValue):
-        fraction = _number("candidates fraction", Spec("number", hi=1), value.fraction)
+        what = f"the fraction of '{key}'"
+        fraction = _number(what, Spec("number", hi=1), value.fraction)
         if fraction <= 0:
-            raise _Bad(_out_of_range("candidates fraction", value.fraction, "greater than 0"))
-        seed = _number("candidates seed", Spec("int", lo=0), value.seed) if value.seed is not None else 0
+            raise _Bad(_out_of_range(what, value.fraction, "greater than 0"))
+        seed_what = f"the seed of '{key}'"
+        seed = _number(seed_what, Spec("int", lo=0), value.seed) if value.seed is not None else 0
         return (fraction, seed)
     if kind == "sigma" and isinstance(value, ast.RelativeValue | ast.Number):
         number = value.divisor if isinstance(value, ast.RelativeValue) else value
-        amount = _number(key, Spec("number"), number)
+        amount = _number(f"'{key}'", Spec("number"), number)
         if amount <= 0:
-            raise _Bad(_out_of_range(key, number, "greater than 0"))
+            raise _Bad(_out_of_range(f"'{key}'", number, "greater than 0"))
         return (1.0 / amount, True) if isinstance(value, ast.RelativeValue) else (amount, False)
     if kind == "events" and isinstance(value, ast.Ident) and value.text == "any":
         return None
     if kind == "events" and isinstance(value, ast.Number):
-        return _number(key, Spec("int", lo=1), value)
+        return _number(f"'{key}'", Spec("int", lo=1), value)
     if kind == "scalar" and isinstance(value, ast.Number):
         return int(value.value) if value.is_int else value.value
     if kind == "scalar" and isinstance(value, ast.String):
@@ -132,18 +134,19 @@ def interpret(key: str, spec: Spec, value: ast.Value) -> object:
     raise _Bad(error("E026", f"'{key}' expects {_EXPECTS[kind]}, not {_describe(value)}", value))
 
 
-def _number(key: str, spec: Spec, value: ast.Number) -> float | int:
+def _number(what: str, spec: Spec, value: ast.Number) -> float | int:
+    """`value` checked against `spec`; `what` names it in messages ("'eta'", "the seed of 'candidates'")."""
     if spec.kind == "int" and not value.value.is_integer():
-        raise _Bad(error("E026", f"'{key}' expects an integer, not {fmt_number(value.value)}", value))
+        raise _Bad(error("E026", f"{what} expects an integer, not {fmt_number(value.value)}", value))
     if spec.lo is not None and value.value < spec.lo:
-        raise _Bad(_out_of_range(key, value, f"at least {fmt_number(spec.lo)}"))
+        raise _Bad(_out_of_range(what, value, f"at least {fmt_number(spec.lo)}"))
     if spec.hi is not None and value.value > spec.hi:
-        raise _Bad(_out_of_range(key, value, f"at most {fmt_number(spec.hi)}"))
+        raise _Bad(_out_of_range(what, value, f"at most {fmt_number(spec.hi)}"))
     return int(value.value) if spec.kind == "int" else value.value
 
 
-def _out_of_range(key: str, value: ast.Number, bound: str) -> Diagnostic:
-    return error("E027", f"'{key}' must be {bound}, not {fmt_number(value.value)}", value)
+def _out_of_range(what: str, value: ast.Number, bound: str) -> Diagnostic:
+    return error("E027", f"{what} must be {bound}, not {fmt_number(value.value)}", value)
 
 
 def _unknown_choice(key: str, value: ast.Ident, choices: tuple[str, ...]) -> Diagnostic:

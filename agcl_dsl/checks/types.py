@@ -23,7 +23,7 @@ def fmt_number(value: float) -> str:
 def check_types(ctx: Context) -> Iterator[Diagnostic]:
     for c in all_classes(ctx.doc):
         for p in c.params:
-            yield from _param_decl(p)
+            yield from _param_decl(f"{c.name.text}.{p.name.text}", p)
     for prop in all_props(ctx.doc):
         if isinstance(prop, ast.EventProp):
             for item in prop.requires + prop.effects:
@@ -40,7 +40,7 @@ def check_types(ctx: Context) -> Iterator[Diagnostic]:
         yield from _missing(ctx, target)
 
 
-def _param_decl(p: ast.ParamDecl) -> Iterator[Diagnostic]:
+def _param_decl(ref: str, p: ast.ParamDecl) -> Iterator[Diagnostic]:
     if p.kind.text not in KINDS:
         yield error(
             "E020",
@@ -54,14 +54,14 @@ def _param_decl(p: ast.ParamDecl) -> Iterator[Diagnostic]:
             if not bound.value.is_integer():
                 yield error(
                     "E021",
-                    f"the bound {fmt_number(bound.value)} of int parameter '{p.name.text}' is not an integer",
+                    f"the bound {fmt_number(bound.value)} of int parameter '{ref}' is not an integer",
                     bound,
                     "use integer bounds, or declare the parameter `real`",
                 )
     if p.lo.value > p.hi.value:
         yield error(
             "E022",
-            f"the range [{fmt_number(p.lo.value)}, {fmt_number(p.hi.value)}] of '{p.name.text}' is empty",
+            f"the range [{fmt_number(p.lo.value)}, {fmt_number(p.hi.value)}] of '{ref}' is empty",
             p.hi,
             "write the lower bound first",
         )
