@@ -75,14 +75,11 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         self._x = self._y = self._heading = self._t = 0
 
     def _observation_high(self) -> np.ndarray:
+        """Beams lie in [0, 1]; an inventory count is at most its start plus one object per interior cell."""
         beams = np.ones(NUM_BEAMS * self._beam_width, dtype=np.float32)
-        spec, layout = self.spec_world, self.layout
-        counts = dict(zip(layout.object_classes, spec.counts, strict=True))
-        inv = [
-            start + counts.get(c, 0)
-            for c, start in zip(layout.inventory_classes, spec.inventory, strict=True)
-        ]
-        return np.concatenate([beams, np.asarray(inv, dtype=np.float32)])
+        cells = (self.spec_world.width - 2) * (self.spec_world.height - 2)
+        inventory = np.asarray(self.spec_world.inventory, dtype=np.float32) + cells
+        return np.concatenate([beams, inventory])
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

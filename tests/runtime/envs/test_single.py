@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -23,8 +24,11 @@ def _beams(obs: np.ndarray) -> np.ndarray:
     return obs[: 8 * WIDTH].reshape(8, WIDTH)
 
 
-def test_check_env_passes():
-    check_env(CraftingEnv(LAYOUT, TARGET, seed=0), skip_render_check=True)
+@pytest.mark.parametrize("config", [TARGET, world_config(6, 6, trees=1)], ids=["target", "one tree"])
+def test_check_env_passes(config):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings count as failures
+        check_env(CraftingEnv(LAYOUT, config, seed=0), skip_render_check=True)
 
 
 def test_gymnasium_make_builds_the_registered_env():
