@@ -4,10 +4,12 @@ ends, source-task goals, truncation, the DFA one-hot, and agreement with a step-
 from __future__ import annotations
 
 from functools import reduce
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.formula import Always, And, Atom, Eventually, Formula, Implies, Next, Not, Until
@@ -36,6 +38,7 @@ PROPOSITIONS = (
     PlanProposition("pogo", "craft"),
 )
 GOAL = 1000.0
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 def _pogo_objective() -> Formula:
@@ -79,6 +82,18 @@ def _run(product: ProductVecEnv, actions: list[int]):
 
 def test_pogo_objective_compiles_to_the_eight_state_dfa():
     assert DFA_POGO.num_states == 8 and len(DFA_POGO.accepting) == 1
+
+
+def test_the_example_task_matches_these_inputs():
+    """examples/pogo_stick.agcl is what users run: same objective DFA, propositions, classes and target."""
+    model = load_model(EXAMPLES / "pogo_stick.agcl")
+    assert to_dfa(model.objective, DFA_POGO.atoms) == DFA_POGO
+    assert tuple(PlanProposition(p.name, p.event) for p in model.propositions) == PROPOSITIONS
+    assert (
+        tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
+        == CLASSES
+    )
+    assert {k: v for k, v in model.target.initial if v} == {k: v for k, v in TARGET.items() if v}
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
