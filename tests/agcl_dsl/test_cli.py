@@ -1,0 +1,118 @@
+"""agclc through main(argv): exit codes, output streams, extra commands; one real subprocess."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from agcl_dsl import __version__
+from agcl_dsl.cli import Command, main
+from agcl_dsl.diagnostics import AgclError, Diagnostic
+
+ROOT = Path(__file__).parents[2]
+POGO = ROOT / "examples" / "pogo_stick.agcl"
+BROKEN = 'task t "x"\noomdp { class a { n: int in [0, 1]; } }\nobjective F b;\n'
+
+
+@pytest.fixture()
+def broken(tmp_path):
+    path = tmp_path / "broken.agcl"
+    path.write_text(BROKEN)
+    return path
+
+
+def test_check_ok(capsys):
+    assert main(["check", str(POGO)]) == 0
+    out, err = capsys.readouterr()
+    assert out == f"{POGO}: ok\n" and err == ""
+
+
+def test_check_reports_every_error_and_exits_2(broken, capsys):
+    assert main(["check", str(broken)]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert f"{broken}:3:13: error[E012]: proposition 'b' is used in the objective but not declared" in err
+    assert " 3 | objective F b;\n   |             ^\n" in err
+    assert "missing 'propositions' section" in err and "missing 'target' section" in err
+    assert err.rstrip().endswith("4 errors, 0 warnings")
+
+
+def test_warnings_print_but_exit_0(tmp_path, capsys):
+    path = tmp_path / "w.agcl"
+    path.write_text(POGO.read_text().replace("agcl/Crafting-v0", "other/Env-v0"))
+    assert main(["check", str(path)]) == 0
+    assert "warning[W002]" in capsys.readouterr().err
+
+
+def test_fmt_prints_canonical_text_and_check_compares(tmp_path, capsys):
+    assert main(["fmt", str(POGO)]) == 0
+    canonical = capsys.readouterr().out
+    assert canonical.startswith('task pogo_stick "Collect 2 trees')
+    assert main(["fmt", "--check", str(POGO)]) == 1  # the example keeps its comments and layout
+    path = tmp_path / "canonical.agcl"
+    path.write_text(canonical)
+    assert main(["fmt", "--check", str(path)]) == 0
+    assert capsys.readouterr().out == ""
+
+
+def test_fmt_refuses_a_syntax_error(tmp_path, capsys):
+    path = tmp_path / "s.agcl"
+    path.write_text('task t "x" objective F a')
+    assert main(["fmt", str(path)]) == 2
+    assert "error[E003]: unexpected end of file" in capsys.readouterr().err
+
+
+def test_dfa_text_and_json(capsys):
+    assert main(["dfa", str(POGO)]) == 0
+    text = capsys.readouterr().out
+    assert "states: 8" in text
+    assert main(["dfa", str(POGO), "--format", "json"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["accepting"]) >= 1
+
+
+def test_dfa_state_limit_is_a_user_error(capsys):
+    assert main(["dfa", str(POGO), "--state-limit", "2"]) == 2
+    assert "error[E040]" in capsys.readouterr().err
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0 and capsys.readouterr().out.strip() == f"agclc {__version__}"
+
+
+def _boom(args):
+    raise RuntimeError("boom")
+
+
+def _user_mistake(args):
+    raise AgclError([Diagnostic("E099", "error", "a mistake of the user's", None, ("fix it",))])
+
+
+EXTRA = (
+    Command("boom", "fails", lambda p: None, _boom),
+    Command("mistake", "raises AgclError", lambda p: None, _user_mistake),
+)
+
+
+def test_extra_commands_and_exit_codes(capsys):
+    assert main(["mistake"], extra_commands=EXTRA) == 2
+    assert capsys.readouterr().err.startswith("error[E099]: a mistake of the user's\n  = hint: fix it")
+    assert main(["boom"], extra_commands=EXTRA) == 70
+    err = capsys.readouterr().err
+    assert "internal error (RuntimeError: boom); please report" in err and "Traceback" not in err
+    assert main(["--debug", "boom"], extra_commands=EXTRA) == 70
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_subprocess_user_error_exits_2_without_traceback(broken):
+    proc = subprocess.run(
+        [sys.executable, "-m", "agcl_dsl.cli", "check", str(broken)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2
+    assert "error[E012]" in proc.stderr and "Traceback" not in proc.stderr
