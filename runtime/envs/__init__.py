@@ -1,8 +1,9 @@
 """Environments the runtime ships, built from a plan's classes, task config and settings by `make_vec_env`.
 
 Ids: "agcl/Crafting-v0" (the crafting gridworld, also registered with gymnasium). Settings read here:
-`max_steps` (default 150) and `step_reward` (default −1); `recipe.<class>` and `craft_station` (see
-`runtime.envs.layout`); `goal_reward` belongs to the env × DFA product and is accepted here unread.
+`max_steps` (default 150) and `step_reward` (default −1); `recipe.<class>`, `craft_station` and
+`beam_encoding` (see `runtime.envs.layout`); `goal_reward` belongs to the env × DFA product and is
+accepted here unread.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from solver.plan import PlanClass
 
 CRAFTING_ID = "agcl/Crafting-v0"
 KNOWN_ENVIRONMENTS = (CRAFTING_ID,)
-CRAFTING_SETTINGS = ("max_steps", "step_reward", "goal_reward", "craft_station")
+CRAFTING_SETTINGS = ("max_steps", "step_reward", "goal_reward", "craft_station", "beam_encoding")
 
 if CRAFTING_ID not in gym.registry:
     gym.register(CRAFTING_ID, entry_point="runtime.envs.single:CraftingEnv")

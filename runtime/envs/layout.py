@@ -13,6 +13,8 @@ Settings (the plan's environment block):
   class). Default: `recipe.trees = 2`, `recipe.rocks = 1`.
 - `craft_station = "<class>"`: the object the agent must face to craft. Default `crafting_table`; when the
   layout has no such class and none was named, crafting never succeeds.
+- `beam_encoding = "inverse" | "paper"`: what a beam reads at distance d: 1 / d (default) or d / the grid's
+  diagonal, as the paper's code did (see docs/environments.md for why the default differs).
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ DEFAULT_STATION = "crafting_table"
 DEFAULT_RECIPE: tuple[tuple[str, int], ...] = (("trees", 2), ("rocks", 1))
 RECIPE_PREFIX = "recipe."
 STATION_SETTING = "craft_station"
+ENCODING_SETTING = "beam_encoding"
+BEAM_ENCODINGS = ("inverse", "paper")
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +45,7 @@ class CraftingLayout:
     inventory_classes: tuple[str, ...]
     recipe: tuple[tuple[str, int], ...] = DEFAULT_RECIPE
     station: str | None = DEFAULT_STATION
+    beam_encoding: str = "inverse"
 
     def __post_init__(self) -> None:
         if len(set(self.object_classes)) != len(self.object_classes):
@@ -57,6 +62,11 @@ class CraftingLayout:
                     f"craft recipe needs {', '.join(missing)} in the inventory, but no class with an `inv` "
                     f"parameter has that name; set the recipe with `recipe.<class> = n` settings"
                 )
+        if self.beam_encoding not in BEAM_ENCODINGS:
+            raise EnvironmentConfigError(
+                f"{ENCODING_SETTING} must be one of {', '.join(map(repr, BEAM_ENCODINGS))}, "
+                f"got {self.beam_encoding!r}"
+            )
         if any(n < 0 for _, n in self.recipe):
             raise EnvironmentConfigError(f"recipe counts must be >= 0, got {dict(self.recipe)}")
 
@@ -84,7 +94,8 @@ class CraftingLayout:
             station: str | None = str(settings[STATION_SETTING])
         else:
             station = DEFAULT_STATION if DEFAULT_STATION in objects else None
-        return CraftingLayout(objects, inventory, recipe, station)
+        encoding = str(settings.get(ENCODING_SETTING, "inverse"))
+        return CraftingLayout(objects, inventory, recipe, station, encoding)
 
     @property
     def collectable(self) -> tuple[str, ...]:

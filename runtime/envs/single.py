@@ -5,9 +5,9 @@ front goes to the inventory: info["event"] = "collect <class>"), craft (facing t
 recipe in the inventory: the recipe is consumed, info["event"] = "craft"). Reward `step_reward` every step;
 the goal reward and the task's termination belong to the env × DFA product, so this env never terminates by
 itself and is truncated after `max_steps` steps. Observation: see `runtime.envs.world` for the beams and
-`CraftingLayout.observation_labels` for the slot order; a beam slot holds 1 / (Euclidean distance in cells)
-of the first thing hit along the beam, in the slot of that thing's class (0 elsewhere); the inventory sensors
-hold raw counts.
+`CraftingLayout.observation_labels` for the slot order; a beam holds, in the slot of the class of the first
+thing it hits, a value of that distance (`world.beam_values`: 1 / Euclidean distance in cells by default),
+0 in its other slots; the inventory sensors hold raw counts.
 
 Seeding: `seed` and `stream` pick the generator `episode_rng(seed, stream)`; sub-env i of a `CraftingVecEnv`
 seeded with s is reproduced exactly by `CraftingEnv(..., seed=s, stream=i)`. `reset(seed=s)` restarts it;
@@ -37,8 +37,8 @@ from runtime.envs.world import (
     RIGHT,
     Rules,
     World,
+    beam_values,
     episode_rng,
-    inverse_distances,
     sample_world,
 )
 
@@ -64,7 +64,9 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         self.render_mode = render_mode
         self.event_names = layout.event_names
         self._rules = Rules.from_layout(layout)
-        self._inv_dist = inverse_distances(max(self.spec_world.width, self.spec_world.height)).tolist()
+        self._beam_value = beam_values(
+            layout.beam_encoding, self.spec_world.width, self.spec_world.height
+        ).tolist()
         self._beam_width = layout.beam_width
         self.action_space = gym.spaces.Discrete(NUM_ACTIONS)
         self.observation_space = gym.spaces.Box(low=0.0, high=self._observation_high(), dtype=np.float32)
@@ -142,7 +144,7 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
             x, y, s = self._x + dx, self._y + dy, 1
             while rows[y][x] == EMPTY:
                 x, y, s = x + dx, y + dy, s + 1
-            obs[k * width + rows[y][x] - 1] = self._inv_dist[d][s]
+            obs[k * width + rows[y][x] - 1] = self._beam_value[d][s]
         obs[NUM_BEAMS * width :] = self._inventory
         return obs
 

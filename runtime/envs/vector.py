@@ -25,8 +25,8 @@ from runtime.envs.world import (
     HEADING_DY,
     NUM_ACTIONS,
     Rules,
+    beam_values,
     episode_rng,
-    inverse_distances,
     sample_world,
 )
 
@@ -66,7 +66,7 @@ class CraftingVecEnv:
         self._rules = Rules.from_layout(layout)
         self._rngs = [episode_rng(seed, i) for i in range(self.num_envs)]
         n, h, w = self.num_envs, self.spec.height, self.spec.width
-        self._inv_dist = inverse_distances(max(w, h))
+        self._beam_value = beam_values(layout.beam_encoding, w, h)
         self._grid = np.zeros((n, h, w), dtype=np.int8)
         self._flat = self._grid.reshape(-1)  # a view: beams index cells as i*H*W + y*W + x
         self._x = np.zeros(n, dtype=np.int64)
@@ -147,6 +147,6 @@ class CraftingVecEnv:
         width = self.layout.beam_width
         obs = np.zeros((len(idx), self.observation_size), dtype=np.float32)
         rows = np.arange(len(idx))[:, None]
-        obs[rows, BEAMS[None, :] * width + code - 1] = self._inv_dist[direction, steps]
+        obs[rows, BEAMS[None, :] * width + code - 1] = self._beam_value[direction, steps]
         obs[:, NUM_BEAMS * width :] = self._inventory[idx]
         return obs

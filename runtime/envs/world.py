@@ -34,13 +34,19 @@ BEAM_DY = np.array([-1, -1, 0, 1, 1, 1, 0, -1], dtype=np.int64)
 MIN_BORDER_DISTANCE = 2
 
 
-def inverse_distances(max_cells: int) -> np.ndarray:
-    """`table[d, s]` = 1 / Euclidean length of s cells along beam direction d (0 for s = 0)."""
-    steps = np.arange(max_cells + 1, dtype=np.float64)
+def beam_values(encoding: str, width: int, height: int) -> np.ndarray:
+    """`table[d, s]`: what a beam along direction d reads when its first hit is s cells away (0 for s = 0).
+
+    "inverse": 1 / Euclidean length (√2 per diagonal cell); "paper": Euclidean length / the grid's diagonal.
+    """
+    steps = np.arange(max(width, height) + 1, dtype=np.float64)
     lengths = np.where(np.arange(8)[:, None] % 2 == 1, math.sqrt(2.0), 1.0) * steps[None, :]
+    if encoding == "paper":
+        return (lengths / math.hypot(width, height)).astype(np.float32)
+    if encoding != "inverse":
+        raise ValueError(f"unknown beam encoding {encoding!r}")
     with np.errstate(divide="ignore"):
-        table = np.where(lengths > 0, 1.0 / lengths, 0.0)
-    return table.astype(np.float32)
+        return np.where(lengths > 0, 1.0 / lengths, 0.0).astype(np.float32)
 
 
 def wall_code(num_object_classes: int) -> int:

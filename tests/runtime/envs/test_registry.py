@@ -42,6 +42,7 @@ def test_unknown_environment():
         ({"max_steps": 0}, "positive integer"),
         ({"max_steps": 10.5}, "positive integer"),
         ({"step_reward": "low"}, "must be a number"),
+        ({"beam_encoding": "log"}, "beam_encoding must be one of"),
     ],
 )
 def test_bad_settings(settings, message):

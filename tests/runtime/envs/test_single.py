@@ -11,10 +11,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import runtime.envs  # noqa: F401  (registers agcl/Crafting-v0)
-from runtime.envs.crafting import CraftingEnv
+from runtime.envs.crafting import CraftingEnv, CraftingLayout
 from runtime.envs.world import BREAK, CRAFT, FORWARD, LEFT, RIGHT
 
-from .worlds import LAYOUT, TARGET, hand_world, world_config
+from .worlds import LAYOUT, POGO_CLASSES, TARGET, hand_world, world_config
 
 D = 1 / math.sqrt(2)
 WIDTH = LAYOUT.beam_width  # trees, rocks, crafting_table, gems, wall
@@ -48,6 +48,16 @@ def test_beams_hold_inverse_distance_in_the_slot_of_the_first_hit():
         expected[k, 4] = 0.5 if k % 2 == 0 else D / 2
     np.testing.assert_allclose(_beams(obs), expected, rtol=1e-6)
     np.testing.assert_array_equal(obs[8 * WIDTH :], [1, 0, 2])
+
+
+def test_paper_encoding_reads_distance_over_the_grid_diagonal():
+    layout = CraftingLayout.from_classes(POGO_CLASSES, {"beam_encoding": "paper"})
+    env = CraftingEnv(layout, world_config(7, 5, trees=1))
+    obs, _ = env.reset(options={"world": hand_world(7, 5, {(4, 2): "trees"}, (2, 2, 1))})
+    diagonal = math.hypot(7, 5)
+    assert _beams(obs)[0, 0] == pytest.approx(2 / diagonal)
+    assert _beams(obs)[1, 4] == pytest.approx(2 * math.sqrt(2) / diagonal)
+    assert ((_beams(obs) > 0).sum(axis=1) == 1).all()
 
 
 def test_beams_turn_with_the_agent():

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from runtime.envs.crafting import CraftingEnv, CraftingVecEnv
+from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
 
-from .worlds import LAYOUT, TARGET, world_config
+from .worlds import LAYOUT, POGO_CLASSES, TARGET, world_config
 
 CONFIGS = {
     "target 12x12": TARGET,
@@ -46,6 +46,15 @@ def test_vectorised_rollouts_equal_single_env_rollouts(name, seed):
                 np.testing.assert_array_equal(obs[i], singles[i].reset()[0])
             np.testing.assert_array_equal(obs[~mask], out.obs[~mask])
     assert events > 0  # the rollouts exercised break (and, with a full inventory, craft)
+
+
+def test_paper_encoding_agrees_too():
+    layout = CraftingLayout.from_classes(POGO_CLASSES, {"beam_encoding": "paper"})
+    vec = CraftingVecEnv(layout, TARGET, 2, seed=8)
+    single = CraftingEnv(layout, TARGET, seed=8, stream=1)
+    np.testing.assert_array_equal(vec.reset()[1], single.reset()[0])
+    for a in np.random.default_rng(8).integers(5, size=100):
+        np.testing.assert_array_equal(vec.step(np.array([0, a])).obs[1], single.step(a)[0])
 
 
 def test_crafts_happen_in_the_vectorised_env():

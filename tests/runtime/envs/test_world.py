@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from runtime.envs.layout import WorldSpec
-from runtime.envs.world import EMPTY, episode_rng, inverse_distances, sample_world, wall_code
+from runtime.envs.world import EMPTY, beam_values, episode_rng, sample_world, wall_code
 
 from .worlds import LAYOUT, TARGET, world_config
 
@@ -48,9 +48,14 @@ def test_same_seed_and_stream_give_the_same_world():
     assert not (np.array_equal(a.grid, c.grid) and (a.x, a.y, a.heading) == (c.x, c.y, c.heading))
 
 
-def test_inverse_distances_are_euclidean():
-    table = inverse_distances(3)
-    assert table[0, 0] == 0.0
-    assert table[0, 2] == pytest.approx(0.5)
-    assert table[1, 1] == pytest.approx(1 / np.sqrt(2))
-    assert table[7, 3] == pytest.approx(1 / (3 * np.sqrt(2)))
+def test_beam_values_inverse_and_paper():
+    inverse = beam_values("inverse", 3, 4)
+    assert inverse.shape == (8, 5) and inverse[0, 0] == 0.0
+    assert inverse[0, 2] == pytest.approx(0.5)
+    assert inverse[1, 1] == pytest.approx(1 / np.sqrt(2))
+    assert inverse[7, 3] == pytest.approx(1 / (3 * np.sqrt(2)))
+    paper = beam_values("paper", 3, 4)  # the grid's diagonal is 5
+    assert paper[0, 0] == 0.0 and paper[2, 2] == pytest.approx(0.4)
+    assert paper[3, 1] == pytest.approx(np.sqrt(2) / 5)
+    with pytest.raises(ValueError, match="unknown beam encoding"):
+        beam_values("log", 3, 4)
