@@ -77,18 +77,31 @@ def letters_by_event(
     )
 
 
-def live_nodes(table: np.ndarray, goal: frozenset[int]) -> np.ndarray:
-    """Boolean mask of the nodes from which some node of `goal` is reachable (goal nodes included)."""
-    live = np.zeros(table.shape[0], dtype=bool)
-    live[list(goal)] = True
+def goal_distances(table: np.ndarray, goal: frozenset[int]) -> np.ndarray:
+    """Fewest steps from each node to a node of `goal` over the table's letters; -1 where none is reachable.
+
+    A node with distance -1 is a dead end; the distances are what distance-based shaping of the DFA uses.
+    """
+    distance = np.full(table.shape[0], -1, dtype=np.int64)
+    distance[sorted(goal)] = 0
+    k = 0
     while True:
-        grown = live | live[table].any(axis=1)
-        if np.array_equal(grown, live):
-            return live
-        live = grown
+        reached = (distance < 0) & (distance[table] == k).any(axis=1)
+        if not reached.any():
+            return distance
+        k += 1
+        distance[reached] = k
 
 
 class ProductVecEnv:
+    """A vectorised event env stepped together with the DFA, one DFA node per sub-env.
+
+    Attributes: `num_envs`, `num_actions`, `observation_size` (env observation + one-hot DFA node when
+    `observe_dfa_state`), `table` (DFA successor per node and letter: column 0 is ∅, column 1 + e the
+    letter of env event e), `goal_distance` (per node, fewest letters to the goal, -1 for dead ends),
+    `dfa_nodes`.
+    """
+
     def __init__(
         self,
         env: EventVecEnv,
@@ -113,7 +126,8 @@ class ProductVecEnv:
         self.table = np.array(transition_table(dfa, letters), dtype=np.int64).reshape(dfa.num_states, -1)
         self._goal = np.zeros(dfa.num_states, dtype=bool)
         self._goal[list(self.accepting)] = True
-        self._live = live_nodes(self.table, self.accepting)
+        self.goal_distance = goal_distances(self.table, self.accepting)
+        self._live = self.goal_distance >= 0
         if not self._live[dfa.initial]:
             raise ProductError(
                 f"no goal node {sorted(accepting)} can be reached from the DFA's initial node with the "

@@ -189,6 +189,19 @@ def test_vectorised_product_follows_the_dfa_run_of_every_env():
     assert all(v > 0 for v in ends.values()), ends
 
 
+def test_goal_distances_count_the_events_still_needed():
+    product = _product(CraftingLayout.from_classes(CLASSES), 0)
+    distance = product.goal_distance
+    node = DFA_POGO.initial
+    for remaining, letter in zip((4, 3, 2, 1), ({"tree"}, {"tree"}, {"rock"}, {"pogo"}), strict=True):
+        assert distance[node] == remaining
+        node = DFA_POGO.step(node, letter)
+    assert distance[node] == 0
+    dead = DFA_POGO.step(DFA_POGO.initial, {"pogo"})
+    assert distance[dead] == -1
+    assert ((distance >= 0).sum(), (distance == -1).sum()) == (7, 1)
+
+
 def test_mismatched_propositions_and_goals_are_errors():
     layout = CraftingLayout.from_classes(CLASSES)
     env = CraftingVecEnv(layout, TARGET, 1, 0)
