@@ -12,12 +12,13 @@ and exits 75; `--resume DIR` then skips the finished tasks. Any other failure is
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import json
 import sys
 import time
 import traceback
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -146,7 +147,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.resume is None:
             _clear_previous(out_dir / CHECKPOINT_DIR)
         atomic_write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        with _progress(console, plan, order, settings) as report:
+        with _progress(console) as report:
             outcome = execute(plan, out_dir, settings, config, progress=report.update, on_start=report.start)
         run_info = {
             "seed": settings.seed,
@@ -198,35 +199,27 @@ class _Bars:
         self.tasks: dict[str, Any] = {}
 
     def start(self, job: Any) -> None:
-        self.tasks[job.spec.vertex_id] = self.progress.add_task(
-            job.spec.vertex_id, total=max(1, job.budget), success=0.0
-        )
+        total = max(1, job.budget)
+        self.tasks[job.spec.vertex_id] = self.progress.add_task(job.spec.vertex_id, total=total, success=0.0)
 
     def update(self, vertex_id: str, interactions: int, success: float) -> None:
         if vertex_id in self.tasks:
             self.progress.update(self.tasks[vertex_id], completed=interactions, success=success)
 
 
-class _progress:  # noqa: N801 - used as a context manager
-    def __init__(self, console: Any, plan: Any, order: Any, settings: Any):
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+@contextlib.contextmanager
+def _progress(console: Any) -> Iterator[_Bars]:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-        self.progress = Progress(
-            TextColumn("{task.description:>12}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("success {task.fields[success]:.2f}"),
-            TimeElapsedColumn(),
-            console=console,
-            transient=False,
-        )
-
-    def __enter__(self) -> _Bars:
-        self.progress.start()
-        return _Bars(self.progress)
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.stop()
+    columns = (
+        TextColumn("{task.description:>12}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("success {task.fields[success]:.2f}"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console) as progress:
+        yield _Bars(progress)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,253 @@
+"""`agcl run` end to end on a compiled example: results, exit codes, disk full, kill + resume, pool, Ray."""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+import runtime.executor
+from runtime.cli import EXIT_INTERRUPTED, EXIT_USAGE, main
+from runtime.results import results_schema
+from tests.runtime.compiled import write_plan
+
+BUDGET = "6000"
+OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": [16, 16], "num_envs": 8}
+
+
+@pytest.fixture(scope="module")
+def plan_file(tmp_path_factory) -> Path:
+    """tree_and_rock compiled, with small training options written into the plan the compiler produced."""
+    path = write_plan("tree_and_rock", tmp_path_factory.mktemp("plan") / "plan.json")
+    data = json.loads(path.read_text())
+    data["training"]["options"] = OPTIONS
+    path.write_text(json.dumps(data))
+    return path
+
+
+def _run(plan: Path, out: Path, *extra: str) -> int:
+    return main(
+        ["run", str(plan), "--out", str(out), "--budget", BUDGET, "--seed", "2", "--workers", "1", *extra]
+    )
+
+
+def _numbers(doc: dict) -> list[dict]:
+    return [{k: v for k, v in t.items() if k != "wall_time_s"} for t in doc["tasks"]]
+
+
+@pytest.fixture(scope="module")
+def reference(plan_file, tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("reference")
+    assert _run(plan_file, out) == 0
+    return json.loads((out / "results.json").read_text())
+
+
+def test_results_validate_and_count_the_curriculum(reference, plan_file, tmp_path):
+    jsonschema.validate(reference, results_schema())
+    sources = [t for t in reference["tasks"] if not t["is_target"]]
+    target = reference["target"]
+    assert sources, "the compiled graph curriculum has source tasks"
+    assert reference["curriculum_interactions"] == sum(t["interactions"] for t in sources)
+    if target["censored"]:
+        assert target["time_to_threshold"] == reference["total_interactions"]
+    else:
+        assert target["time_to_threshold"] < reference["total_interactions"]
+
+
+def test_outputs_are_written(plan_file, tmp_path):
+    assert _run(plan_file, tmp_path) == 0
+    assert (tmp_path / "learning_curve.png").read_bytes()[:4] == b"\x89PNG"
+    header = (tmp_path / "curves.csv").read_text().splitlines()[0]
+    assert header.startswith("vertex,stage,interactions,global_interactions")
+
+
+def test_scratch_trains_the_target_alone(plan_file, tmp_path):
+    assert _run(plan_file, tmp_path, "--scratch") == 0
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert [t["vertex_id"] for t in doc["tasks"]] == ["target"]
+    assert doc["curriculum_interactions"] == 0 and doc["plan"]["kind"] == "scratch"
+
+
+@pytest.mark.parametrize(
+    "corrupt",
+    [
+        lambda d: "{ not json",
+        lambda d: json.dumps({k: v for k, v in d.items() if k != "training"}),
+        lambda d: json.dumps({**d, "environment": {**d["environment"], "id": "agcl/NoSuchEnv-v9"}}),
+        lambda d: json.dumps(
+            {
+                **d,
+                "curriculum": {
+                    **d["curriculum"],
+                    "edges": d["curriculum"]["edges"]
+                    + [
+                        {
+                            **d["curriculum"]["edges"][0],
+                            "src": "target",
+                            "dst": d["curriculum"]["edges"][0]["src"],
+                        }
+                    ],
+                },
+            }
+        ),
+    ],
+    ids=["not-json", "schema", "unknown-env", "cycle"],
+)
+def test_bad_plans_exit_2_and_write_nothing(corrupt, plan_file, tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(corrupt(json.loads(plan_file.read_text())))
+    out = tmp_path / "out"
+    assert _run(bad, out) == EXIT_USAGE
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert "agcl: error:" in err and "Traceback" not in err
+
+
+def test_full_disk_stops_cleanly_and_resume_continues(plan_file, reference, tmp_path, monkeypatch, capsys):
+    real = runtime.executor.save_checkpoint
+    calls = []
+
+    def failing_second_save(out_dir, outcome):
+        calls.append(outcome.result.vertex_id)
+        if len(calls) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(out_dir, outcome)
+
+    monkeypatch.setattr(runtime.executor, "save_checkpoint", failing_second_save)
+    assert _run(plan_file, tmp_path) == EXIT_INTERRUPTED
+    assert "--resume" in capsys.readouterr().err
+    assert not (tmp_path / "results.json").exists()
+    (first,) = [p for p in (tmp_path / "checkpoints").glob("*.pt")]
+    before = (first.read_bytes(), first.stat().st_mtime_ns)
+    monkeypatch.setattr(runtime.executor, "save_checkpoint", real)
+    assert (
+        main(
+            [
+                "run",
+                str(plan_file),
+                "--resume",
+                str(tmp_path),
+                "--budget",
+                BUDGET,
+                "--seed",
+                "2",
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert doc["run"]["resumed"] == [calls[0]]
+    assert (first.read_bytes(), first.stat().st_mtime_ns) == before  # not retrained, not rewritten
+    assert _numbers(doc) == _numbers(reference)
+
+
+def test_killed_run_resumes_to_the_same_results(plan_file, reference, tmp_path):
+    cmd = [
+        sys.executable,
+        "-m",
+        "runtime.cli",
+        "run",
+        str(plan_file),
+        "--out",
+        str(tmp_path),
+        "--budget",
+        BUDGET,
+        "--seed",
+        "2",
+        "--workers",
+        "1",
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while not list((tmp_path / "checkpoints").glob("*.pt")) and time.monotonic() < deadline:
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (tmp_path / "results.json").exists()
+    finished = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "checkpoints").glob("*.pt")}
+    assert (
+        main(
+            [
+                "run",
+                str(plan_file),
+                "--resume",
+                str(tmp_path),
+                "--budget",
+                BUDGET,
+                "--seed",
+                "2",
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert len(doc["run"]["resumed"]) == len(finished) >= 1
+    assert all((tmp_path / "checkpoints" / n).stat().st_mtime_ns == t for n, t in finished.items())
+    assert _numbers(doc) == _numbers(reference)
+
+
+def test_resume_refuses_a_different_seed(plan_file, reference, tmp_path, capsys):
+    assert _run(plan_file, tmp_path) == 0
+    assert (
+        main(["run", str(plan_file), "--resume", str(tmp_path), "--budget", BUDGET, "--seed", "3"])
+        == EXIT_USAGE
+    )
+    assert "seed" in capsys.readouterr().err
+
+
+def test_process_pool_gives_the_same_numbers(plan_file, reference, tmp_path):
+    assert (
+        main(
+            [
+                "run",
+                str(plan_file),
+                "--out",
+                str(tmp_path),
+                "--budget",
+                BUDGET,
+                "--seed",
+                "2",
+                "--workers",
+                "2",
+            ]
+        )
+        == 0
+    )
+    assert _numbers(json.loads((tmp_path / "results.json").read_text())) == _numbers(reference)
+
+
+def test_ray_executor_gives_the_same_numbers(plan_file, reference, tmp_path):
+    pytest.importorskip("ray")
+    assert (
+        main(
+            [
+                "run",
+                str(plan_file),
+                "--out",
+                str(tmp_path),
+                "--budget",
+                BUDGET,
+                "--seed",
+                "2",
+                "--executor",
+                "ray",
+                "--workers",
+                "2",
+            ]
+        )
+        == 0
+    )
+    assert _numbers(json.loads((tmp_path / "results.json").read_text())) == _numbers(reference)

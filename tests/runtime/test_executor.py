@@ -1,0 +1,82 @@
+"""The executor: stages from the edges, seeds independent of order, budgets, resume from checkpoints."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+import runtime.executor
+from runtime.dqn import DQNConfig
+from runtime.executor import (
+    CurriculumError,
+    RunSettings,
+    checkpoint_path,
+    execute,
+    stages,
+    task_budgets,
+    task_seed,
+)
+from runtime.train import train_task
+from solver.plan import PlanEdge
+from tests.runtime.compiled import compiled_plan
+
+TINY = DQNConfig(learning_starts=200, batch_size=32, hidden=(16, 16), num_envs=8)
+
+
+def test_stages_are_topological_and_end_with_the_target():
+    plan = compiled_plan("pogo_stick")
+    order = stages(plan)
+    position = {vid: i for i, stage in enumerate(order) for vid in stage}
+    assert order[-1] == ("target",)
+    assert set(position) == {v.id for v in plan.curriculum.vertices}
+    for e in plan.curriculum.edges:
+        assert position[e.src] < position[e.dst]
+    assert stages(plan, scratch=True) == (("target",),)
+
+
+def test_a_cycle_is_a_curriculum_error():
+    plan = compiled_plan("pogo_stick")
+    first = plan.curriculum.edges[0].src
+    cyclic = dataclasses.replace(
+        plan.curriculum, edges=plan.curriculum.edges + (PlanEdge("target", first, 0.0, 1.0),)
+    )
+    with pytest.raises(CurriculumError, match="cycle"):
+        stages(dataclasses.replace(plan, curriculum=cyclic))
+
+
+def test_task_seeds_depend_on_seed_and_vertex_only():
+    assert task_seed(0, "a") == task_seed(0, "a")
+    assert len({task_seed(s, v) for s in range(3) for v in ("a", "b", "target")}) == 9
+
+
+def test_sources_never_take_more_than_half_the_budget():
+    plan = compiled_plan("pogo_stick")
+    sources = [vid for stage in stages(plan)[:-1] for vid in stage]
+    per_source = task_budgets(plan, RunSettings(budget=10_000, seed=0), sources)
+    assert per_source * len(sources) <= 5_000
+
+
+def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, monkeypatch):
+    plan = compiled_plan("tree_and_rock")
+    settings = RunSettings(budget=3_000, seed=1, workers=1)
+    full = execute(plan, tmp_path / "full", settings, TINY)
+    first = full.order[0][0]
+    # a partial run: only the first task is finished (its checkpoint is what the crash left behind)
+    partial_dir = tmp_path / "partial"
+    partial_dir.mkdir()
+    path = checkpoint_path(tmp_path / "full", first)
+    checkpoint_path(partial_dir, first).parent.mkdir(parents=True)
+    checkpoint_path(partial_dir, first).write_bytes(path.read_bytes())
+    trained: list[str] = []
+
+    def recording_train_task(job, progress=None):
+        trained.append(job.spec.vertex_id)
+        return train_task(job, progress)
+
+    monkeypatch.setattr(runtime.executor, "train_task", recording_train_task)
+    resumed = execute(plan, partial_dir, settings, TINY)
+    assert resumed.resumed == (first,)
+    assert first not in trained and len(trained) == len(full.outcomes) - 1
+    for vid, outcome in full.outcomes.items():
+        assert resumed.outcomes[vid].result.numbers() == outcome.result.numbers()
