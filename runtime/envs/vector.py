@@ -140,9 +140,9 @@ class CraftingVecEnv:
         steps = np.ones(pos.shape, dtype=np.int64)
         open_ = code == EMPTY
         while open_.any():  # walls on the border stop every beam before it leaves its grid
-            pos += stride * open_
+            pos += stride * open_  # a beam that has hit stays on the cell it hit
             steps += open_
-            code = np.where(open_, self._flat[pos], code)
+            code = self._flat[pos]
             open_ = code == EMPTY
         width = self.layout.beam_width
         obs = np.zeros((len(idx), self.observation_size), dtype=np.float32)
