@@ -6,7 +6,7 @@ import pytest
 
 from runtime.envs.crafting import CraftingEnv
 from runtime.envs.planner import expert_lengths, plan_to_face, pogo_stick_actions
-from runtime.envs.world import FORWARD, LEFT
+from runtime.envs.world import CRAFT, FORWARD, LEFT
 
 from .worlds import LAYOUT, TARGET, hand_world, world_config
 
@@ -28,10 +28,11 @@ def test_unreachable_class_gives_none():
 def test_expert_crafts_on_the_target():
     env = CraftingEnv(LAYOUT, TARGET, max_steps=10_000, seed=9)
     env.reset()
-    start = env.inventory
+    assert env.inventory == (0, 0, 0)
     actions = pogo_stick_actions(env)
-    assert env.inventory == start  # two trees and a rock collected, then consumed by the craft
-    assert int((env.grid == TREE).sum()) == 2 and actions[-1] == 4
+    rock = LAYOUT.object_classes.index("rocks") + 1
+    assert (int((env.grid == TREE).sum()), int((env.grid == rock).sum())) == (2, 1)  # 4 and 2 at the start
+    assert env.inventory == (0, 0, 0) and actions[-1] == CRAFT  # what was collected went into the craft
     assert all(0 < n < 60 for n in expert_lengths(TARGET, range(5), LAYOUT))
 
 
