@@ -55,6 +55,17 @@ def check_file(
     except OSError as e:
         unreadable = Diagnostic("E008", "error", f"cannot read {filename}: {e.strerror}", None)
         return CheckResult(None, (unreadable,))
+    return check_bytes(data, filename, passes=passes, model_passes=model_passes)
+
+
+def check_bytes(
+    data: bytes,
+    filename: str,
+    *,
+    passes: tuple[Pass, ...] = PASSES,
+    model_passes: tuple[ModelPass, ...] = MODEL_PASSES,
+) -> CheckResult:
+    """A file's contents: decoded as UTF-8 (a leading BOM is dropped), then checked."""
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
