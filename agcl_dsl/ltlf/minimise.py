@@ -4,7 +4,9 @@ Two states are equivalent iff they agree on acceptance and, for every letter, mo
 With transitions as decision diagrams, "for every letter" needs no letters: a state's transition function
 under a partition is its diagram with each leaf replaced by its class, re-reduced; hash-consing makes
 that a single id, so a state's signature is `(class, remapped root)`. Refinement stops when the number of
-classes is stable, or at once when every state is alone in its class.
+classes is stable, or at once when every state is alone in its class. When the explicit table (states ×
+letters over the atoms the diagrams test) is small (few atoms, few cells), the same rounds run vectorised
+on it with numpy instead.
 
 The initial state is special when nothing re-enters it (`Explored.initial_free`): its acceptance only
 concerns the empty trace, which the semantics exclude, so it is left out of the refinement and then
@@ -16,8 +18,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from agcl_dsl.ltlf.diagram import Diagram
 from agcl_dsl.ltlf.progression import Explored
+
+EXPLICIT_CELLS = 1 << 21
+EXPLICIT_LETTERS = 64
 
 
 class ClassDiagram:
@@ -73,13 +80,49 @@ def _first_seen_ids(values: list) -> tuple[list[int], int]:
     return [ids.setdefault(v, len(ids)) for v in values], len(ids)
 
 
-def minimise(ex: Explored) -> Quotient:
-    n = len(ex.roots)
-    members = list(range(1, n) if ex.initial_free else range(n))
-    cls = [0] * n
-    ids, count = _first_seen_ids([ex.accepting[s] for s in members])
-    for s, c in zip(members, ids, strict=True):
-        cls[s] = c
+def _explicit_table(ex: Explored) -> np.ndarray | None:
+    """`table[s, letter]` over the letters of the atoms the diagrams test, if that table is small enough."""
+    d = ex.diagram
+    used = sorted({d.var[i] for i in range(len(d.var))})
+    n, width = len(ex.roots), 1 << len(used)
+    if width > EXPLICIT_LETTERS or n * width > EXPLICIT_CELLS:
+        return None
+    column = np.zeros(max(used, default=0) + 1, dtype=np.int64)
+    column[used] = np.arange(len(used))
+    bits = (np.arange(width)[:, None] >> np.arange(len(used))[None, :]) & 1
+    var = np.asarray(d.var + [0], dtype=np.int64)
+    hi = np.asarray(d.hi + [0], dtype=np.int64)
+    lo = np.asarray(d.lo + [0], dtype=np.int64)
+    node = np.repeat(np.asarray(ex.roots, dtype=np.int64), width)
+    letter = np.tile(np.arange(width), n)
+    inner = np.flatnonzero(node >= 0)
+    while inner.size:
+        at = node[inner]
+        bit = bits[letter[inner], column[var[at]]]
+        node[inner] = np.where(bit == 1, hi[at], lo[at])
+        inner = inner[node[inner] >= 0]
+    state = np.full(len(d.leaves), -1, dtype=np.int64)
+    for leaf, s in ex.state_of_leaf.items():
+        state[-leaf - 1] = s
+    return state[-node - 1].reshape(n, width)
+
+
+def _refine_explicit(table: np.ndarray, members: list[int], cls: list[int], count: int) -> list[int]:
+    """Moore rounds on an explicit table, vectorised: signature = (class, classes of the successors)."""
+    rows = np.asarray(members, dtype=np.int64)
+    current = np.asarray(cls, dtype=np.int64)
+    while count < len(members):
+        sig = np.column_stack([current[rows], current[table[rows]]])
+        _, inverse = np.unique(sig, axis=0, return_inverse=True)
+        current[rows] = inverse.reshape(-1)
+        new_count = int(inverse.max()) + 1
+        if new_count == count:
+            break
+        count = new_count
+    return [int(c) for c in current]
+
+
+def _refine_symbolic(ex: Explored, members: list[int], cls: list[int], count: int) -> list[int]:
     while count < len(members):
         cd = ClassDiagram(ex.diagram, ex.state_of_leaf, cls)
         ids, new_count = _first_seen_ids([(cls[s], cd.remap(ex.roots[s])) for s in members])
@@ -88,6 +131,22 @@ def minimise(ex: Explored) -> Quotient:
         if new_count == count:
             break
         count = new_count
+    return cls
+
+
+def minimise(ex: Explored) -> Quotient:
+    n = len(ex.roots)
+    members = list(range(1, n) if ex.initial_free else range(n))
+    cls = [0] * n
+    ids, count = _first_seen_ids([ex.accepting[s] for s in members])
+    for s, c in zip(members, ids, strict=True):
+        cls[s] = c
+    table = _explicit_table(ex) if count < len(members) else None
+    if table is not None:
+        cls = _refine_explicit(table, members, cls, count)
+    else:
+        cls = _refine_symbolic(ex, members, cls, count)
+    count = len({cls[s] for s in members})
     rep: dict[int, int] = {}
     for s in members:
         rep.setdefault(cls[s], s)

@@ -84,32 +84,47 @@ def run_mona(program: str, timeout_s: float = MONA_TIMEOUT_S) -> str:
 _TRANSITION = re.compile(r"State (\d+): ([01X]*) -> state (\d+)")
 
 
-def parse_mona(output: str, atoms: tuple[str, ...]) -> DFA:
-    """The DFA MONA printed, started at the successor of its dummy state 0, over `atoms` (renamed back)."""
+def _read(output: str) -> tuple[list[str], set[int], dict[int, list[tuple[str, int]]]]:
     header = re.search(r"DFA for formula with free variables:([^\n]*)", output)
     accepting_line = re.search(r"Accepting states:([^\n]*)", output)
-    if header is None or accepting_line is None:
+    if header is None or accepting_line is None or "Transitions:" not in output:
         raise OracleError("unexpected MONA output: no DFA header")
-    back = {f"A{i}": a for i, a in enumerate(atoms)}
-    variables = [back[v] for v in header.group(1).split()]
-    accepting = {int(s) for s in accepting_line.group(1).split()}
     moves: dict[int, list[tuple[str, int]]] = {}
     for src, bits, dst in _TRANSITION.findall(output.split("Transitions:", 1)[1]):
         moves.setdefault(int(src), []).append((bits, int(dst)))
+    return header.group(1).split(), {int(s) for s in accepting_line.group(1).split()}, moves
+
+
+def _reachable(moves: dict[int, list[tuple[str, int]]]) -> list[int]:
+    """MONA states reachable from the successor of the dummy state 0, in breadth-first order."""
     start = moves[0][0][1]
-    number = {start: 0}
     order = [start]
-    edges: dict[tuple[int, int], list] = {}
-    i = 0
-    while i < len(order):
-        src = order[i]
-        for bits, dst in moves[src]:
-            if dst not in number:
-                number[dst] = len(order)
+    seen = {start}
+    for src in order:
+        for _, dst in moves[src]:
+            if dst not in seen:
+                seen.add(dst)
                 order.append(dst)
+    return order
+
+
+def mona_state_count(output: str) -> int:
+    """The number of states of the oracle DFA, without building it (for large outputs)."""
+    return len(_reachable(_read(output)[2]))
+
+
+def parse_mona(output: str, atoms: tuple[str, ...]) -> DFA:
+    """The DFA MONA printed, started at the successor of its dummy state 0, over `atoms` (renamed back)."""
+    names, accepting, moves = _read(output)
+    back = {f"A{i}": a for i, a in enumerate(atoms)}
+    variables = [back[v] for v in names]
+    order = _reachable(moves)
+    number = {s: i for i, s in enumerate(order)}
+    edges: dict[tuple[int, int], list] = {}
+    for src in order:
+        for bits, dst in moves[src]:
             cube = tuple(sorted((variables[k], b == "1") for k, b in enumerate(bits) if b != "X"))
             edges.setdefault((number[src], number[dst]), []).append(cube)
-        i += 1
     return DFA(
         atoms=atoms,
         num_states=len(order),

@@ -35,9 +35,19 @@ def minimal_terms(terms: Iterable[Term]) -> Dnf:
     unique.discard(_UNSAT)
     if len(unique) <= 1:
         return frozenset(unique)
+    return _antichain(unique)
+
+
+def _antichain(unique: set[Term]) -> Dnf:
+    """Drop supersets; a term can only contain a strictly shorter one, so only those are compared."""
     kept: list[Term] = []
+    shorter = 0
+    size = -1
     for term in sorted(unique, key=len):
-        if not any(k <= term for k in kept):
+        if len(term) != size:
+            size = len(term)
+            shorter = len(kept)
+        if not any(k <= term for k in kept[:shorter]):
             kept.append(term)
     return frozenset(kept)
 
@@ -53,7 +63,17 @@ def _normal_term(t: Term) -> Term:
 
 
 def dnf_or(a: Dnf, b: Dnf) -> Dnf:
-    return minimal_terms(a | b)
+    """The disjunction of two antichains (already normal, so only cross pairs can contain one another)."""
+    if len(a) > len(b):
+        a, b = b, a
+    if len(a) == 1:
+        (ta,) = a
+        if ta in b:
+            return b
+        if not any(tb <= ta for tb in b):
+            return frozenset(tb for tb in b if not ta <= tb) | a
+        return b
+    return _antichain(set(a | b))
 
 
 def dnf_and(a: Dnf, b: Dnf) -> Dnf:

@@ -90,11 +90,15 @@ class Progression:
         return found
 
     def state_root(self, dnf: Dnf) -> int:
+        """The disjunction of the terms' diagrams, combined pairwise (balanced) to keep leaves small."""
         d = self.diagram
-        out = d.false
-        for term in sorted(dnf, key=sorted):
-            out = d.disj(self.term_root(term), out)
-        return out
+        level = [self.term_root(term) for term in sorted(dnf, key=sorted)]
+        if not level:
+            return d.false
+        while len(level) > 1:
+            pairs = [d.disj(level[i], level[i + 1]) for i in range(0, len(level) - 1, 2)]
+            level = pairs + level[len(level) - len(level) % 2 :]
+        return level[0]
 
 
 def explore(
