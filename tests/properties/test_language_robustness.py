@@ -1,7 +1,7 @@
 """Robustness: mutated examples never raise; every failure is a diagnostic, and diagnostics always render.
 
-
-
+Mutations: deleted, duplicated and swapped tokens; random bytes spliced in (often not UTF-8); numbers made
+huge; objectives nested deeply. 2,400 cases in all (no DFA is built here).
 """
 
 import re
