@@ -1,0 +1,114 @@
+"""Benchmark: the LTLf → minimal DFA compiler side by side with ltlf2dfa + MONA.
+
+Run: `.venv/bin/python bench/ltlf.py [--repeats N] [--quick]`. For each formula the two tools run alternately
+(A B A B …) in this process: A is `to_dfa` (formula object → minimal DFA object with guards), B is the MONA
+process on the program ltlf2dfa generated (`mona -q -u -w`, program built beforehand, output not parsed, so
+B is the oracle's bare engine time and the comparison favours it). Printed: median [min–max] wall times,
+the median of the per-pair ratios A/B, both state counts (the oracle's from the successor of MONA's dummy
+state 0), and the language-equivalence check (product automaton, non-empty traces) where the DFAs are small
+enough to parse and compare.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+
+from agcl_dsl.ltlf import families
+from agcl_dsl.ltlf import formula as F
+from agcl_dsl.ltlf.analysis import equivalent
+from agcl_dsl.ltlf.construct import to_dfa
+from agcl_dsl.ltlf.mona import mona_program, mona_state_count, parse_mona, run_mona
+
+EQUIVALENCE_MAX_STATES = 600
+
+
+def cases(quick: bool) -> list[tuple[str, F.Formula]]:
+    out: list[tuple[str, F.Formula]] = [
+        ("F tree & F rock", F.And(F.Eventually(F.Atom("tree")), F.Eventually(F.Atom("rock")))),
+        ("pogo-stick", families.pogo_stick()),
+    ]
+    top = 8 if quick else 12
+    out += [(f"F p1 & … & F p{k}", families.eventualities(k)) for k in range(4, top + 1)]
+    out += [(f"sequence n={n}", families.sequence(n)) for n in range(4, top + 1)]
+    untils = (4, 8, 16) if quick else (4, 8, 16, 32, 64)
+    out += [(f"nested until n={n}", families.nested_until(n)) for n in untils]
+    out += [(f"G(a -> X^{k} b)", families.response(k)) for k in range(2, 9)]
+    return out
+
+
+def timed(fn: Callable[[], object]) -> tuple[float, object]:
+    start = time.perf_counter()
+    value = fn()
+    return time.perf_counter() - start, value
+
+
+def fmt(xs: list[float]) -> str:
+    return f"{statistics.median(xs) * 1000:9.2f} [{min(xs) * 1000:.2f}–{max(xs) * 1000:.2f}]"
+
+
+def machine() -> str:
+    model = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            model = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    query = ["dpkg-query", "-W", "-f=${Version}", "mona"]
+    mona = subprocess.run(query, capture_output=True, text=True).stdout
+    return (
+        f"{os.cpu_count()} cores ({model}), CPU only, Python {platform.python_version()}, "
+        f"MONA {mona or '?'}, ltlf2dfa 2.0.0"
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="small sizes only")
+    args = parser.parse_args(argv)
+    print(f"# bench/ltlf.py — {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC — {machine()}")
+    print(f"# command: {' '.join([os.path.basename(sys.executable), *sys.argv])}")
+    print("# times in ms: median [min–max] over alternating repeats; ratio = median of per-pair ours/MONA")
+    head = f"| {'formula':<22} | {'ours (ms)':>24} | {'MONA (ms)':>24} | ratio | states ours/MONA | equiv |"
+    print(head)
+    print("|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|")
+    mismatches = 0
+    for name, f in cases(args.quick):
+        atoms = tuple(sorted(F.atoms(f)))
+        program = mona_program(f, atoms)
+        ours_t: list[float] = []
+        mona_t: list[float] = []
+        dfa = output = None
+        for _ in range(args.repeats):
+            t, dfa = timed(lambda: to_dfa(f, atoms))  # noqa: B023
+            ours_t.append(t)
+            t, output = timed(lambda: run_mona(program))  # noqa: B023
+            mona_t.append(t)
+        assert dfa is not None and isinstance(output, str)
+        oracle_states = mona_state_count(output)
+        if dfa.num_states <= EQUIVALENCE_MAX_STATES:
+            same = equivalent(dfa, parse_mona(output, atoms))
+            equiv = "yes" if same else "NO"
+        else:
+            same, equiv = True, "—"
+        if not same or dfa.num_states != oracle_states:
+            mismatches += 1
+        ratio = statistics.median(a / b for a, b in zip(ours_t, mona_t, strict=True))
+        print(
+            f"| {name:<22} | {fmt(ours_t):>24} | {fmt(mona_t):>24} | {ratio:5.2f} "
+            f"| {dfa.num_states:>7} / {oracle_states:<7} | {equiv:>5} |"
+        )
+    print(f"# mismatches (state count or language): {mismatches}")
+    return 1 if mismatches else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
