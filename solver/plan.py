@@ -144,17 +144,262 @@ class Plan:
     solver: SolverInfo
 
 
+SCHEMA_FILE = Path(__file__).parent / "schema" / "plan.schema.json"
+BETA_TOL = 1e-9
+
+
+def _assignment(a: Assignment) -> dict[str, float]:
+    return {k: v for k, v in a}
+
+
+def _threshold(t: PlanThreshold) -> dict[str, Any]:
+    return {"metric": t.metric, "value": t.value, "window": t.window}
+
+
 def plan_to_json(plan: Plan) -> dict[str, Any]:
-    raise NotImplementedError  # solver issue: written with the schema
+    """The plan as JSON-able data (the form `dump_plan` writes and the schema describes)."""
+    cur = plan.curriculum
+    return {
+        "version": plan.version,
+        "task_name": plan.task_name,
+        "description": plan.description,
+        "source_file": plan.source_file,
+        "source_sha256": plan.source_sha256,
+        "seed": plan.seed,
+        "objective": plan.objective,
+        "classes": [
+            {"name": c.name, "distractor": c.distractor, "params": list(c.params)} for c in plan.classes
+        ],
+        "propositions": [{"name": p.name, "event": p.event} for p in plan.propositions],
+        "dfa": plan.dfa.to_json(),
+        "environment": {
+            "id": plan.environment.id,
+            "settings": dict(plan.environment.settings),
+            "events_per_step": plan.environment.events_per_step,
+        },
+        "observe_dfa_state": plan.observe_dfa_state,
+        "curriculum": {
+            "kind": cur.kind,
+            "jump": cur.jump,
+            "eta": cur.eta,
+            "vertices": [
+                {
+                    "id": v.id,
+                    "initial": _assignment(v.initial),
+                    "goal": _assignment(v.goal),
+                    "dfa_node": v.dfa_node,
+                    "accepting": list(v.accepting),
+                    "path": list(v.path),
+                    "sim_t": v.sim_t,
+                    "sim_g": v.sim_g,
+                    "is_target": v.is_target,
+                }
+                for v in cur.vertices
+            ],
+            "edges": [{"src": e.src, "dst": e.dst, "jump": e.jump, "beta": e.beta} for e in cur.edges],
+            "stages": [list(s) for s in cur.stages],
+        },
+        "training": {
+            "algorithm": plan.training.algorithm,
+            "threshold": _threshold(plan.training.threshold),
+            "source_threshold": _threshold(plan.training.source_threshold),
+            "budget": plan.training.budget,
+            "source_budget": plan.training.source_budget,
+            "seeds": plan.training.seeds,
+            "options": dict(plan.training.options),
+        },
+        "solver": {
+            "backend": plan.solver.backend,
+            "status": plan.solver.status,
+            "objective": plan.solver.objective,
+            "candidates": plan.solver.candidates,
+            "pruned": plan.solver.pruned,
+            "time_s": plan.solver.time_s,
+        },
+    }
+
+
+def _sorted_items(d: Mapping[str, Any]) -> tuple[tuple[str, Any], ...]:
+    return tuple(sorted(d.items()))
+
+
+def _threshold_from(d: Mapping[str, Any]) -> PlanThreshold:
+    return PlanThreshold(d["metric"], float(d["value"]), int(d["window"]))
 
 
 def plan_from_json(data: Mapping[str, Any]) -> Plan:
-    raise NotImplementedError  # solver issue: written with the schema
+    """The dataclasses of already validated plan data (`load_plan` validates first)."""
+    cur = data["curriculum"]
+    env = data["environment"]
+    tr = data["training"]
+    sv = data["solver"]
+    return Plan(
+        version=data["version"],
+        task_name=data["task_name"],
+        description=data["description"],
+        source_file=data["source_file"],
+        source_sha256=data["source_sha256"],
+        seed=int(data["seed"]),
+        objective=data["objective"],
+        classes=tuple(
+            PlanClass(c["name"], bool(c["distractor"]), tuple(c["params"])) for c in data["classes"]
+        ),
+        propositions=tuple(PlanProposition(p["name"], p["event"]) for p in data["propositions"]),
+        dfa=DFA.from_json(data["dfa"]),
+        environment=PlanEnvironment(env["id"], _sorted_items(env["settings"]), env["events_per_step"]),
+        observe_dfa_state=bool(data["observe_dfa_state"]),
+        curriculum=PlanCurriculum(
+            kind=cur["kind"],
+            jump=cur["jump"],
+            eta=None if cur["eta"] is None else float(cur["eta"]),
+            vertices=tuple(
+                Vertex(
+                    id=v["id"],
+                    initial=tuple((k, float(x)) for k, x in sorted(v["initial"].items())),
+                    goal=tuple((k, float(x)) for k, x in sorted(v["goal"].items())),
+                    dfa_node=int(v["dfa_node"]),
+                    accepting=tuple(int(a) for a in v["accepting"]),
+                    path=tuple(int(a) for a in v["path"]),
+                    sim_t=float(v["sim_t"]),
+                    sim_g=float(v["sim_g"]),
+                    is_target=bool(v["is_target"]),
+                )
+                for v in cur["vertices"]
+            ),
+            edges=tuple(
+                PlanEdge(e["src"], e["dst"], float(e["jump"]), float(e["beta"])) for e in cur["edges"]
+            ),
+            stages=tuple(tuple(s) for s in cur["stages"]),
+        ),
+        training=PlanTraining(
+            algorithm=tr["algorithm"],
+            threshold=_threshold_from(tr["threshold"]),
+            source_threshold=_threshold_from(tr["source_threshold"]),
+            budget=int(tr["budget"]),
+            source_budget=None if tr["source_budget"] is None else int(tr["source_budget"]),
+            seeds=int(tr["seeds"]),
+            options=_sorted_items(tr["options"]),
+        ),
+        solver=SolverInfo(
+            backend=sv["backend"],
+            status=sv["status"],
+            objective=float(sv["objective"]),
+            candidates=sv["candidates"],
+            pruned=sv["pruned"],
+            time_s=None if sv["time_s"] is None else float(sv["time_s"]),
+        ),
+    )
+
+
+def plan_text(plan: Plan) -> str:
+    """Canonical JSON: sorted keys, two-space indent, shortest round-trip floats, newline at the end."""
+    return (
+        json.dumps(plan_to_json(plan), sort_keys=True, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    )
 
 
 def dump_plan(plan: Plan, path: Path) -> None:
-    raise NotImplementedError  # solver issue: atomic, canonical write
+    """Write the plan atomically (temporary file in the same folder, then `os.replace`)."""
+    import os
+    import tempfile
+
+    check_integrity(plan_to_json(plan))
+    path = Path(path)
+    text = plan_text(plan)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or Path("."))
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _json_path(parts: Any) -> str:
+    out = "$"
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else f".{p}"
+    return out
+
+
+def validate_schema(data: Any) -> None:
+    """Raise PlanError at the failing JSON path when `data` does not match the plan schema."""
+    import jsonschema
+
+    schema = json.loads(SCHEMA_FILE.read_text(encoding="utf-8"))
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(data), key=lambda e: (list(map(str, e.absolute_path)), e.message))
+    if errors:
+        best = jsonschema.exceptions.best_match(errors) or errors[0]
+        raise PlanError(best.message, _json_path(best.absolute_path))
+
+
+def check_integrity(data: Mapping[str, Any]) -> None:
+    """Semantic checks the schema cannot express: vertex ids unique and known to every edge and stage, the
+    graph
+    acyclic, β summing to 1 per vertex with in-edges, stages a topological order ending with ("target",), DFA
+    nodes within the DFA."""
+    cur = data["curriculum"]
+    ids = [v["id"] for v in cur["vertices"]]
+    if len(set(ids)) != len(ids):
+        raise PlanError("vertex ids are not unique", "$.curriculum.vertices")
+    if "target" not in ids:
+        raise PlanError('no vertex has the id "target"', "$.curriculum.vertices")
+    n_states = data["dfa"]["num_states"]
+    for i, v in enumerate(cur["vertices"]):
+        for key, nodes in (("dfa_node", [v["dfa_node"]]), ("accepting", v["accepting"]), ("path", v["path"])):
+            if any(not 0 <= x < n_states for x in nodes):
+                raise PlanError(
+                    f"names a DFA state outside 0..{n_states - 1}", f"$.curriculum.vertices[{i}].{key}"
+                )
+    known = set(ids)
+    preds: dict[str, list[str]] = {v: [] for v in ids}
+    beta: dict[str, float] = {}
+    for i, e in enumerate(cur["edges"]):
+        for end in ("src", "dst"):
+            if e[end] not in known:
+                raise PlanError(f"unknown vertex {e[end]!r}", f"$.curriculum.edges[{i}].{end}")
+        preds[e["dst"]].append(e["src"])
+        beta[e["dst"]] = beta.get(e["dst"], 0.0) + e["beta"]
+    for vid, total in beta.items():
+        if abs(total - 1.0) > BETA_TOL:
+            raise PlanError(f"the β of the edges into {vid!r} sum to {total!r}, not 1", "$.curriculum.edges")
+    position: dict[str, int] = {}
+    for k, stage in enumerate(cur["stages"]):
+        for j, vid in enumerate(stage):
+            if vid not in known:
+                raise PlanError(f"unknown vertex {vid!r}", f"$.curriculum.stages[{k}][{j}]")
+            if vid in position:
+                raise PlanError(f"vertex {vid!r} appears in two stages", f"$.curriculum.stages[{k}][{j}]")
+            position[vid] = k
+    if set(position) != known:
+        missing = sorted(known - set(position))
+        raise PlanError(f"vertices {missing} are in no stage", "$.curriculum.stages")
+    if not cur["stages"] or cur["stages"][-1] != ["target"]:
+        raise PlanError('the last stage must be ["target"]', "$.curriculum.stages")
+    for i, e in enumerate(cur["edges"]):
+        if position[e["src"]] >= position[e["dst"]]:
+            raise PlanError(
+                "edge goes against the stage order (the graph has a cycle or the stages are not topological)",
+                f"$.curriculum.edges[{i}]",
+            )
 
 
 def load_plan(path: Path) -> Plan:
-    raise NotImplementedError  # solver issue: schema-validated read
+    """Read, validate (schema, then integrity) and build a plan; PlanError names the failing JSON path."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise PlanError(f"cannot read {path}: {e}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise PlanError(f"not JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+    validate_schema(data)
+    if data["version"] != PLAN_VERSION:
+        raise PlanError(
+            f"unsupported plan version {data['version']!r} (expected {PLAN_VERSION!r})", "$.version"
+        )
+    check_integrity(data)
+    return plan_from_json(data)

@@ -1,0 +1,324 @@
+"""`compile`: a checked model → its DFA → the search instance → the selected curriculum → a Plan.
+
+The curriculum kind comes from the model: `sequence` is the argmin of the mean jump over all candidates of all
+trace paths; `graph` is the sub-DAG of at most `max_tasks` source tasks (default `DEFAULT_MAX_TASKS` = 6)
+chosen
+by `solver.search.graph`. Every user-facing failure becomes an `AgclError` whose diagnostic names the cause
+and
+points at the part of the file responsible (codes E101–E106, warning W101).
+
+Vertices: a source task's id is "n<DFA node>" ("n<node>_<k>" when one node has several slots), the target's is
+"target". β of the edges into a vertex: ∝ 1/J; when some in-edges have J ≤ 0 (a zero or, with the signed paper
+score, negative jump: the limit of 1/J is unbounded), those share β equally and the others get 0.
+Stages: a vertex's stage is the length of the longest path to it from a vertex without in-edges; the target
+alone forms the last stage.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from agcl_dsl.diagnostics import AgclError, Diagnostic
+from agcl_dsl.ltlf.dfa import DFA
+from agcl_dsl.model import Model
+from solver import search
+from solver.instance import Config, Instance
+from solver.plan import (
+    PLAN_VERSION,
+    Plan,
+    PlanClass,
+    PlanCurriculum,
+    PlanEdge,
+    PlanEnvironment,
+    PlanProposition,
+    PlanThreshold,
+    PlanTraining,
+    SolverInfo,
+    Vertex,
+)
+from solver.similarity import Scorer
+from solver.tasks import TaskSpaceError, build_instance
+
+DEFAULT_MAX_TASKS = 6
+DIGITS = 12  # derived floats in the plan are rounded to this many decimals
+
+
+@dataclass(frozen=True, slots=True)
+class Compiled:
+    plan: Plan
+    model: Model
+    dfa: DFA
+    instance: Instance
+    scorer: Scorer
+    chosen: dict[str, tuple[int | None, Config]]  # vertex id → (slot, configuration); target: (None, ())
+    kept_paths: tuple[int, ...]
+    candidates_before_fraction: int
+    warnings: tuple[Diagnostic, ...]
+
+
+def _error(model: Model, code: str, message: str, key: str, *hints: str) -> AgclError:
+    return AgclError([Diagnostic(code, "error", message, model.span(key), tuple(hints))])
+
+
+def build_dfa(model: Model) -> DFA:
+    from agcl_dsl.ltlf.construct import StateLimitExceeded, to_dfa
+
+    try:
+        return to_dfa(model.objective)
+    except StateLimitExceeded as e:
+        raise _error(model, "E101", str(e), "objective") from None
+
+
+def _instance(model: Model, dfa: DFA, seed: int) -> tuple[Instance, int]:
+    from agcl_dsl.ltlf.paths import PathLimitExceeded
+
+    try:
+        inst = build_instance(model, dfa, seed)
+        full = (
+            inst if model.curriculum.candidates_fraction is None else build_instance(model, dfa, seed, False)
+        )
+    except PathLimitExceeded as e:
+        raise _error(model, "E101", str(e), "objective") from None
+    except TaskSpaceError as e:
+        if "no trace path" in str(e):
+            raise _error(
+                model,
+                "E102",
+                "the objective has no accepting trace path the environment can produce",
+                "objective",
+                "with one event per step, no sequence of events satisfies it",
+            ) from None
+        raise _error(
+            model,
+            "E103",
+            f"infeasible task space: {e}",
+            "oomdp",
+            "widen the parameter ranges or relax the propositions' `requires`",
+        ) from None
+    return inst, full.num_candidates()
+
+
+def _vertex_ids(inst: Instance) -> dict[int, str]:
+    by_node: dict[int, list[int]] = {}
+    for i, s in enumerate(inst.slots):
+        by_node.setdefault(s.node, []).append(i)
+    ids = {}
+    for node, slots in by_node.items():
+        for k, s in enumerate(slots):
+            ids[s] = f"n{node}" if len(slots) == 1 else f"n{node}_{k}"
+    return ids
+
+
+def _betas(jumps: list[float]) -> list[float]:
+    zero = [j <= 0.0 for j in jumps]
+    if any(zero):
+        share = 1.0 / sum(zero)
+        return [share if z else 0.0 for z in zero]
+    inv = [1.0 / j for j in jumps]
+    total = sum(inv)
+    return [x / total for x in inv]
+
+
+def _stages(ids: list[str], edges: list[tuple[str, str]]) -> tuple[tuple[str, ...], ...]:
+    preds: dict[str, list[str]] = {v: [] for v in ids}
+    for a, b in edges:
+        preds[b].append(a)
+    level: dict[str, int] = {}
+
+    def depth(v: str) -> int:
+        if v not in level:
+            level[v] = 1 + max((depth(p) for p in preds[v]), default=-1)
+        return level[v]
+
+    for v in ids:
+        depth(v)
+    sources = [v for v in ids if v != "target"]
+    layers = sorted({level[v] for v in sources})
+    return (*(tuple(sorted(v for v in sources if level[v] == k)) for k in layers), ("target",))
+
+
+def _r(x: float) -> float:
+    return round(float(x), DIGITS) + 0.0
+
+
+def _tie_warning(model: Model) -> Diagnostic:
+    paper = model.curriculum.jump == "paper"
+    msg = "several curricula tie for the least mean jump; the lexicographically smallest was chosen"
+    hints = (
+        (
+            "the published jump score telescopes: all intermediate tasks of a path score the same",
+            "use `jump = smooth` for a score that tells them apart",
+        )
+        if paper
+        else ("the tie-break is stated in docs/curriculum.md",)
+    )
+    return Diagnostic("W101", "warning", msg, model.span("curriculum.jump"), hints)
+
+
+def compile_model(model: Model, seed: int = 0, backend: str = "cvxpy", timed: bool = False) -> Compiled:
+    """Compile a checked model; raises AgclError for a user's mistake (nothing is written here)."""
+    start = time.perf_counter()
+    dfa = build_dfa(model)
+    inst, before = _instance(model, dfa, seed)
+    cur = model.curriculum
+    scorer = Scorer.of(inst, cur.jump)
+    ids = _vertex_ids(inst)
+    warnings: list[Diagnostic] = []
+    chosen: dict[str, tuple[int | None, Config]] = {}
+    try:
+        if cur.kind == "sequence":
+            res = search.sequence(inst, cur.jump, backend, cur.max_tasks)
+            kept = (res.path,)
+            for s, c in zip(inst.paths[res.path].slots, res.configs, strict=True):
+                chosen[ids[s]] = (s, c)
+            edge_pairs = list(zip([*chosen, "target"], [*list(chosen)[1:], "target"], strict=True))
+            objective, status, backend_name = res.score, res.status, res.backend
+            if res.tie:
+                warnings.append(_tie_warning(model))
+        else:
+            k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
+            res_g = search.graph(inst, cur.jump, cur.eta, k, cur.min_tasks, backend)
+            kept = res_g.kept
+            edge_set: set[tuple[str, str]] = set()
+            for i in kept:
+                seq = [ids[s] for s in inst.paths[i].slots] + ["target"]
+                edge_set.update(zip(seq, seq[1:], strict=False))
+            for s in sorted(res_g.configs, key=lambda s: ids[s]):
+                chosen[ids[s]] = (s, res_g.configs[s])
+            edge_pairs = sorted(edge_set)
+            objective, status, backend_name = res_g.objective, res_g.status, res_g.backend
+    except search.SearchError as e:
+        if e.reason == "eta":
+            raise _error(
+                model,
+                "E104",
+                f"η admits nothing: {e}",
+                "curriculum.eta",
+                "raise `eta`; `agclc compile --explain` prints the least mean jump",
+            ) from None
+        if e.reason == "infeasible":
+            raise _error(model, "E103", f"infeasible task space: {e}", "oomdp") from None
+        raise _error(
+            model,
+            "E105",
+            f"contradictory curriculum constraints: {e}",
+            "curriculum.max_tasks" if "max_tasks" in str(e) else "curriculum",
+        ) from None
+    chosen["target"] = (None, ())
+    elapsed = time.perf_counter() - start
+    plan = _plan(
+        model,
+        dfa,
+        inst,
+        scorer,
+        chosen,
+        edge_pairs,
+        kept,
+        seed,
+        objective,
+        status,
+        backend_name,
+        before,
+        elapsed if timed else None,
+    )
+    return Compiled(plan, model, dfa, inst, scorer, chosen, kept, before, tuple(warnings))
+
+
+def _plan(
+    model, dfa, inst, scorer, chosen, edge_pairs, kept, seed, objective, status, backend, before, time_s
+):
+    refs = [p.ref for p in inst.params]
+    first_path = inst.paths[kept[0]].nodes
+    vertices = []
+    scores = {}
+    for vid, (slot, config) in chosen.items():
+        scores[vid] = scorer.scores(slot, config)
+        sim_t, sim_g = scorer.point(slot, config)
+        if slot is None:
+            initial, goal = inst.target_initial, inst.target_goal
+            node, accepting, path = first_path[-1], tuple(sorted(dfa.accepting)), first_path
+        else:
+            s = inst.slots[slot]
+            initial, goal = config, s.goal_of(config)
+            node, accepting, path = s.node, (s.node,), s.prefix
+        vertices.append(
+            Vertex(
+                id=vid,
+                initial=tuple((r, _r(v)) for r, v in zip(refs, initial, strict=True)),
+                goal=tuple((r, _r(v)) for r, v in zip(refs, goal, strict=True)),
+                dfa_node=node,
+                accepting=accepting,
+                path=tuple(path),
+                sim_t=_r(sim_t),
+                sim_g=_r(sim_g),
+                is_target=slot is None,
+            )
+        )
+    into: dict[str, list[tuple[str, float]]] = {}
+    for a, b in edge_pairs:
+        into.setdefault(b, []).append((a, scorer.jump_between(scores[a], scores[b])))
+    edges = []
+    for b in sorted(into):
+        srcs = sorted(into[b])
+        for (a, j), beta in zip(srcs, _betas([j for _, j in srcs]), strict=True):
+            edges.append(PlanEdge(a, b, _r(j), _r(beta)))
+    # renormalise rounded β so they still sum to 1 exactly enough
+    stages = _stages([v.id for v in vertices], [(e.src, e.dst) for e in edges])
+    order = {vid: k for k, stage in enumerate(stages) for vid in stage}
+    vertices.sort(key=lambda v: (order[v.id], v.id))
+    edges.sort(key=lambda e: (order[e.dst], e.dst, e.src))
+    cur = model.curriculum
+    return Plan(
+        version=PLAN_VERSION,
+        task_name=model.name,
+        description=model.description,
+        source_file=model.source_file,
+        source_sha256=model.source_sha256,
+        seed=seed,
+        objective=_objective_text(model),
+        classes=tuple(
+            PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes
+        ),
+        propositions=tuple(PlanProposition(p.name, p.event) for p in model.propositions),
+        dfa=dfa,
+        environment=PlanEnvironment(
+            model.environment.id, model.environment.settings, model.environment.events_per_step
+        ),
+        observe_dfa_state=bool(model.environment.settings_dict().get("observe_dfa_state", True)),
+        curriculum=PlanCurriculum(cur.kind, cur.jump, cur.eta, tuple(vertices), tuple(edges), stages),
+        training=_training(model),
+        solver=SolverInfo(
+            backend,
+            status,
+            _r(objective),
+            str(inst.num_candidates()),
+            str(before - inst.num_candidates()),
+            None if time_s is None else round(time_s, 6),
+        ),
+    )
+
+
+def _objective_text(model: Model) -> str:
+    from agcl_dsl.printer import format_formula
+
+    return format_formula(model.objective)
+
+
+def _training(model: Model) -> PlanTraining:
+    t = model.training
+
+    def th(x) -> PlanThreshold:
+        return PlanThreshold(x.metric, float(x.value), int(x.window))
+
+    return PlanTraining(
+        t.algorithm, th(t.threshold), th(t.source_threshold), t.budget, t.source_budget, t.seeds, t.options
+    )
+
+
+def compile_path(path: str | Path, seed: int = 0, backend: str = "cvxpy") -> Plan:
+    """Load, check and compile a `.agcl` file; raises AgclError on a user's mistake."""
+    from agcl_dsl.frontend import load_model
+
+    return compile_model(load_model(path), seed, backend).plan

@@ -1,0 +1,145 @@
+"""The paper's Algorithm 1, literally: enumerate Ψ, score every candidate, argmin or threshold, merge into a
+DAG.
+
+It is the oracle for the tests and the baseline for the benchmarks, and it refuses instances with more than
+`EXHAUSTIVE_LIMIT` candidates (`ExhaustiveLimitError`). Tie-break of the argmin (shared with `solver.search`):
+scores within `TIE_TOL` of the best are equal; among them the lowest path index wins, then the
+lexicographically
+smallest sequence of configurations (tasks in path order, parameters in reference order).
+A task is identified by `TaskKey` = (DFA node, initial configuration, goal configuration); equal tasks of
+different candidates become one vertex when the candidates are merged. The target's key uses node −1.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from itertools import product
+
+from solver.instance import Config, Instance
+from solver.similarity import Scorer
+
+EXHAUSTIVE_LIMIT = 200_000
+TIE_TOL = 1e-9
+
+TaskKey = tuple[int, Config, Config]
+DagEdge = tuple[TaskKey, TaskKey]
+
+
+class ExhaustiveLimitError(ValueError):
+    """The instance has more candidates than the exhaustive algorithm is allowed to enumerate."""
+
+
+@dataclass(frozen=True, slots=True)
+class Choice:
+    path: int
+    configs: tuple[Config, ...]
+    score: float
+
+
+@dataclass(frozen=True, slots=True)
+class MergedDag:
+    vertices: frozenset[TaskKey]
+    edges: frozenset[DagEdge]
+    kept: int  # |T'|: the candidates with mean jump ≤ η
+
+
+def target_key(instance: Instance) -> TaskKey:
+    return (-1, instance.target_initial, instance.target_goal)
+
+
+def task_keys(instance: Instance, path: int, configs: tuple[Config, ...]) -> tuple[TaskKey, ...]:
+    slots = instance.paths[path].slots
+    keys = [
+        (instance.slots[s].node, c, instance.slots[s].goal_of(c)) for s, c in zip(slots, configs, strict=True)
+    ]
+    return (*keys, target_key(instance))
+
+
+def candidates(instance: Instance) -> Iterator[tuple[int, tuple[Config, ...]]]:
+    """Ψ: every path with every choice of one configuration per slot (lines 4–7 of Algorithm 1)."""
+    total = instance.num_candidates()
+    if total > EXHAUSTIVE_LIMIT:
+        raise ExhaustiveLimitError(
+            f"{total} candidates exceed the exhaustive algorithm's limit of {EXHAUSTIVE_LIMIT}"
+        )
+    for i, path in enumerate(instance.paths):
+        for configs in product(*(list(instance.slots[s].configs()) for s in path.slots)):
+            yield i, configs
+
+
+def score_all(instance: Instance, jump: str) -> dict[tuple[int, tuple[Config, ...]], float]:
+    """The curriculum → mean jump dictionary 𝒥 (lines 8–16)."""
+    scorer = Scorer.of(instance, jump)
+    return {(i, c): scorer.mean_jump(i, c) for i, c in candidates(instance)}
+
+
+def argmin(scores: dict[tuple[int, tuple[Config, ...]], float]) -> Choice:
+    """The sequence curriculum (lines 17–18), with the module's tie-break."""
+    best = min(scores.values())
+    tied = sorted(k for k, v in scores.items() if v <= best + TIE_TOL)
+    path, configs = tied[0]
+    return Choice(path, configs, scores[(path, configs)])
+
+
+def merge(instance: Instance, scores: dict[tuple[int, tuple[Config, ...]], float], eta: float) -> MergedDag:
+    """The graph curriculum (lines 19–22): T' = {ψ : mean jump ≤ η}, equal tasks merged."""
+    vertices: set[TaskKey] = set()
+    edges: set[DagEdge] = set()
+    kept = 0
+    for (path, configs), score in scores.items():
+        if score > eta + TIE_TOL:
+            continue
+        kept += 1
+        keys = task_keys(instance, path, configs)
+        vertices.update(keys)
+        edges.update(zip(keys, keys[1:], strict=False))
+    return MergedDag(frozenset(vertices), frozenset(edges), kept)
+
+
+def sequence(instance: Instance, jump: str) -> Choice:
+    return argmin(score_all(instance, jump))
+
+
+def eta_dag(instance: Instance, jump: str, eta: float) -> MergedDag:
+    return merge(instance, score_all(instance, jump), eta)
+
+
+@dataclass(frozen=True, slots=True)
+class SubDag:
+    kept: tuple[int, ...]
+    configs: dict[int, Config]
+    objective: float  # Σ mean jump over the kept paths
+
+
+def best_subdag(
+    instance: Instance, jump: str, eta: float | None, max_tasks: int, min_tasks: int | None = None
+) -> SubDag | None:
+    """Brute force of the max_tasks selection: every set of kept paths whose tasks (one configuration per
+    slot,
+    shared) number at most max_tasks, every configuration of those slots; most kept paths first, then least Σ
+    mean jump (ties: the first found in this enumeration order). None when no set qualifies."""
+    from itertools import combinations
+
+    scorer = Scorer.of(instance, jump)
+    limit = float("inf") if eta is None else eta
+    paths = range(len(instance.paths))
+    for size in range(len(instance.paths), 0, -1):
+        best: SubDag | None = None
+        for kept in combinations(paths, size):
+            used = sorted({s for i in kept for s in instance.paths[i].slots})
+            if len(used) > max_tasks or (min_tasks is not None and len(used) < min_tasks):
+                continue
+            for choice in product(*(list(instance.slots[s].configs()) for s in used)):
+                configs = dict(zip(used, choice, strict=True))
+                scores = [
+                    scorer.mean_jump(i, tuple(configs[s] for s in instance.paths[i].slots)) for i in kept
+                ]
+                if max(scores) > limit + TIE_TOL:
+                    continue
+                total = sum(scores)
+                if best is None or total < best.objective - TIE_TOL:
+                    best = SubDag(kept, configs, total)
+        if best is not None:
+            return best
+    return None

@@ -1,0 +1,236 @@
+"""The curriculum search as mixed-integer linear programs over one task vector per slot.
+
+Encoding of a slot's task (one per slot, shared by every path through it): each parameter with a single
+allowed
+value is a constant; one whose allowed values are consecutive integers on which both of its scores are
+affine is
+one integer variable; any other is a one-hot choice among its values. Every per-parameter score (initial and
+goal) is then affine in these variables, and so is each parameter's *rank* (the index of its value in the
+sorted
+domain, used for the lexicographic tie-break). The jump of an edge is ½ mean_p (e_t,p + e_g,p) with each e ≥
+every affine piece of the registered jump score (`solver.similarity.JUMPS`) on that parameter's score change;
+exact at the optimum because the objective pushes e down (a change that is a constant contributes a constant).
+Problems: `sequence_problem` (one path: least mean jump) and `graph_problem` (the max_tasks sub-DAG: kept-path
+binaries y, slot-use binaries u with y ≤ u ≤ Σ y, Σu ≤ K, each kept path's mean ≤ η by big-M; objective:
+most kept
+paths first, then the least total mean jump of the kept paths).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from solver.instance import Instance
+from solver.linear import INF, LinearModel
+from solver.similarity import Scorer, Scores, param_score
+
+Affine = tuple[dict[int, float], float]
+
+
+@dataclass
+class TaskEncoding:
+    slot: int | None  # None: a fixed task (the target or a path's origin)
+    t: list[Affine]  # per parameter: its score on the initial state
+    g: list[Affine]  # per parameter: its score on the goal state
+    ranks: list[tuple[dict[int, float], int]] = field(default_factory=list)  # (rank expression, domain size)
+    decode: list[tuple[tuple[float, ...], dict[int, float], str]] = field(default_factory=list)
+
+    def values(self, x: np.ndarray) -> tuple[float, ...]:
+        """The configuration chosen by solution x."""
+        out = []
+        for domain, expr, how in self.decode:
+            if how == "const":
+                out.append(domain[0])
+            elif how == "int":
+                ((v, _),) = expr.items()
+                out.append(float(round(x[v])))
+            else:
+                chosen = max(expr, key=lambda v: x[v])
+                out.append(domain[int(expr[chosen])])
+        return tuple(out)
+
+
+def _add(acc: dict[int, float], coeffs: dict[int, float], scale: float = 1.0) -> None:
+    for v, a in coeffs.items():
+        acc[v] = acc.get(v, 0.0) + scale * a
+
+
+def encode_slot(m: LinearModel, inst: Instance, slot: int) -> TaskEncoding:
+    s = inst.slots[slot]
+    enc = TaskEncoding(slot, [], [])
+    for p, dom, op in zip(inst.params, s.domains, s.goal, strict=True):
+        ft = [param_score(v, p.target, p.lo, p.hi) for v in dom]
+        fg = [param_score(op.apply(v), p.goal_target, p.lo, p.hi) for v in dom]
+        if len(dom) == 1:
+            enc.t.append(({}, ft[0]))
+            enc.g.append(({}, fg[0]))
+            enc.decode.append((dom, {}, "const"))
+            continue
+        contiguous = p.kind == "int" and bool(np.all(np.diff(dom) == 1))
+        st, sg = ft[1] - ft[0], fg[1] - fg[0]
+        affine = (
+            contiguous
+            and np.allclose(np.diff(ft), st, rtol=0, atol=1e-13)
+            and np.allclose(np.diff(fg), sg, rtol=0, atol=1e-13)
+        )
+        if affine:
+            v = m.var(dom[0], dom[-1], True)
+            enc.t.append(({v: st}, ft[0] - st * dom[0]))
+            enc.g.append(({v: sg}, fg[0] - sg * dom[0]))
+            enc.ranks.append(({v: 1.0}, len(dom)))
+            enc.decode.append((dom, {v: 1.0}, "int"))
+            continue
+        zs = [m.binary() for _ in dom]
+        m.add({z: 1.0 for z in zs}, 1.0, 1.0)
+        enc.t.append((dict(zip(zs, ft, strict=True)), 0.0))
+        enc.g.append((dict(zip(zs, fg, strict=True)), 0.0))
+        enc.ranks.append(({z: float(i) for i, z in enumerate(zs)}, len(dom)))
+        enc.decode.append((dom, {z: float(i) for i, z in enumerate(zs)}, "onehot"))
+    return enc
+
+
+def constant_encoding(scores: Scores) -> TaskEncoding:
+    """A fixed task (the target, a path's origin) from its per-parameter scores."""
+    return TaskEncoding(None, [({}, v) for v in scores[0]], [({}, v) for v in scores[1]])
+
+
+def jump_bounds(scorer: Scorer) -> tuple[float, float]:
+    """Bounds of one edge's jump over any two tasks in the search ranges (with a margin)."""
+    c = scorer.jump.component
+    n = len(scorer.r_t)
+    lo = hi = 0.0
+    for r in (*scorer.r_t, *scorer.r_g):
+        d = 1.0 if scorer.jump.normalised else r
+        lo += min(c(-d), c(0.0), c(d))
+        hi += max(c(-d), c(0.0), c(d))
+    return 0.5 * lo / n - 1e-6, 0.5 * hi / n + 1e-6
+
+
+def add_jump(m: LinearModel, scorer: Scorer, a: TaskEncoding, b: TaskEncoding) -> Affine:
+    """The jump a → b as an affine expression, with e ≥ every piece for each score change that varies."""
+    n = len(scorer.r_t)
+    expr: dict[int, float] = {}
+    const = 0.0
+    pairs = [(a.t[j], b.t[j], scorer.r_t[j]) for j in range(n)]
+    pairs += [(a.g[j], b.g[j], scorer.r_g[j]) for j in range(n)]
+    for (ea, ca), (eb, cb), r in pairs:
+        delta: dict[int, float] = {}
+        _add(delta, eb, 1.0 / r)
+        _add(delta, ea, -1.0 / r)
+        dc = (cb - ca) / r
+        if not any(delta.values()):
+            const += 0.5 * scorer.jump.component(dc) / n
+            continue
+        e = m.var(-INF, INF)
+        for slope, icpt in scorer.jump.pieces:
+            row = {e: 1.0}
+            _add(row, delta, -slope)
+            m.add(row, lo=slope * dc + icpt)
+        _add(expr, {e: 0.5 / n})
+    return expr, const
+
+
+@dataclass
+class Formulation:
+    model: LinearModel
+    tasks: dict[int | None, TaskEncoding]
+    path_jump_sums: dict[int, Affine]  # path index → Σ J along it
+    kept: dict[int, int] = field(default_factory=dict)  # path index → y variable
+    used: dict[int, int] = field(default_factory=dict)  # slot → u variable
+
+
+def _path_sums(m: LinearModel, inst: Instance, scorer: Scorer, tasks, paths) -> dict[int, Affine]:
+    edges: dict[tuple, Affine] = {}
+    sums: dict[int, Affine] = {}
+    for i in paths:
+        seq: list = [*inst.paths[i].slots, None]
+        start = scorer.origin(i)
+        if start is not None:
+            seq.insert(0, ("origin", seq[0]))
+        total: dict[int, float] = {}
+        const = 0.0
+        for a, b in zip(seq, seq[1:], strict=False):
+            if (a, b) not in edges:
+                enc_a = constant_encoding(start) if isinstance(a, tuple) else tasks[a]
+                edges[(a, b)] = add_jump(m, scorer, enc_a, tasks[b])
+            _add(total, edges[(a, b)][0])
+            const += edges[(a, b)][1]
+        sums[i] = (total, const)
+    return sums
+
+
+def sequence_problem(inst: Instance, scorer: Scorer, path: int) -> Formulation:
+    """Least mean jump over the candidates of one path."""
+    m = LinearModel()
+    tasks: dict[int | None, TaskEncoding] = {s: encode_slot(m, inst, s) for s in inst.paths[path].slots}
+    tasks[None] = constant_encoding(scorer.scores(None, ()))
+    sums = _path_sums(m, inst, scorer, tasks, [path])
+    n = inst.paths[path].num_tasks
+    m.objective = {v: a / n for v, a in sums[path][0].items()}
+    return Formulation(m, tasks, sums)
+
+
+def graph_problem(
+    inst: Instance, scorer: Scorer, eta: float, max_tasks: int, min_tasks: int | None
+) -> Formulation:
+    """The max_tasks sub-DAG: most kept paths (each mean jump ≤ η), then least total mean jump."""
+    m = LinearModel()
+    tasks: dict[int | None, TaskEncoding] = {s: encode_slot(m, inst, s) for s in range(len(inst.slots))}
+    tasks[None] = constant_encoding(scorer.scores(None, ()))
+    paths = list(range(len(inst.paths)))
+    sums = _path_sums(m, inst, scorer, tasks, paths)
+    f = Formulation(m, tasks, sums)
+    j_lo, j_hi = jump_bounds(scorer)
+    w_lo = min(j_lo, 0.0)
+    for s in range(len(inst.slots)):
+        f.used[s] = m.binary()
+    objective: dict[int, float] = {}
+    big = len(paths) * (j_hi - w_lo) + 1.0
+    for i in paths:
+        y = f.kept[i] = m.binary()
+        n = inst.paths[i].num_tasks
+        for s in set(inst.paths[i].slots):
+            m.add({y: 1.0, f.used[s]: -1.0}, hi=0.0)
+        expr, const = sums[i]
+        if np.isfinite(eta):  # Σ J ≤ η·n when kept; Σ J ≤ n·j_hi always
+            slack = n * (j_hi - eta) if j_hi > eta else 0.0
+            row = dict(expr)
+            _add(row, {y: slack})
+            m.add(row, hi=eta * n + slack - const)
+        w = m.var(w_lo, j_hi)  # w ≥ mean − M(1 − y), w ≥ w_lo·y: w = mean when kept, 0 otherwise
+        mm = j_hi - w_lo
+        row = {w: 1.0}
+        _add(row, expr, -1.0 / n)
+        _add(row, {y: -mm})
+        m.add(row, lo=-mm + const / n)
+        m.add({w: 1.0, y: -w_lo}, lo=0.0)
+        objective[w] = 1.0
+        objective[y] = -big
+    for s, u in f.used.items():
+        row = {u: 1.0}
+        _add(row, {f.kept[i]: -1.0 for i in paths if s in inst.paths[i].slots})
+        m.add(row, hi=0.0)
+    m.add({u: 1.0 for u in f.used.values()}, hi=float(max_tasks))
+    if min_tasks is not None:
+        m.add({u: 1.0 for u in f.used.values()}, lo=float(min_tasks))
+    m.objective = objective
+    return f
+
+
+def lexicographic_objective(enc: list[TaskEncoding]) -> dict[int, float] | None:
+    """Weights making Σ w·rank the lexicographic order of the configurations (tasks in order, parameters in
+    order); None when the weights would exceed 2^40 (then the caller falls back to the sum of ranks)."""
+    ranks = [r for e in enc for r in e.ranks]
+    weight = 1
+    weights = []
+    for _, size in reversed(ranks):
+        weights.append(weight)
+        weight *= size
+    if weight > 2**40:
+        return None
+    out: dict[int, float] = {}
+    for (expr, _), w in zip(ranks, reversed(weights), strict=True):
+        _add(out, expr, float(w))
+    return out

@@ -1,0 +1,94 @@
+"""The search instance: what the curriculum search works on, independent of the `.agcl` front end.
+
+`solver.tasks` builds an `Instance` from a checked model and its DFA; tests build them directly. A *slot* is
+one
+source-task family: a DFA node together with the OOMDP configurations from which one event prefix reaching
+that
+node is executable. Because every precondition and every effect bound involves one parameter, that set is a
+product of per-parameter value sets (`Slot.domains`); the goal state of a configuration x is `x` with the
+prefix's
+net effects applied (`Slot.goal`: per parameter either a constant or a shift). A trace path is a sequence of
+slots followed by the target task. A candidate ψ picks one configuration per slot of one path; it has
+len(slots) + 1 tasks (the last is the target) and len(slots) jumps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from itertools import product
+from typing import Literal
+
+Config = tuple[float, ...]  # one value per parameter, in `Instance.params` order
+
+
+@dataclass(frozen=True, slots=True)
+class ParamSpec:
+    ref: str  # "class.param"
+    kind: Literal["int", "real"]
+    lo: float  # the range the search uses (the declared range, perturbed when the model asks for noise)
+    hi: float
+    target: float  # the target's initial value
+    goal_target: float  # the target's goal value
+
+
+@dataclass(frozen=True, slots=True)
+class GoalOp:
+    """How one parameter's goal value follows from its initial x: `value` if `is_set`, else x + value."""
+
+    is_set: bool
+    value: float
+
+    def apply(self, x: float) -> float:
+        return self.value if self.is_set else x + self.value
+
+
+@dataclass(frozen=True, slots=True)
+class Slot:
+    node: int  # the DFA node the task must reach
+    prefix: tuple[int, ...]  # the DFA path ω0 … node it was first derived from
+    events: tuple[str, ...]  # the propositions along that prefix, in order
+    domains: tuple[tuple[float, ...], ...]  # allowed initial values per parameter, sorted, non-empty
+    goal: tuple[GoalOp, ...]
+
+    def size(self) -> int:
+        return math.prod(len(d) for d in self.domains)
+
+    def configs(self) -> Iterator[Config]:
+        """Every configuration, in lexicographic order."""
+        return product(*self.domains)
+
+    def goal_of(self, config: Config) -> Config:
+        return tuple(op.apply(v) for op, v in zip(self.goal, config, strict=True))
+
+    def minimal(self) -> Config:
+        return tuple(d[0] for d in self.domains)
+
+
+@dataclass(frozen=True, slots=True)
+class PathSpec:
+    nodes: tuple[int, ...]  # DFA nodes ω0 … ω_f
+    events: tuple[str, ...]  # the proposition(s) taking each edge, joined by "+" ("" for the empty letter)
+    slots: tuple[int, ...]  # slot index for each intermediate node nodes[1:-1]
+
+    @property
+    def num_tasks(self) -> int:
+        return len(self.slots) + 1
+
+
+@dataclass(frozen=True, slots=True)
+class Instance:
+    params: tuple[ParamSpec, ...]
+    slots: tuple[Slot, ...]
+    paths: tuple[PathSpec, ...]
+    target_initial: Config
+    target_goal: Config
+    accepting: tuple[int, ...]  # the DFA's accepting nodes (the target's task)
+
+    def path_candidates(self, path: PathSpec) -> int:
+        return math.prod(self.slots[s].size() for s in path.slots)
+
+    def num_candidates(self) -> int:
+        """|Ψ|: the exact number of sequence candidates over all trace paths (a Python integer)."""
+        return sum(self.path_candidates(p) for p in self.paths)

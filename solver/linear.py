@@ -1,0 +1,148 @@
+"""A small mixed-integer linear model (variables, rows, objective) and the backends that solve it.
+
+The search states its problems here once; a backend turns them into a solver call. Backends (name → what it
+can
+do): `cvxpy` builds a cvxpy problem and solves MILPs with HiGHS and LPs with Clarabel; `highs` passes the same
+matrices to HiGHS through scipy (no cvxpy import, for fast command-line runs). Both are asked for exact optima
+(zero MIP gap, tight feasibility tolerances) so that their answers agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+INF = float("inf")
+BACKENDS = ("cvxpy", "highs")
+
+
+@dataclass(frozen=True, slots=True)
+class Solution:
+    status: str  # "optimal" | "infeasible" | other solver status words
+    x: np.ndarray
+    objective: float
+    backend: str  # e.g. "cvxpy/HIGHS"
+
+
+@dataclass
+class LinearModel:
+    lb: list[float] = field(default_factory=list)
+    ub: list[float] = field(default_factory=list)
+    integer: list[bool] = field(default_factory=list)
+    rows: list[tuple[dict[int, float], float, float]] = field(default_factory=list)
+    objective: dict[int, float] = field(default_factory=dict)
+
+    def var(self, lb: float, ub: float, integer: bool = False) -> int:
+        self.lb.append(lb)
+        self.ub.append(ub)
+        self.integer.append(integer)
+        return len(self.lb) - 1
+
+    def binary(self) -> int:
+        return self.var(0.0, 1.0, True)
+
+    def add(self, coeffs: dict[int, float], lo: float = -INF, hi: float = INF) -> None:
+        """lo ≤ Σ coeffs[v]·x_v ≤ hi."""
+        self.rows.append((dict(coeffs), lo, hi))
+
+    def has_integers(self) -> bool:
+        return any(self.integer)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        from scipy.sparse import csr_matrix
+
+        data, ri, ci = [], [], []
+        for r, (coeffs, _, _) in enumerate(self.rows):
+            for v, a in coeffs.items():
+                if a != 0:
+                    data.append(a)
+                    ri.append(r)
+                    ci.append(v)
+        a = csr_matrix((data, (ri, ci)), shape=(len(self.rows), len(self.lb)))
+        lo = np.array([r[1] for r in self.rows], dtype=float)
+        hi = np.array([r[2] for r in self.rows], dtype=float)
+        c = np.zeros(len(self.lb))
+        for v, w in self.objective.items():
+            c[v] += w
+        return a, lo, hi, c
+
+
+_HIGHS_OPTIONS = {
+    "mip_rel_gap": 0.0,
+    "mip_abs_gap": 1e-10,
+    "primal_feasibility_tolerance": 1e-9,
+    "mip_feasibility_tolerance": 1e-9,
+    "random_seed": 0,
+    "threads": 1,
+    "output_flag": False,
+}
+
+
+def _solve_cvxpy(model: LinearModel) -> Solution:
+    import cvxpy as cp
+
+    a, lo, hi, c = model.matrices()
+    n = len(model.lb)
+    is_int = np.array(model.integer, dtype=bool)
+    order = np.concatenate([np.flatnonzero(is_int), np.flatnonzero(~is_int)])
+    n_int = int(is_int.sum())
+    parts = []
+    if n_int:
+        parts.append(cp.Variable(n_int, integer=True))
+    if n - n_int:
+        parts.append(cp.Variable(n - n_int))
+    x = cp.hstack(parts) if len(parts) > 1 else parts[0]
+    a, c = a[:, order], c[order]
+    lb, ub = np.array(model.lb)[order], np.array(model.ub)[order]
+    cons = []
+    for vec, op in ((lb, "ge"), (ub, "le")):
+        idx = np.flatnonzero(np.isfinite(vec))
+        if len(idx):
+            cons.append(x[idx] >= vec[idx] if op == "ge" else x[idx] <= vec[idx])
+    for vec, op in ((lo, "ge"), (hi, "le")):
+        idx = np.flatnonzero(np.isfinite(vec))
+        if len(idx):
+            expr = a[idx] @ x
+            cons.append(expr >= vec[idx] if op == "ge" else expr <= vec[idx])
+    prob = cp.Problem(cp.Minimize(c @ x), cons)
+    if n_int:
+        solver, opts = cp.HIGHS, dict(_HIGHS_OPTIONS)
+    else:
+        solver, opts = cp.CLARABEL, {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
+    prob.solve(solver=solver, **opts)
+    status = "optimal" if prob.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) else str(prob.status)
+    value = np.full(n, np.nan)
+    if x.value is not None:
+        value[order] = np.asarray(x.value, dtype=float)
+    obj = float(prob.value) if status == "optimal" else float("nan")
+    return Solution(status, value, obj, f"cvxpy/{solver}")
+
+
+def _solve_highs(model: LinearModel) -> Solution:
+    from scipy.optimize import Bounds, LinearConstraint, milp
+
+    a, lo, hi, c = model.matrices()
+    cons = [LinearConstraint(a, lo, hi)] if len(model.rows) else []
+    res = milp(
+        c,
+        integrality=np.array(model.integer, dtype=int),
+        bounds=Bounds(np.array(model.lb), np.array(model.ub)),
+        constraints=cons,
+        options={"mip_rel_gap": 0.0, "presolve": True},
+    )
+    status = "optimal" if res.status == 0 else ("infeasible" if res.status == 2 else f"status {res.status}")
+    x = np.asarray(res.x, dtype=float) if res.x is not None else np.full(len(model.lb), np.nan)
+    obj = float(res.fun) if res.status == 0 else float("nan")
+    return Solution(status, x, obj, "scipy/HIGHS")
+
+
+def solve(model: LinearModel, backend: str = "cvxpy") -> Solution:
+    if not model.lb:  # nothing to choose: every row is a constant
+        ok = all(lo <= 0.0 <= hi for _, lo, hi in model.rows)
+        return Solution("optimal" if ok else "infeasible", np.zeros(0), 0.0, "none")
+    if backend == "cvxpy":
+        return _solve_cvxpy(model)
+    if backend == "highs":
+        return _solve_highs(model)
+    raise ValueError(f"unknown backend {backend!r}; known: {', '.join(BACKENDS)}")

@@ -1,0 +1,152 @@
+"""Selection: the sequence curriculum (argmin of the mean jump) and the graph curriculum (the max_tasks
+sub-DAG).
+
+Sequence: one MILP per trace path gives its least mean jump; the best path wins (ties within `TIE_TOL`: the
+lowest index). A second MILP on that path, constrained to that optimum, picks the lexicographically smallest
+configurations — the tie-break `solver.exhaustive` states — and a third (lexicographically largest) tells
+whether
+the choice was a tie. Graph: one MILP (`solver.formulate.graph_problem`). Every score reported is recomputed
+exactly from the chosen configurations by `solver.similarity.Scorer`, never read back from a solver.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from solver.exhaustive import TIE_TOL
+from solver.formulate import Formulation, graph_problem, lexicographic_objective, sequence_problem
+from solver.instance import Config, Instance
+from solver.linear import Solution, solve
+from solver.similarity import Scorer
+
+SOLVE_TOL = 1e-7  # slack on a fixed optimum when re-solving for the tie-break (solver feasibility tolerance)
+
+
+class SearchError(ValueError):
+    """The search found nothing to return; `reason` is one of "infeasible", "eta", "constraints"."""
+
+    def __init__(self, reason: str, message: str):
+        super().__init__(message)
+        self.reason = reason
+
+
+@dataclass(frozen=True, slots=True)
+class SequenceResult:
+    path: int
+    configs: tuple[Config, ...]
+    score: float
+    tie: bool  # whether another candidate reaches the same score
+    backend: str
+    status: str
+
+
+@dataclass(frozen=True, slots=True)
+class GraphResult:
+    kept: tuple[int, ...]  # kept path indices
+    configs: dict[int, Config]  # slot → configuration, for the slots on kept paths
+    scores: dict[int, float]  # kept path → mean jump
+    objective: float  # Σ mean jump over kept paths
+    backend: str
+    status: str
+
+
+def _configs(f: Formulation, x: np.ndarray, slots: tuple[int, ...]) -> tuple[Config, ...]:
+    return tuple(f.tasks[s].values(x) for s in slots)
+
+
+def _solve_or_raise(f: Formulation, backend: str) -> Solution:
+    sol = solve(f.model, backend)
+    if sol.status != "optimal":
+        raise RuntimeError(f"solver returned {sol.status}")
+    return sol
+
+
+def _tie_break(
+    inst: Instance, f: Formulation, path: int, bound: float, backend: str, sign: float
+) -> Solution:
+    """Among configurations with mean jump ≤ bound: lexicographically smallest (sign 1) or largest (−1)."""
+    n = inst.paths[path].num_tasks
+    expr, const = f.path_jump_sums[path]
+    f.model.add({v: a / n for v, a in expr.items()}, hi=bound - const / n)
+    encs = [f.tasks[s] for s in inst.paths[path].slots]
+    weights = lexicographic_objective(encs)
+    if weights is None:
+        weights = {}
+        for e in encs:
+            for expr, size in e.ranks:
+                for v, a in expr.items():
+                    weights[v] = weights.get(v, 0.0) + a / size
+    f.model.objective = {v: sign * w for v, w in weights.items()}
+    return _solve_or_raise(f, backend)
+
+
+def sequence(
+    inst: Instance, jump: str, backend: str = "cvxpy", max_tasks: int | None = None
+) -> SequenceResult:
+    if not inst.paths:
+        raise SearchError("infeasible", "no trace path has a feasible task at every node")
+    scorer = Scorer.of(inst, jump)
+    best: tuple[float, int] | None = None
+    for i, p in enumerate(inst.paths):
+        if max_tasks is not None and len(p.slots) > max_tasks:
+            continue
+        if not p.slots:
+            score = 0.0
+        else:
+            f = sequence_problem(inst, scorer, i)
+            sol = _solve_or_raise(f, backend)
+            score = scorer.mean_jump(i, _configs(f, sol.x, p.slots))
+        if best is None or score < best[0] - TIE_TOL:
+            best = (score, i)
+    if best is None:
+        raise SearchError(
+            "constraints", f"every trace path needs more than max_tasks = {max_tasks} source tasks"
+        )
+    score, path = best
+    slots = inst.paths[path].slots
+    if not slots:
+        return SequenceResult(path, (), 0.0, False, backend, "optimal")
+    n = inst.paths[path].num_tasks
+    results = []
+    for sign in (1.0, -1.0):
+        f = sequence_problem(inst, scorer, path)
+        sol = _tie_break(inst, f, path, score + SOLVE_TOL / n, backend, sign)
+        results.append((_configs(f, sol.x, slots), sol))
+    (low, sol), (high, _) = results
+    return SequenceResult(path, low, scorer.mean_jump(path, low), low != high, sol.backend, sol.status)
+
+
+def graph(
+    inst: Instance,
+    jump: str,
+    eta: float | None,
+    max_tasks: int,
+    min_tasks: int | None = None,
+    backend: str = "cvxpy",
+) -> GraphResult:
+    if not inst.paths:
+        raise SearchError("infeasible", "no trace path has a feasible task at every node")
+    if min_tasks is not None and min_tasks > max_tasks:
+        raise SearchError("constraints", f"min_tasks = {min_tasks} exceeds max_tasks = {max_tasks}")
+    if min_tasks is not None and min_tasks > len(inst.slots):
+        raise SearchError(
+            "constraints", f"min_tasks = {min_tasks} exceeds the {len(inst.slots)} possible tasks"
+        )
+    scorer = Scorer.of(inst, jump)
+    limit = float("inf") if eta is None else float(eta)
+    f = graph_problem(inst, scorer, limit, max_tasks, min_tasks)
+    sol = solve(f.model, backend)
+    if sol.status != "optimal":
+        raise SearchError("constraints", "the curriculum constraints admit no sub-DAG")
+    kept = tuple(i for i, y in sorted(f.kept.items()) if sol.x[y] > 0.5)
+    slots = sorted({s for i in kept for s in inst.paths[i].slots})
+    configs = {s: f.tasks[s].values(sol.x) for s in slots}
+    scores = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
+    if not kept:
+        raise SearchError("eta", f"no candidate has a mean jump ≤ η = {eta}")
+    bad = [i for i, v in scores.items() if v > limit + SOLVE_TOL]
+    if bad:
+        raise RuntimeError(f"solver kept paths {bad} above η")
+    return GraphResult(kept, configs, scores, float(sum(scores.values())), sol.backend, sol.status)

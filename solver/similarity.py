@@ -1,0 +1,193 @@
+"""Similarity to the target (paper eq. 2–3) and the jump scores (eq. 1 and its non-degenerate variant).
+
+Per parameter p with target value t_p and search range [lo, hi], a value v scores
+    f_p(v) = v / t_p                      when t_p ≠ 0 (the paper's ratio),
+    f_p(v) = 1 − |v − t_p| / (hi − lo)     when t_p = 0 (the ratio is undefined; 1 at the target, falling
+                                           linearly to 0 one full range away), and 1 when hi = lo.
+sim_t(x) = mean_p f_p(x_p) over every parameter (distractors included) on initial states, sim_g the same on
+goal
+states with the target's goal values. The target scores sim_t = sim_g = 1.
+
+A jump score applies a convex piecewise-linear c (the maximum of a few affine pieces, so it is exact as linear
+constraints in a MILP) to each parameter's change of score along an edge, and averages like eq. 2–3 do:
+    J(a → b) = ½ (mean_p c(Δf_p / R_p) + mean_p c(Δf^g_p / R^g_p))
+with Δf_p the change of parameter p's score on initial states and Δf^g_p on goal states. `JUMPS` is the
+registry
+shared by this module's evaluator, by `solver.dag` and by `solver.formulate`:
+    paper   c(δ) = δ, R = 1: then J = ½(Δsim_t + Δsim_g), eq. 1 as published. Signed; along a path the sum
+            telescopes, so every choice of intermediate tasks ties.
+    smooth  c(δ) = max(−δ, the secants of δ² between a and a + 1/8 for a = 0, 1/8, …, 7/8) and R_p the range
+    of
+            f_p over the search range: a parameter moving backwards costs |δ|, forwards about δ² (never less,
+            equal at multiples of 1/8); so J stays in [0, 1], does not telescope, penalises any parameter
+            going
+            backwards and, being convex, prefers even steps. It also charges the step from the path's *origin*
+            (the minimal configuration of its first node, the easiest task reaching it: where the paper's
+            appendix starts each node's tasks) to the first task; otherwise the least jump would be a
+            curriculum that starts next to the target. A candidate with k tasks then has k jumps; mean = Σ J
+            / k.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from solver.instance import Config, Instance, ParamSpec
+
+
+def param_score(v: float, target: float, lo: float, hi: float) -> float:
+    """f_p(v): the per-parameter similarity of value v to the target value (rule in the module docstring)."""
+    if target != 0:
+        return v / target
+    if hi == lo:
+        return 1.0
+    return 1.0 - abs(v - target) / (hi - lo)
+
+
+def param_scores(values: np.ndarray, target: float, lo: float, hi: float) -> np.ndarray:
+    """`param_score` on an array of values."""
+    if target != 0:
+        return values / target
+    if hi == lo:
+        return np.ones_like(values, dtype=float)
+    return 1.0 - np.abs(values - target) / (hi - lo)
+
+
+def sim(config: Sequence[float], params: Sequence[ParamSpec], goal: bool) -> float:
+    """sim_t (goal=False: against the target's initial values) or sim_g (goal=True: its goal values)."""
+    total = 0.0
+    for v, p in zip(config, params, strict=True):
+        total += param_score(v, p.goal_target if goal else p.target, p.lo, p.hi)
+    return total / len(params)
+
+
+def score_extent(p: ParamSpec, goal: bool) -> float:
+    """R_p: how far f_p can move within the search range (1 when it cannot move, so Δ/R stays 0)."""
+    target = p.goal_target if goal else p.target
+    points = [p.lo, p.hi, target] if p.lo <= target <= p.hi else [p.lo, p.hi]
+    scores = [param_score(v, target, p.lo, p.hi) for v in points]
+    extent = max(scores) - min(scores)
+    return extent if extent > 0 else 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class JumpScore:
+    name: str
+    pieces: tuple[
+        tuple[float, float], ...
+    ]  # (slope, intercept): c(δ) = max over pieces of slope·δ + intercept
+    normalised: bool  # whether δ is Δ / R_p (the score's range) rather than Δ itself
+    from_origin: bool  # whether the step from the path's origin to its first task is charged
+    description: str
+
+    def component(self, delta: float) -> float:
+        return max(a * delta + b for a, b in self.pieces)
+
+    def components(self, delta: np.ndarray) -> np.ndarray:
+        return np.max([a * delta + b for a, b in self.pieces], axis=0)
+
+
+_H = 1 / 8
+_SECANTS = tuple((2 * a + _H, -a * (a + _H)) for a in (k * _H for k in range(8)))
+
+JUMPS: dict[str, JumpScore] = {
+    "paper": JumpScore(
+        "paper", ((1.0, 0.0),), False, False, "eq. 1 as published: ½(Δsim_t + Δsim_g), signed"
+    ),
+    "smooth": JumpScore(
+        "smooth",
+        ((-1.0, 0.0), *_SECANTS),
+        True,
+        True,
+        "½ mean_p (c(Δf_p/R_p) + c(Δf^g_p/R^g_p)), c = |δ| back, ≈ δ² forward, from the origin; in [0, 1]",
+    ),
+}
+
+
+def jump_score(name: str) -> JumpScore:
+    try:
+        return JUMPS[name]
+    except KeyError:
+        raise KeyError(f"unknown jump score {name!r}; known: {', '.join(sorted(JUMPS))}") from None
+
+
+Scores = tuple[tuple[float, ...], tuple[float, ...]]  # per-parameter scores on the initial and the goal state
+
+
+@dataclass(frozen=True, slots=True)
+class Scorer:
+    """Exact scores of tasks and candidates of one instance under one jump score."""
+
+    instance: Instance
+    jump: JumpScore
+    r_t: tuple[float, ...]  # per-parameter normalisers (1 for an unnormalised score)
+    r_g: tuple[float, ...]
+
+    @staticmethod
+    def of(instance: Instance, jump: str) -> Scorer:
+        js = jump_score(jump)
+        ps = instance.params
+        if js.normalised:
+            return Scorer(
+                instance,
+                js,
+                tuple(score_extent(p, False) for p in ps),
+                tuple(score_extent(p, True) for p in ps),
+            )
+        return Scorer(instance, js, (1.0,) * len(ps), (1.0,) * len(ps))
+
+    def scores(self, slot: int | None, config: Config) -> Scores:
+        """Per-parameter scores of a task: `config` in slot `slot`, or the target when slot is None."""
+        inst = self.instance
+        if slot is None:
+            initial, goal = inst.target_initial, inst.target_goal
+        else:
+            initial, goal = config, inst.slots[slot].goal_of(config)
+        ps = inst.params
+        return (
+            tuple(param_score(v, p.target, p.lo, p.hi) for v, p in zip(initial, ps, strict=True)),
+            tuple(param_score(v, p.goal_target, p.lo, p.hi) for v, p in zip(goal, ps, strict=True)),
+        )
+
+    def point(self, slot: int | None, config: Config) -> tuple[float, float]:
+        """(sim_t, sim_g) of a task."""
+        t, g = self.scores(slot, config)
+        return sum(t) / len(t), sum(g) / len(g)
+
+    def param_jump(self, j: int, a_t, a_g, b_t, b_g):
+        """Parameter j's share of the jump between scores a and b (floats or broadcasting arrays)."""
+        n = len(self.r_t)
+        dt = (np.asarray(b_t) - np.asarray(a_t)) / self.r_t[j]
+        dg = (np.asarray(b_g) - np.asarray(a_g)) / self.r_g[j]
+        return 0.5 * (self.jump.components(dt) + self.jump.components(dg)) / n
+
+    def jump_between(self, a: Scores, b: Scores) -> float:
+        c = self.jump.component
+        n = len(self.r_t)
+        total = 0.0
+        for j in range(n):
+            total += c((b[0][j] - a[0][j]) / self.r_t[j]) + c((b[1][j] - a[1][j]) / self.r_g[j])
+        return 0.5 * total / n
+
+    def origin(self, path: int) -> Scores | None:
+        """The scores the first jump starts from (None when the jump score charges no such step)."""
+        slots = self.instance.paths[path].slots
+        if not self.jump.from_origin or not slots:
+            return None
+        return self.scores(slots[0], self.instance.slots[slots[0]].minimal())
+
+    def candidate_jumps(self, path: int, configs: Sequence[Config]) -> tuple[float, ...]:
+        """The jumps along a candidate: [origin →] configs for the path's slots → the target."""
+        slots = self.instance.paths[path].slots
+        points = [self.scores(s, c) for s, c in zip(slots, configs, strict=True)] + [self.scores(None, ())]
+        start = self.origin(path)
+        if start is not None:
+            points.insert(0, start)
+        return tuple(self.jump_between(points[i], points[i + 1]) for i in range(len(points) - 1))
+
+    def mean_jump(self, path: int, configs: Sequence[Config]) -> float:
+        """Σ J / |ψ| (the paper's mean jump), |ψ| = number of tasks including the target."""
+        return sum(self.candidate_jumps(path, configs)) / self.instance.paths[path].num_tasks

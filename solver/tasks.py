@@ -1,0 +1,244 @@
+"""P(ω): the source tasks of every DFA node along every trace path, as a search `Instance`.
+
+For a trace path ω0 → … → ω_f and one letter per edge, walk the events in order (several in one letter: by
+proposition name). Each parameter's value after a prefix is x_p + c (after += / -=) or a constant (after =),
+so
+every `requires` condition and every "effects keep the value in range" check is a bound on one x_p (or a
+constant
+that holds or fails). The configurations from which the prefix to ω is executable are therefore a product of
+per-parameter sets: integers in [lower, upper] minus `!=` exclusions, or for a real parameter an interval
+(strict
+bounds on reals are taken as closed: a measure-zero difference). Real intervals are replaced by
+`samples_per_node` seeded values per parameter, always including the interval's lower end, so the minimal
+feasible configuration is always a candidate. The goal state of x is x with the prefix's net effects applied.
+Prefixes that reach the same node with the same net effects and the same sets share one slot (their tasks are
+the same tasks, so no candidate is lost). A path none of whose configurations can execute all its events is
+dropped.
+
+Model options realised here:
+- `noise gaussian`: each range [a, b] becomes [a − N(0, σ), b + N(0, σ)] (seeded; integers rounded),
+intersected
+  with the declared range so no task leaves what the environment accepts; the search then works from it.
+- `candidates = fraction f seed s`: each slot keeps each value of each of its parameters with probability
+  q = f^(1/D), D the largest number of free (slot, parameter) choices on one path, at least one value kept;
+  so a
+  path's candidate set shrinks by about f, and the realised count stays an exact product.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from itertools import product
+
+import numpy as np
+
+from agcl_dsl.ltlf.dfa import DFA
+from agcl_dsl.ltlf.letters import possible_letters
+from agcl_dsl.ltlf.paths import trace_paths
+from agcl_dsl.model import Condition, Model, Param
+from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
+
+LETTER_SEQUENCE_LIMIT = 20_000  # trace paths × letter choices
+
+
+class TaskSpaceError(ValueError):
+    """No configuration can execute any trace path (the message names the first node that fails)."""
+
+
+def rng_for(*parts: object) -> np.random.Generator:
+    """A generator seeded from a stable hash of `parts` (never Python's salted `hash`)."""
+    digest = hashlib.sha256("|".join(map(str, parts)).encode()).digest()
+    return np.random.default_rng(int.from_bytes(digest[:8], "little"))
+
+
+def search_ranges(model: Model) -> dict[str, tuple[float, float]]:
+    """The declared ranges, perturbed when the model has `noise gaussian`."""
+    ranges = {ref: (p.lo, p.hi) for ref, p, _ in model.params()}
+    if model.noise is None:
+        return ranges
+    rng = np.random.default_rng(model.noise.seed)
+    out = {}
+    for ref in sorted(ranges):
+        lo, hi = ranges[ref]
+        sigma = model.noise.sigma * (hi - lo) if model.noise.relative else model.noise.sigma
+        a, b = lo - rng.normal(0.0, sigma), hi + rng.normal(0.0, sigma)
+        if model.param(ref).kind == "int":
+            a, b = float(round(a)), float(round(b))
+        a, b = min(max(a, lo), hi), min(max(b, lo), hi)
+        if a > b:
+            a = b = float(round((a + b) / 2)) if model.param(ref).kind == "int" else (a + b) / 2
+        out[ref] = (a, b)
+    return out
+
+
+@dataclass
+class _Walk:
+    """The state of one prefix walk: per parameter a bound on x and the shift / constant it now holds."""
+
+    lower: dict[str, float]
+    upper: dict[str, float]
+    excluded: dict[str, set[float]] = field(default_factory=dict)
+    ops: dict[str, GoalOp] = field(default_factory=dict)
+    failed: str | None = None
+
+    def bound(self, ref: str, op: str, value: float, kind: str) -> None:
+        cur = self.ops[ref]
+        if cur.is_set:
+            if not Condition(ref, op, value).holds({ref: cur.value}):  # type: ignore[arg-type]
+                self.failed = f"{ref} {op} {value:g} fails ({ref} was set to {cur.value:g})"
+            return
+        v = value - cur.value
+        strict_step = 1.0 if kind == "int" else 0.0
+        if op in (">=", ">"):
+            lo = (math.floor(v) + 1 if kind == "int" else v) if op == ">" else v
+            self.lower[ref] = max(self.lower[ref], math.ceil(lo) if kind == "int" else lo)
+        elif op in ("<=", "<"):
+            hi = (math.ceil(v) - strict_step if kind == "int" else v) if op == "<" else v
+            self.upper[ref] = min(self.upper[ref], math.floor(hi) if kind == "int" else hi)
+        elif op == "==":
+            self.lower[ref] = max(self.lower[ref], v)
+            self.upper[ref] = min(self.upper[ref], v)
+        else:
+            self.excluded.setdefault(ref, set()).add(v)
+
+    def key(self) -> tuple:
+        return tuple(
+            (r, self.lower[r], self.upper[r], tuple(sorted(self.excluded.get(r, ()))), self.ops[r])
+            for r in sorted(self.ops)
+        )
+
+
+def _apply_letter(model: Model, walk: _Walk, letter: frozenset[str], ranges, kinds) -> None:
+    for name in sorted(letter):
+        prop = model.proposition(name)
+        for c in prop.requires:
+            walk.bound(c.param, c.op, c.value, kinds[c.param])
+        for e in prop.effects:
+            cur = walk.ops[e.param]
+            if e.op == "=":
+                walk.ops[e.param] = GoalOp(True, e.value)
+            else:
+                walk.ops[e.param] = GoalOp(cur.is_set, cur.value + (e.value if e.op == "+=" else -e.value))
+            lo, hi = ranges[e.param]
+            walk.bound(e.param, ">=", lo, kinds[e.param])
+            walk.bound(e.param, "<=", hi, kinds[e.param])
+
+
+def _domain(ref: str, param: Param, walk: _Walk, samples: int, seed_parts: tuple) -> tuple[float, ...]:
+    lo, hi = walk.lower[ref], walk.upper[ref]
+    if lo > hi:
+        return ()
+    if param.kind == "int":
+        bad = walk.excluded.get(ref, set())
+        return tuple(float(v) for v in range(int(math.ceil(lo)), int(math.floor(hi)) + 1) if v not in bad)
+    if lo == hi or samples <= 1:
+        return (float(lo),)
+    drawn = rng_for(*seed_parts, ref).uniform(lo, hi, size=samples - 1)
+    return tuple(sorted({float(lo), *(float(v) for v in drawn)}))
+
+
+def _letter_sequences(model: Model, dfa: DFA) -> list[tuple[tuple[int, ...], tuple[frozenset[str], ...]]]:
+    letters = possible_letters(dfa.atoms, model.environment.events_per_step)
+    out = []
+    for tp in trace_paths(dfa, letters):
+        for seq in product(*tp.letters):
+            out.append((tp.nodes, seq))
+            if len(out) > LETTER_SEQUENCE_LIMIT:
+                limit = LETTER_SEQUENCE_LIMIT
+                raise TaskSpaceError(
+                    f"more than {limit} (trace path, letter) sequences; simplify the objective"
+                )
+    return out
+
+
+def _subset(domain: tuple[float, ...], q: float, rng: np.random.Generator) -> tuple[float, ...]:
+    keep = tuple(v for v, r in zip(domain, rng.random(len(domain)), strict=True) if r < q)
+    return keep or domain[:1]
+
+
+def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True) -> Instance:
+    """The search instance of a checked model and its DFA (see the module docstring)."""
+    ranges = search_ranges(model)
+    refs = sorted(ranges)
+    kinds = {ref: model.param(ref).kind for ref in refs}
+    target = model.target.initial_dict()
+    cur = model.curriculum
+    slots: list[Slot] = []
+    slot_index: dict[tuple, int] = {}
+    paths: list[PathSpec] = []
+    first_failure: str | None = None
+    derived_goal: dict[str, float] | None = None
+    sequences = _letter_sequences(model, dfa)
+    for nodes, seq in sequences:
+        walk = _Walk({r: ranges[r][0] for r in refs}, {r: ranges[r][1] for r in refs})
+        walk.ops = {r: GoalOp(False, 0.0) for r in refs}
+        path_slots: list[int] = []
+        for k, letter in enumerate(seq):
+            _apply_letter(model, walk, letter, ranges, kinds)
+            if walk.failed is not None or any(walk.lower[r] > walk.upper[r] for r in refs):
+                break
+            if k == len(seq) - 1:
+                break
+            key = (nodes[k + 1], walk.key())
+            if key not in slot_index:
+                parts = ("slot", cur.seed, seed, key)
+                domains = tuple(_domain(r, model.param(r), walk, cur.samples_per_node, parts) for r in refs)
+                if any(not d for d in domains):
+                    walk.failed = "no value is left for " + ", ".join(
+                        r for r, d in zip(refs, domains, strict=True) if not d
+                    )
+                    break
+                events = tuple("+".join(sorted(x)) for x in seq[: k + 1])
+                slot_index[key] = len(slots)
+                slots.append(
+                    Slot(nodes[k + 1], nodes[: k + 2], events, domains, tuple(walk.ops[r] for r in refs))
+                )
+            path_slots.append(slot_index[key])
+        else:  # pragma: no cover - the loop always breaks at the last letter
+            pass
+        ok = walk.failed is None and all(walk.lower[r] <= walk.upper[r] for r in refs)
+        ok = ok and len(path_slots) == len(seq) - 1
+        if not ok:
+            if first_failure is None:
+                where = nodes[len(path_slots) + 1]
+                first_failure = f"node {where} along {' → '.join(map(str, nodes))}" + (
+                    f": {walk.failed}" if walk.failed else ""
+                )
+            continue
+        if derived_goal is None:
+            derived_goal = {r: walk.ops[r].apply(target[r]) for r in refs}
+        paths.append(PathSpec(nodes, tuple("+".join(sorted(x)) for x in seq), tuple(path_slots)))
+    if not sequences:
+        raise TaskSpaceError("no trace path reaches acceptance")
+    if not paths:
+        raise TaskSpaceError(f"no configuration within the ranges executes any trace path ({first_failure})")
+    goal = dict(derived_goal or {})
+    if model.target.goal is not None:
+        goal.update(dict(model.target.goal))
+    if fraction and cur.candidates_fraction is not None and cur.candidates_fraction < 1.0:
+        slots = _fraction(slots, paths, cur.candidates_fraction, cur.candidates_seed)
+    params = tuple(
+        ParamSpec(r, kinds[r], ranges[r][0], ranges[r][1], float(target[r]), float(goal[r])) for r in refs
+    )
+    return Instance(
+        params,
+        tuple(slots),
+        tuple(paths),
+        tuple(float(target[r]) for r in refs),
+        tuple(float(goal[r]) for r in refs),
+        tuple(sorted(dfa.accepting)),
+    )
+
+
+def _fraction(slots: list[Slot], paths: list[PathSpec], f: float, seed: int) -> list[Slot]:
+    free = max(sum(sum(len(d) > 1 for d in slots[s].domains) for s in p.slots) for p in paths)
+    if free == 0:
+        return slots
+    q = f ** (1.0 / free)
+    out = []
+    for i, s in enumerate(slots):
+        rng = rng_for("fraction", seed, i)
+        out.append(Slot(s.node, s.prefix, s.events, tuple(_subset(d, q, rng) for d in s.domains), s.goal))
+    return out
