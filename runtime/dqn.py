@@ -61,7 +61,8 @@ class DQNConfig:
         for key, value in options.items():
             default = getattr(cls(), key)
             if isinstance(default, tuple):
-                values[key] = tuple(int(v) for v in value)
+                parts = value.replace("x", ",").split(",") if isinstance(value, str) else value
+                values[key] = tuple(int(v) for v in parts)  # "64,64", "64x64" or a list
             elif isinstance(default, bool):
                 values[key] = bool(value)
             else:

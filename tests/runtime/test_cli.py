@@ -20,7 +20,7 @@ from runtime.results import results_schema
 from tests.runtime.compiled import write_plan
 
 BUDGET = "6000"
-OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": [16, 16], "num_envs": 8}
+OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_envs": 8}
 
 
 @pytest.fixture(scope="module")
