@@ -1,12 +1,12 @@
 """Benchmark: the LTLf → minimal DFA compiler side by side with ltlf2dfa + MONA.
 
-Run: `.venv/bin/python bench/ltlf.py [--repeats N] [--quick]`. For each formula the two tools run alternately
-(A B A B …) in this process: A is `to_dfa` (formula object → minimal DFA object with guards), B is the MONA
-process on the program ltlf2dfa generated (`mona -q -u -w`, program built beforehand, output not parsed, so
-B is the oracle's bare engine time and the comparison favours it). Printed: median [min–max] wall times,
-the median of the per-pair ratios A/B, both state counts (the oracle's from the successor of MONA's dummy
-state 0), and the language-equivalence check (product automaton, non-empty traces) where the DFAs are small
-enough to parse and compare.
+Run: `.venv/bin/python bench/ltlf.py [--repeats N] [--quick]`. For each formula the tools run alternately
+(A B A B …) in this process. A is `to_dfa` (formula object → minimal DFA object with guards). B is the oracle:
+ltlf2dfa parses the formula and writes the MONA program, then the MONA process runs (`mona -q -u -w`); its
+output is not parsed inside the timing. Printed: median [min–max] wall times of A, of the MONA process alone
+(the comparison most favourable to the oracle) and of ltlf2dfa + MONA; the medians of the per-pair ratios;
+both state counts (the oracle's from the successor of MONA's dummy state 0); and the language-equivalence
+check (product automaton, non-empty traces) where the DFAs are small enough to parse and compare.
 """
 
 from __future__ import annotations
@@ -76,22 +76,30 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     print(f"# bench/ltlf.py — {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC — {machine()}")
     print(f"# command: {' '.join([os.path.basename(sys.executable), *sys.argv])}")
-    print("# times in ms: median [min–max] over alternating repeats; ratio = median of per-pair ours/MONA")
-    head = f"| {'formula':<22} | {'ours (ms)':>24} | {'MONA (ms)':>24} | ratio | states ours/MONA | equiv |"
+    print("# times in ms: median [min–max] over alternating repeats; ratio = median of per-pair ours/oracle")
+    head = (
+        f"| {'formula':<20} | {'ours (ms)':>26} | {'MONA process (ms)':>26} | ratio "
+        f"| {'ltlf2dfa+MONA (ms)':>26} | ratio | states ours / oracle | equiv |"
+    )
     print(head)
-    print("|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|")
+    print("|" + "|".join("-" * len(c) for c in head.split("|")[1:-1]) + "|")
     mismatches = 0
+    warm_up = cases(True)[0][1]  # ltlf2dfa builds its parser on first use; keep that out of the timings
+    run_mona(mona_program(warm_up, tuple(sorted(F.atoms(warm_up)))))
+    to_dfa(warm_up)
     for name, f in cases(args.quick):
         atoms = tuple(sorted(F.atoms(f)))
-        program = mona_program(f, atoms)
         ours_t: list[float] = []
         mona_t: list[float] = []
+        full_t: list[float] = []
         dfa = output = None
         for _ in range(args.repeats):
             t, dfa = timed(lambda: to_dfa(f, atoms))  # noqa: B023
             ours_t.append(t)
+            t_program, program = timed(lambda: mona_program(f, atoms))  # noqa: B023
             t, output = timed(lambda: run_mona(program))  # noqa: B023
             mona_t.append(t)
+            full_t.append(t_program + t)
         assert dfa is not None and isinstance(output, str)
         oracle_states = mona_state_count(output)
         if dfa.num_states <= EQUIVALENCE_MAX_STATES:
@@ -101,10 +109,11 @@ def main(argv: list[str] | None = None) -> int:
             same, equiv = True, "—"
         if not same or dfa.num_states != oracle_states:
             mismatches += 1
-        ratio = statistics.median(a / b for a, b in zip(ours_t, mona_t, strict=True))
+        r_mona = statistics.median(a / b for a, b in zip(ours_t, mona_t, strict=True))
+        r_full = statistics.median(a / b for a, b in zip(ours_t, full_t, strict=True))
         print(
-            f"| {name:<22} | {fmt(ours_t):>24} | {fmt(mona_t):>24} | {ratio:5.2f} "
-            f"| {dfa.num_states:>7} / {oracle_states:<7} | {equiv:>5} |"
+            f"| {name:<20} | {fmt(ours_t):>26} | {fmt(mona_t):>26} | {r_mona:5.2f} | {fmt(full_t):>26} "
+            f"| {r_full:5.2f} | {dfa.num_states:>9} / {oracle_states:<8} | {equiv:>5} |"
         )
     print(f"# mismatches (state count or language): {mismatches}")
     return 1 if mismatches else 0

@@ -13,6 +13,7 @@ on non-empty traces, to an accepting state it was merged with (docs/dfa.md).
 
 from __future__ import annotations
 
+from operator import itemgetter
 from typing import NoReturn
 
 from agcl_dsl.ltlf.dfa import DFA, Edge
@@ -65,7 +66,9 @@ def _numbered(q: Quotient, atoms: tuple[str, ...]) -> DFA:
     edges: list[Edge] = []
     for c in order:
         src = number[c]
-        edges.extend(Edge(src, d, g) for d, g in sorted((number[dst], g) for dst, g in guards[c]))
+        pairs = [(number[dst], g) for dst, g in guards[c]]
+        pairs.sort(key=itemgetter(0))
+        edges.extend([Edge(src, d, g) for d, g in pairs])
     return DFA(
         atoms=atoms,
         num_states=len(order),

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -63,7 +64,14 @@ def mona_program(f: F.Formula, atoms: tuple[str, ...]) -> str:
     from ltlf2dfa.parser.ltlf import LTLfParser
 
     names = {a: f"a{i}" for i, a in enumerate(atoms)}
-    return MonaProgram(LTLfParser()(ltlf2dfa_syntax(f, names))).mona_program()
+    text = ltlf2dfa_syntax(f, names)
+    # ltlf2dfa's parser and encoder recurse once per parenthesis level
+    previous = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(previous, 50 * len(text) + 1000))
+    try:
+        return MonaProgram(LTLfParser()(text)).mona_program()
+    finally:
+        sys.setrecursionlimit(previous)
 
 
 def run_mona(program: str, timeout_s: float = MONA_TIMEOUT_S) -> str:
