@@ -25,6 +25,7 @@ from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.model import Model
 from solver import search
 from solver.instance import Config, Instance
+from solver.linear import DEFAULT_BACKEND
 from solver.plan import (
     PLAN_VERSION,
     Plan,
@@ -54,6 +55,7 @@ class Compiled:
     scorer: Scorer
     chosen: dict[str, tuple[int | None, Config]]  # vertex id → (slot, configuration); target: (None, ())
     kept_paths: tuple[int, ...]
+    tie: bool  # sequence: another candidate reaches the same least mean jump
     candidates_before_fraction: int
     warnings: tuple[Diagnostic, ...]
 
@@ -144,20 +146,17 @@ def _r(x: float) -> float:
 
 
 def _tie_warning(model: Model) -> Diagnostic:
-    paper = model.curriculum.jump == "paper"
     msg = "several curricula tie for the least mean jump; the lexicographically smallest was chosen"
     hints = (
-        (
-            "the published jump score telescopes: all intermediate tasks of a path score the same",
-            "use `jump = smooth` for a score that tells them apart",
-        )
-        if paper
-        else ("the tie-break is stated in docs/curriculum.md",)
+        "the published jump score telescopes: all intermediate tasks of a path score the same",
+        "use `jump = smooth` for a score that tells them apart",
     )
     return Diagnostic("W101", "warning", msg, model.span("curriculum.jump"), hints)
 
 
-def compile_model(model: Model, seed: int = 0, backend: str = "cvxpy", timed: bool = False) -> Compiled:
+def compile_model(
+    model: Model, seed: int = 0, backend: str = DEFAULT_BACKEND, timed: bool = False
+) -> Compiled:
     """Compile a checked model; raises AgclError for a user's mistake (nothing is written here)."""
     start = time.perf_counter()
     dfa = build_dfa(model)
@@ -175,7 +174,8 @@ def compile_model(model: Model, seed: int = 0, backend: str = "cvxpy", timed: bo
                 chosen[ids[s]] = (s, c)
             edge_pairs = list(zip([*chosen, "target"], [*list(chosen)[1:], "target"], strict=True))
             objective, status, backend_name = res.score, res.status, res.backend
-            if res.tie:
+            tie = res.tie
+            if tie and cur.jump == "paper":
                 warnings.append(_tie_warning(model))
         else:
             k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
@@ -189,6 +189,12 @@ def compile_model(model: Model, seed: int = 0, backend: str = "cvxpy", timed: bo
                 chosen[ids[s]] = (s, res_g.configs[s])
             edge_pairs = sorted(edge_set)
             objective, status, backend_name = res_g.objective, res_g.status, res_g.backend
+            # the paper score telescopes: a kept path's mean depends on its first task only
+            tie = cur.jump == "paper" and any(
+                inst.slots[s].size() > 1 for i in kept for s in inst.paths[i].slots[1:]
+            )
+            if tie:
+                warnings.append(_tie_warning(model))
     except search.SearchError as e:
         if e.reason == "eta":
             raise _error(
@@ -223,7 +229,7 @@ def compile_model(model: Model, seed: int = 0, backend: str = "cvxpy", timed: bo
         before,
         elapsed if timed else None,
     )
-    return Compiled(plan, model, dfa, inst, scorer, chosen, kept, before, tuple(warnings))
+    return Compiled(plan, model, dfa, inst, scorer, chosen, kept, tie, before, tuple(warnings))
 
 
 def _plan(
@@ -317,7 +323,7 @@ def _training(model: Model) -> PlanTraining:
     )
 
 
-def compile_path(path: str | Path, seed: int = 0, backend: str = "cvxpy") -> Plan:
+def compile_path(path: str | Path, seed: int = 0, backend: str = DEFAULT_BACKEND) -> Plan:
     """Load, check and compile a `.agcl` file; raises AgclError on a user's mistake."""
     from agcl_dsl.frontend import load_model
 

@@ -4,11 +4,17 @@ The search states its problems here once; a backend turns them into a solver cal
 can
 do): `cvxpy` builds a cvxpy problem and solves MILPs with HiGHS and LPs with Clarabel; `highs` passes the same
 matrices to HiGHS through scipy (no cvxpy import, for fast command-line runs). Both are asked for exact optima
-(zero MIP gap, tight feasibility tolerances) so that their answers agree.
+(zero MIP gap, tight feasibility tolerances) so that their answers agree. The default is `highs`: importing
+cvxpy alone takes about 1.5 s here, and both backends give the same plans (tested), apart from the backend
+name.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -79,6 +85,21 @@ _HIGHS_OPTIONS = {
 }
 
 
+@contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence file descriptor 1 (HiGHS prints a banner from C++ when cvxpy creates it)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _solve_cvxpy(model: LinearModel) -> Solution:
     import cvxpy as cp
 
@@ -110,7 +131,8 @@ def _solve_cvxpy(model: LinearModel) -> Solution:
         solver, opts = cp.HIGHS, dict(_HIGHS_OPTIONS)
     else:
         solver, opts = cp.CLARABEL, {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
-    prob.solve(solver=solver, **opts)
+    with _quiet_stdout():
+        prob.solve(solver=solver, **opts)
     status = "optimal" if prob.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) else str(prob.status)
     value = np.full(n, np.nan)
     if x.value is not None:
@@ -137,7 +159,10 @@ def _solve_highs(model: LinearModel) -> Solution:
     return Solution(status, x, obj, "scipy/HIGHS")
 
 
-def solve(model: LinearModel, backend: str = "cvxpy") -> Solution:
+DEFAULT_BACKEND = "highs"
+
+
+def solve(model: LinearModel, backend: str = DEFAULT_BACKEND) -> Solution:
     if not model.lb:  # nothing to choose: every row is a constant
         ok = all(lo <= 0.0 <= hi for _, lo, hi in model.rows)
         return Solution("optimal" if ok else "infeasible", np.zeros(0), 0.0, "none")

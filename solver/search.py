@@ -18,7 +18,7 @@ import numpy as np
 from solver.exhaustive import TIE_TOL
 from solver.formulate import Formulation, graph_problem, lexicographic_objective, sequence_problem
 from solver.instance import Config, Instance
-from solver.linear import Solution, solve
+from solver.linear import DEFAULT_BACKEND, Solution, solve
 from solver.similarity import Scorer
 
 SOLVE_TOL = 1e-7  # slack on a fixed optimum when re-solving for the tie-break (solver feasibility tolerance)
@@ -83,7 +83,7 @@ def _tie_break(
 
 
 def sequence(
-    inst: Instance, jump: str, backend: str = "cvxpy", max_tasks: int | None = None
+    inst: Instance, jump: str, backend: str = DEFAULT_BACKEND, max_tasks: int | None = None
 ) -> SequenceResult:
     if not inst.paths:
         raise SearchError("infeasible", "no trace path has a feasible task at every node")
@@ -124,7 +124,7 @@ def graph(
     eta: float | None,
     max_tasks: int,
     min_tasks: int | None = None,
-    backend: str = "cvxpy",
+    backend: str = DEFAULT_BACKEND,
 ) -> GraphResult:
     if not inst.paths:
         raise SearchError("infeasible", "no trace path has a feasible task at every node")

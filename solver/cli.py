@@ -1,0 +1,90 @@
+"""`agclc` with the solver's `compile` subcommand added to the front end's commands (`agcl_dsl.cli`).
+
+    agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
+                  [--backend cvxpy|highs] [--time]
+The plan is written atomically and only after everything succeeded; `--emit` prints a drawing (or the plan's
+JSON) to standard output; `--explain` prints the account of `solver.explain` to standard output. User mistakes
+exit 2 with a diagnostic and write nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from agcl_dsl.cli import EXIT_OK, EXIT_USER, Command
+from agcl_dsl.cli import main as agclc_main
+from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
+from solver.linear import BACKENDS, DEFAULT_BACKEND
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", type=Path, help="the .agcl file")
+    p.add_argument("-o", "--output", type=Path, help="where to write plan.json (folders are created)")
+    p.add_argument(
+        "--emit", choices=("dot", "svg", "json"), help="print the DFA and curriculum (dot/svg) or the plan"
+    )
+    p.add_argument("--explain", action="store_true", help="print how the curriculum was chosen")
+    p.add_argument("--seed", type=int, default=0, help="seed of sampling, noise and subsets (default 0)")
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default=DEFAULT_BACKEND,
+        help=f"MILP/LP backend (default {DEFAULT_BACKEND})",
+    )
+    p.add_argument("--time", action="store_true", help="record the search's wall time in the plan")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from agcl_dsl.frontend import load_model
+    from solver.compile import compile_model
+    from solver.plan import dump_plan, plan_text
+    from solver.render import RenderError, plan_dot, plan_svg
+
+    model = load_model(args.file)
+    compiled = compile_model(model, args.seed, args.backend, args.time)
+    if compiled.warnings:
+        print(render_all(compiled.warnings), file=sys.stderr)
+    plan = compiled.plan
+    emitted = None
+    if args.emit == "dot":
+        emitted = plan_dot(plan)
+    elif args.emit == "svg":
+        try:
+            emitted = plan_svg(plan)
+        except RenderError as e:
+            raise AgclError([Diagnostic("E106", "error", str(e), None)]) from None
+    elif args.emit == "json":
+        emitted = plan_text(plan)
+    if args.output is not None:
+        try:
+            args.output.parent.mkdir(parents=True, exist_ok=True)
+            dump_plan(plan, args.output)
+        except OSError as e:
+            raise AgclError(
+                [Diagnostic("E106", "error", f"cannot write {args.output}: {e.strerror}", None)]
+            ) from None
+    if args.explain:
+        from solver.explain import explain
+
+        sys.stdout.write(explain(compiled))
+    if emitted is not None:
+        sys.stdout.write(emitted)
+    if args.output is not None and not args.explain:
+        n = len(plan.curriculum.vertices)
+        print(f"{args.output}: {plan.curriculum.kind} curriculum, {n} tasks", file=sys.stderr)
+    return EXIT_OK
+
+
+COMPILE = Command("compile", "compute a task's curriculum and write plan.json", _arguments, _run)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return agclc_main(argv, extra_commands=(COMPILE,))
+
+
+__all__ = ["COMPILE", "EXIT_USER", "main"]
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""`--explain`: a readable account of a compiled curriculum — the counts, the chosen tasks, every edge's
+sim_t, sim_g, jump and β, the kept trace paths and their mean jumps, and the η-DAG the threshold admits."""
+
+from __future__ import annotations
+
+from solver import dag
+from solver.compile import DEFAULT_MAX_TASKS, Compiled
+
+
+def _config_text(refs: list[str], values: tuple[float, ...]) -> str:
+    return ", ".join(f"{r}={v:g}" for r, v in zip(refs, values, strict=True))
+
+
+def _product_text(sizes: list[int]) -> str:
+    return " × ".join(map(str, sizes)) if sizes else "1"
+
+
+def explain(c: Compiled) -> str:
+    plan, inst, model = c.plan, c.instance, c.model
+    cur = model.curriculum
+    refs = [p.ref for p in inst.params]
+    lines = [f"task {plan.task_name}: {cur.kind} curriculum, jump = {cur.jump}"]
+    if cur.kind == "graph":
+        k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
+        default = "" if cur.max_tasks is not None else " (default)"
+        lines[0] += f", η = {cur.eta if cur.eta is not None else '∞ (unset)'}, max_tasks = {k}{default}"
+    lines.append(
+        f"DFA: {c.dfa.num_states} states, accepting {sorted(c.dfa.accepting)}; {len(inst.paths)} trace paths"
+        f" with feasible tasks, {len(inst.slots)} source-task slots"
+    )
+    lines.append("")
+    lines.append("candidates (one task per node along a path; |P| = configurations per slot):")
+    for i, p in enumerate(inst.paths):
+        sizes = [inst.slots[s].size() for s in p.slots]
+        events = " ".join(p.events)
+        lines.append(
+            f"  path {i}: {' → '.join(map(str, p.nodes))} ({events}): {_product_text(sizes)}"
+            f" = {inst.path_candidates(p)}"
+        )
+    lines.append(f"  considered: {inst.num_candidates()}")
+    pruned = c.candidates_before_fraction - inst.num_candidates()
+    why = "candidates = fraction" if cur.candidates_fraction is not None else "candidates = all: none"
+    lines.append(f"  pruned: {pruned} ({why})")
+    best = dag.best_score(inst, cur.jump)
+    lines.append(f"  least mean jump over all candidates: {best:.6f}")
+    if cur.kind == "graph":
+        eta = float("inf") if cur.eta is None else cur.eta
+        size = dag.count_eta_dag(inst, cur.jump, eta)
+        bound = "" if size.edges_exact else "at most "
+        lines.append(
+            f"  η-DAG (every candidate with mean jump ≤ η, equal tasks merged): {size.vertices} vertices,"
+            f" {bound}{size.edges} edges"
+        )
+    lines.append("")
+    lines.append("tasks:")
+    for v in plan.curriculum.vertices:
+        slot, config = c.chosen[v.id]
+        if slot is None:
+            what = "target"
+            config = inst.target_initial
+        else:
+            what = "after " + " ".join(inst.slots[slot].events)
+        lines.append(f"  {v.id:8s} DFA node {v.dfa_node} ({what}); sim_t {v.sim_t:.4f}, sim_g {v.sim_g:.4f}")
+        lines.append(f"           initial: {_config_text(refs, config)}")
+    lines.append("")
+    lines.append("edges (jump J, transfer weight β):")
+    sims = {v.id: v for v in plan.curriculum.vertices}
+    for e in plan.curriculum.edges:
+        a, b = sims[e.src], sims[e.dst]
+        lines.append(
+            f"  {e.src:8s} → {e.dst:8s} sim_t {a.sim_t:.4f} → {b.sim_t:.4f},"
+            f" sim_g {a.sim_g:.4f} → {b.sim_g:.4f},"
+            f" J {e.jump:.6f}, β {e.beta:.4f}"
+        )
+    lines.append("")
+    lines.append(
+        "kept trace paths (mean jump = Σ J / tasks, the origin step included when the score charges it):"
+    )
+    ids = {s: vid for vid, (s, _) in c.chosen.items() if s is not None}
+    for i in c.kept_paths:
+        p = inst.paths[i]
+        configs = tuple(c.chosen[ids[s]][1] for s in p.slots)
+        seq = " → ".join([*(ids[s] for s in p.slots), "target"])
+        lines.append(f"  path {i}: {seq}: mean jump {c.scorer.mean_jump(i, configs):.6f}")
+    if c.tie:
+        lines.append("  (other candidates tie with this one; the lexicographically smallest was chosen)")
+    lines.append("")
+    lines.append(f"stages: {' | '.join(', '.join(s) for s in plan.curriculum.stages)}")
+    sv = plan.solver
+    lines.append(f"solver: {sv.backend}, {sv.status}, objective {sv.objective:.6f}")
+    return "\n".join(lines) + "\n"
