@@ -197,12 +197,15 @@ def compile_model(
                 warnings.append(_tie_warning(model))
     except search.SearchError as e:
         if e.reason == "eta":
+            from solver.dag import best_score
+
+            least = best_score(inst, cur.jump)
             raise _error(
                 model,
                 "E104",
                 f"η admits nothing: {e}",
                 "curriculum.eta",
-                "raise `eta`; `agclc compile --explain` prints the least mean jump",
+                f"the least mean jump of any candidate is {least:.6f}; η must be at least that",
             ) from None
         if e.reason == "infeasible":
             raise _error(model, "E103", f"infeasible task space: {e}", "oomdp") from None

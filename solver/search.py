@@ -145,6 +145,10 @@ def graph(
     configs = {s: f.tasks[s].values(sol.x) for s in slots}
     scores = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
     if not kept:
+        if all(len(set(p.slots)) > max_tasks for p in inst.paths):
+            raise SearchError(
+                "constraints", f"every trace path needs more than max_tasks = {max_tasks} source tasks"
+            )
         raise SearchError("eta", f"no candidate has a mean jump ≤ η = {eta}")
     bad = [i for i, v in scores.items() if v > limit + SOLVE_TOL]
     if bad:

@@ -112,6 +112,7 @@ class _Walk:
 
 def _apply_letter(model: Model, walk: _Walk, letter: frozenset[str], ranges, kinds) -> None:
     for name in sorted(letter):
+        before = (dict(walk.lower), dict(walk.upper))
         prop = model.proposition(name)
         for c in prop.requires:
             walk.bound(c.param, c.op, c.value, kinds[c.param])
@@ -124,6 +125,14 @@ def _apply_letter(model: Model, walk: _Walk, letter: frozenset[str], ranges, kin
             lo, hi = ranges[e.param]
             walk.bound(e.param, ">=", lo, kinds[e.param])
             walk.bound(e.param, "<=", hi, kinds[e.param])
+        empty = [r for r in walk.lower if walk.lower[r] > walk.upper[r]]
+        if empty and walk.failed is None:
+            r = empty[0]
+            walk.failed = (
+                f"no initial {r} in [{before[0][r]:g}, {before[1][r]:g}] lets proposition {name!r}"
+                f" happen here (it would need {walk.lower[r]:g} ≤ {r} ≤ {walk.upper[r]:g})"
+            )
+            return
 
 
 def _domain(ref: str, param: Param, walk: _Walk, samples: int, seed_parts: tuple) -> tuple[float, ...]:
