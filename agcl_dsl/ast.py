@@ -270,6 +270,14 @@ class Document:
     span: Span
 
 
+@dataclass(frozen=True, slots=True)
+class Comment:
+    """A `// …` or `/* … */` comment, as written (not part of the tree; the printer keeps it)."""
+
+    text: str
+    span: Span
+
+
 N = TypeVar("N")
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from agcl_dsl import __version__
 from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
 from agcl_dsl.frontend import check_file, load_model
-from agcl_dsl.parser import parse_document
+from agcl_dsl.parser import parse_document, scan_comments
 from agcl_dsl.printer import format_document
 
 EXIT_OK, EXIT_DIFFERS, EXIT_USER, EXIT_INTERNAL = 0, 1, 2, 70
@@ -61,7 +61,7 @@ def _fmt(args: argparse.Namespace) -> int:
     doc, diagnostics = parse_document(text, str(args.file))
     if doc is None or diagnostics:
         raise AgclError(diagnostics)
-    canonical = format_document(doc)
+    canonical = format_document(doc, scan_comments(text, str(args.file)))
     if args.check:
         if canonical != text:
             print(f"{args.file}: not in canonical form (run `agclc fmt {args.file}`)", file=sys.stderr)

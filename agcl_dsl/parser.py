@@ -71,6 +71,49 @@ def parse_formula(text: str, file: str = "<formula>") -> tuple[ast.FormulaNode |
 _EMPTY_HINTS = ('a task file starts with `task <name> "<description>"`; see docs/language.md',)
 
 
+def scan_comments(text: str, file: str = "") -> tuple[ast.Comment, ...]:
+    """Every comment of `text` in order (strings are skipped: a `//` inside quotes is not a comment).
+
+    A block comment's later lines are kept relative to its first line's indentation."""
+    comments: list[ast.Comment] = []
+    i, line, line_start = 0, 1, 0
+    while i < len(text):
+        ch = text[i]
+        if ch == "\n":
+            line, line_start = line + 1, i + 1
+            i += 1
+        elif ch == '"':
+            i = _string_end(text, i)
+        elif text.startswith("//", i) or text.startswith("/*", i):
+            block = text[i + 1] == "*"
+            close = text.find("*/", i + 2) if block else text.find("\n", i)
+            end = len(text) if close < 0 else close + (2 if block else 0)
+            body = text[i:end].rstrip()
+            end_line = line + body.count("\n")
+            end_col = len(body) - body.rfind("\n") if "\n" in body else i - line_start + 1 + len(body)
+            col = i - line_start + 1
+            comments.append(ast.Comment(_dedent(body, col - 1), Span(file, line, col, end_line, end_col)))
+            if "\n" in body:
+                line, line_start = end_line, i + body.rfind("\n") + 1
+            i = end
+        else:
+            i += 1
+    return tuple(comments)
+
+
+def _dedent(body: str, indent: int) -> str:
+    """A block comment's later lines lose the indentation of its first (so reprinting it is stable)."""
+    first, *rest = body.split("\n")
+    return "\n".join([first] + [line[min(indent, len(line) - len(line.lstrip(" "))) :] for line in rest])
+
+
+def _string_end(text: str, start: int) -> int:
+    i = start + 1
+    while i < len(text) and text[i] not in '"\n':
+        i += 2 if text[i] == "\\" else 1
+    return i + 1 if i < len(text) and text[i] == '"' else i
+
+
 def _parse(parser: Lark, text: str, file: str, diagnostics: list[Diagnostic]) -> Tree | None:
     try:
         return parser.parse(text)

@@ -2,7 +2,8 @@
 
 `format_document` prints one layout (two-space indents, one section per paragraph, one class, proposition,
 assignment or setting per line); parsing its output gives back the same tree (spans aside), so printing is
-idempotent. Comments are not part of the tree and are not printed. `format_formula` follows the precedence
+idempotent. Comments are not part of the tree; given separately, they are printed next to the item they were
+written at. `format_formula` follows the precedence
 ladder of grammars/ltlf.lark: a child is parenthesised only where the ladder would otherwise regroup it.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 from agcl_dsl import ast
 from agcl_dsl.checks.lower import to_formula
 from agcl_dsl.ltlf import formula as f
+from agcl_dsl.source import Span
 
 INDENT = "  "
 MAX_LINE = 100
@@ -64,33 +66,70 @@ def _grouped(node: f.Formula, min_prec: int) -> str:
 
 
 # ---- documents --------------------------------------------------------------------------------------------
-def format_document(doc: ast.Document) -> str:
+def format_document(doc: ast.Document, comments: tuple[ast.Comment, ...] = ()) -> str:
+    """The canonical text of `doc`. `comments` (from `parser.scan_comments`) stay where they were: before the
+    item they precede, at the end of the line of the item they follow, or before a block's closing brace."""
+    c = _Comments(list(comments))
     header = f"task {doc.header.name.text}"
     if doc.header.description is not None:
         header += f" {_string(doc.header.description)}"
-    paragraphs = [header] + [_section(s) for s in doc.sections]
+    paragraphs = [c.around(doc.header.span, header)]
+    paragraphs += [c.around(s.span, _section(s, c)) for s in doc.sections]
+    paragraphs += [t for t in c.rest()]
     return "\n\n".join(paragraphs) + "\n"
 
 
-def _section(s: ast.Section) -> str:
+class _Comments:
+    """The comments not yet printed, in source order; the printer takes them as it passes their positions."""
+
+    def __init__(self, pending: list[ast.Comment]):
+        self.pending = pending
+
+    def before(self, line: int, col: int) -> list[str]:
+        taken = []
+        while self.pending and (self.pending[0].span.line, self.pending[0].span.col) < (line, col):
+            taken.append(self.pending.pop(0).text)
+        return taken
+
+    def after(self, line: int, col: int) -> str:
+        """The comment that starts on `line` at or after `col` (a trailing comment), or ''."""
+        if self.pending and self.pending[0].span.line == line and self.pending[0].span.col >= col:
+            return self.pending.pop(0).text
+        return ""
+
+    def around(self, span: Span, text: str) -> str:
+        lines = self.before(span.line, span.col) + [text]
+        trailing = self.after(span.end_line, span.end_col)
+        return "\n".join(lines) + (f"  {trailing}" if trailing else "")
+
+    def rest(self) -> list[str]:
+        taken, self.pending = [c.text for c in self.pending], []
+        return taken
+
+
+Item = tuple[Span | None, str]  # a line of a block, with the span it was written at (None: no comments)
+
+
+def _section(s: ast.Section, c: _Comments) -> str:
     if isinstance(s, ast.Oomdp):
-        return _block("oomdp", [_class(i) if isinstance(i, ast.ClassDecl) else _noise(i) for i in s.items])
+        items = [(i.span, _class(i) if isinstance(i, ast.ClassDecl) else _noise(i)) for i in s.items]
+        return _block("oomdp", items, c, s.span)
     if isinstance(s, ast.Propositions):
-        return _block("propositions", [_proposition(p) for p in s.props])
+        return _block("propositions", [(p.span, _proposition(p)) for p in s.props], c, s.span)
     if isinstance(s, ast.Objective):
         return _objective(to_formula(s.formula))
     if isinstance(s, ast.Target):
-        parts = [_block("initial", [_assign(a) for a in s.initial])]
+        parts: list[Item] = [(None, _block("initial", [(a.span, _assign(a)) for a in s.initial], c, None))]
         if s.goal is not None:
-            parts.append(_block("goal", [_assign(a) for a in s.goal]))
-        return _block("target", parts)
+            parts.append((None, _block("goal", [(a.span, _assign(a)) for a in s.goal], c, None)))
+        return _block("target", parts, c, s.span)
     if isinstance(s, ast.Environment):
-        return _block(f"environment {_string(s.id)}", [_setting(x) for x in s.settings])
+        return _block(f"environment {_string(s.id)}", [(x.span, _setting(x)) for x in s.settings], c, s.span)
     if isinstance(s, ast.Curriculum):
-        items = [_setting(i) if isinstance(i, ast.Setting) else _pattern(i) for i in s.items]
-        return _block(f"curriculum {s.kind.text}", items)
+        items = [(i.span, _setting(i) if isinstance(i, ast.Setting) else _pattern(i)) for i in s.items]
+        return _block(f"curriculum {s.kind.text}", items, c, s.span)
     assert isinstance(s, ast.Training)
-    return _block("training", [_setting(x) for x in s.settings])
+    return _block("training", [(x.span, _setting(x)) for x in s.settings], c, s.span)
 
 
 def _objective(formula: f.Formula) -> str:
@@ -108,7 +147,10 @@ def _objective(formula: f.Formula) -> str:
     return "\n".join([f"objective\n    {first}"] + [f"  & {c}" for c in rest]) + ";"
 
 
-def _block(head: str, lines: list[str]) -> str:
+def _block(head: str, items: list[Item], c: _Comments, whole: Span | None) -> str:
+    lines = [c.around(span, text) if span is not None else text for span, text in items]
+    if whole is not None:  # comments left inside the braces go before the closing one
+        lines += c.before(whole.end_line, whole.end_col - 1)
     if not lines:
         return f"{head} {{ }}"
     body = "\n".join(INDENT + line.replace("\n", "\n" + INDENT) for line in lines)

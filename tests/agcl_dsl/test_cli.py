@@ -49,7 +49,8 @@ def test_warnings_print_but_exit_0(tmp_path, capsys):
 def test_fmt_prints_canonical_text_and_check_compares(tmp_path, capsys):
     assert main(["fmt", str(POGO)]) == 0
     canonical = capsys.readouterr().out
-    assert canonical.startswith('task pogo_stick "Collect 2 trees')
+    assert canonical.startswith("// The paper's gridworld")  # comments are kept
+    assert '\ntask pogo_stick "Collect 2 trees' in canonical
     assert main(["fmt", "--check", str(POGO)]) == 1  # the example keeps its comments and layout
     path = tmp_path / "canonical.agcl"
     path.write_text(canonical)

@@ -7,7 +7,7 @@ import pytest
 from agcl_dsl.ast import without_spans
 from agcl_dsl.checks.lower import to_formula
 from agcl_dsl.ltlf import formula as f
-from agcl_dsl.parser import parse_document, parse_formula
+from agcl_dsl.parser import parse_document, parse_formula, scan_comments
 from agcl_dsl.printer import format_document, format_formula
 
 a, b, c = f.Atom("a"), f.Atom("b"), f.Atom("c")
@@ -56,3 +56,53 @@ def test_long_objectives_break_at_top_level_conjunctions():
     text = format_document(doc)
     assert "objective\n    G((tree -> !rock & !pogo)" in text
     assert "\n  & !pogo U rock\n  & F pogo;\n" in text
+
+
+@pytest.mark.parametrize("path", EXAMPLES + [Path(__file__).parent / "contract.agcl"], ids=lambda p: p.stem)
+def test_comments_are_kept_and_formatting_is_idempotent(path):
+    text = path.read_text()
+    doc, _ = parse_document(text, str(path))
+    once = format_document(doc, scan_comments(text))
+    again, _ = parse_document(once, "once.agcl")
+    assert format_document(again, scan_comments(once)) == once
+    assert [c.text for c in scan_comments(once)] == [c.text for c in scan_comments(text)]
+
+
+COMMENTED = """\
+// top
+task t "a // not a comment" /* after the header */
+oomdp {
+  // before the class
+  class a { n: int in [0, 1]; }  // after the class
+  /* at the end
+     of the block */
+}
+"""
+
+
+def test_comment_placement():
+    doc, diagnostics = parse_document(COMMENTED, "c.agcl")
+    assert diagnostics == []
+    comments = scan_comments(COMMENTED)
+    assert [c.text for c in comments] == [
+        "// top",
+        "/* after the header */",
+        "// before the class",
+        "// after the class",
+        "/* at the end\n   of the block */",
+    ]
+    assert (comments[1].span.line, comments[1].span.col) == (2, 29)
+    assert (comments[4].span.line, comments[4].span.end_line) == (6, 7)
+    once = format_document(doc, comments)
+    assert format_document(parse_document(once, "o.agcl")[0], scan_comments(once)) == once
+    assert once == (
+        "// top\n"
+        'task t "a // not a comment"  /* after the header */\n'
+        "\n"
+        "oomdp {\n"
+        "  // before the class\n"
+        "  class a { n: int in [0, 1]; }  // after the class\n"
+        "  /* at the end\n"
+        "     of the block */\n"
+        "}\n"
+    )

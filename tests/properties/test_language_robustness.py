@@ -12,6 +12,8 @@ from hypothesis import strategies as st
 
 from agcl_dsl.diagnostics import render
 from agcl_dsl.frontend import CheckResult, check_bytes
+from agcl_dsl.parser import parse_document, scan_comments
+from agcl_dsl.printer import format_document
 
 EXAMPLES = {p.name: p.read_text() for p in sorted((Path(__file__).parents[2] / "examples").glob("*.agcl"))}
 TOKEN = re.compile(r"\w+|\"[^\"\n]*\"|//[^\n]*|<->|->|[+\-]=|[<>=!]=|\S")
@@ -60,6 +62,12 @@ def token_edits(draw):
 def test_token_edits_give_diagnostics_not_exceptions(case):
     name, data = case
     assert_handled(data, name)
+    text = data.decode()
+    doc, diagnostics = parse_document(text, name)
+    if doc is not None and not diagnostics:  # still parses: formatting is stable, comments included
+        once = format_document(doc, scan_comments(text))
+        again, _ = parse_document(once, name)
+        assert format_document(again, scan_comments(once)) == once
 
 
 @given(examples, st.binary(min_size=1, max_size=12), st.floats(0, 1))
