@@ -62,13 +62,14 @@ class FormulaBuilder(_Base):
     def last_const(self, meta: Meta) -> ast.FLast:
         return ast.FLast(self._span(meta))
 
-    def _unary(op: str):  # noqa: N805 - a method factory evaluated in the class body
+    # Rule methods made by factories, evaluated in the class body (then deleted from it).
+    def _unary(op: str):
         def rule(self: FormulaBuilder, meta: Meta, arg: ast.FormulaNode) -> ast.FUnary:
             return ast.FUnary(op, arg, self._span(meta))
 
         return rule
 
-    def _binary(op: str):  # noqa: N805
+    def _binary(op: str):
         def rule(
             self: FormulaBuilder, meta: Meta, left: ast.FormulaNode, right: ast.FormulaNode
         ) -> ast.FBinary:

@@ -47,7 +47,15 @@ def render(diagnostic: Diagnostic, source: str | None = None) -> str:
 
 def render_all(diagnostics: tuple[Diagnostic, ...] | list[Diagnostic], source: str | None = None) -> str:
     """Every diagnostic, then a count of errors and warnings (when there are any)."""
-    blocks = [render(d, source) for d in diagnostics]
+    files: dict[str, str | None] = {}
+    blocks = []
+    for d in diagnostics:
+        text = source
+        if text is None and d.span is not None:
+            if d.span.file not in files:
+                files[d.span.file] = _read(d.span.file)
+            text = files[d.span.file]
+        blocks.append(render(d, text))
     errors = sum(d.severity == "error" for d in diagnostics)
     warnings = sum(d.severity == "warning" for d in diagnostics)
     if errors or warnings:
