@@ -172,7 +172,8 @@ def compile_model(
             kept = (res.path,)
             for s, c in zip(inst.paths[res.path].slots, res.configs, strict=True):
                 chosen[ids[s]] = (s, c)
-            edge_pairs = list(zip([*chosen, "target"], [*list(chosen)[1:], "target"], strict=True))
+            order = [*chosen, "target"]
+            edge_pairs = list(zip(order, order[1:], strict=False))
             objective, status, backend_name = res.score, res.status, res.backend
             tie = res.tie
             if tie and cur.jump == "paper":

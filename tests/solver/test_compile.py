@@ -1,0 +1,158 @@
+"""compile_model on the pogo-stick example: the graph and sequence curricula the method should find."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from agcl_dsl.diagnostics import AgclError
+from agcl_dsl.frontend import load_model
+from solver import exhaustive
+from solver.compile import compile_model, compile_path
+from solver.similarity import Scorer
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model(EXAMPLES / "pogo_stick.agcl")
+
+
+@pytest.fixture(scope="module")
+def graph(model):
+    return compile_model(model)
+
+
+@pytest.fixture(scope="module")
+def sequence(model):
+    return compile_model(
+        dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, kind="sequence"))
+    )
+
+
+def _monotone(plan) -> bool:
+    v = {x.id: x for x in plan.curriculum.vertices}
+    return all(
+        v[e.src].sim_t <= v[e.dst].sim_t and v[e.src].sim_g <= v[e.dst].sim_g for e in plan.curriculum.edges
+    )
+
+
+def test_graph_has_a_source_task_at_each_intermediate_dfa_node(graph):
+    plan = graph.plan
+    cur = plan.curriculum
+    sources = [v for v in cur.vertices if not v.is_target]
+    assert len(sources) == 5
+    assert {v.dfa_node for v in sources} == {1, 2, 4, 5, 6}
+    assert cur.stages[-1] == ("target",)
+    assert cur.stages[0] == ("n1", "n2")  # "1 tree" and "1 rock" learn in parallel
+    assert cur.vertex("target").accepting == tuple(sorted(graph.dfa.accepting))
+    assert all(v.accepting == (v.dfa_node,) for v in sources)
+    assert _monotone(plan)
+    assert len(graph.kept_paths) == 3
+
+
+def test_graph_tasks_are_what_their_dfa_node_needs(graph):
+    init = {v.id: v.initial_dict() for v in graph.plan.curriculum.vertices}
+    assert init["n1"]["trees.env"] >= 1
+    assert init["n2"]["rocks.env"] >= 1
+    assert init["n4"]["trees.env"] >= 2
+    assert init["n6"]["trees.env"] >= 2 and init["n6"]["rocks.env"] >= 1
+    assert init["target"]["world_size.width"] == 12
+
+
+def test_betas_sum_to_one_and_follow_inverse_jump(graph):
+    cur = graph.plan.curriculum
+    for v in cur.vertices:
+        ins = cur.in_edges(v.id)
+        if ins:
+            assert sum(e.beta for e in ins) == pytest.approx(1.0, abs=1e-9)
+        if len(ins) == 2:
+            a, b = ins
+            assert a.beta / b.beta == pytest.approx(b.jump / a.jump, rel=1e-6)
+
+
+def test_sequence_is_short_monotone_and_optimal(sequence):
+    plan = sequence.plan
+    cur = plan.curriculum
+    assert 3 <= len(cur.vertices) <= 5
+    assert cur.vertices[-1].id == "target"
+    assert all(len(s) == 1 for s in cur.stages)
+    assert all(e.beta == 1.0 for e in cur.edges)
+    assert _monotone(plan)
+    # its score is the least mean jump (the DP over all 9×10^11 candidates agrees)
+    from solver.dag import best_score
+
+    assert plan.solver.objective == pytest.approx(best_score(sequence.instance, "smooth"), abs=1e-9)
+
+
+def _narrowed(model, **bounds):
+    """The model with some parameter ranges replaced: bounds maps "class_param" to (lo, hi)."""
+
+    def param(c, p):
+        lo, hi = bounds.get(f"{c.name}_{p.name}", (p.lo, p.hi))
+        return dataclasses.replace(p, lo=float(lo), hi=float(hi))
+
+    return dataclasses.replace(
+        model,
+        classes=tuple(
+            dataclasses.replace(c, params=tuple(param(c, p) for p in c.params)) for c in model.classes
+        ),
+    )
+
+
+def test_sequence_on_a_small_model_equals_the_exhaustive_argmin(model):
+    small = _narrowed(
+        model,
+        world_size_width=(12, 12),
+        world_size_height=(12, 12),
+        crafting_table_env=(1, 1),
+        trees_inv=(0, 2),
+        rocks_inv=(0, 1),
+    )
+    small = dataclasses.replace(small, curriculum=dataclasses.replace(model.curriculum, kind="sequence"))
+    c = compile_model(small)
+    assert 1000 < c.instance.num_candidates() <= exhaustive.EXHAUSTIVE_LIMIT
+    ex = exhaustive.sequence(c.instance, "smooth")
+    configs = tuple(c.chosen[v.id][1] for v in c.plan.curriculum.vertices if not v.is_target)
+    assert (c.kept_paths[0], configs) == (ex.path, ex.configs)
+    assert c.plan.solver.objective == pytest.approx(ex.score, abs=1e-9)
+
+
+def test_paper_jump_warns_about_the_tie(model):
+    paper = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, jump="paper"))
+    c = compile_model(paper)
+    assert [d.code for d in c.warnings] == ["W101"]
+    assert c.warnings[0].span == model.span("curriculum.jump")
+    assert Scorer.of(c.instance, "paper").jump.name == "paper"
+
+
+def test_eta_admitting_nothing_is_a_diagnostic_at_eta(model):
+    low = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, eta=0.001))
+    with pytest.raises(AgclError) as err:
+        compile_model(low)
+    (d,) = err.value.diagnostics
+    assert d.code == "E104" and d.span == model.span("curriculum.eta")
+
+
+def test_max_tasks_below_every_path_is_contradictory(model):
+    k2 = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, max_tasks=2))
+    with pytest.raises(AgclError) as err:
+        compile_model(k2)
+    assert err.value.diagnostics[0].code == "E105"
+
+
+def test_max_tasks_keeps_the_paths_that_fit(model):
+    k4 = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, max_tasks=4))
+    c = compile_model(k4)
+    sources = [v for v in c.plan.curriculum.vertices if not v.is_target]
+    assert len(sources) <= 4
+    assert len(c.kept_paths) == 2  # two of the three orders share 4 tasks; all three need 5
+
+
+def test_compile_path_is_deterministic():
+    a = compile_path(EXAMPLES / "pogo_stick.agcl")
+    b = compile_path(EXAMPLES / "pogo_stick.agcl")
+    assert a == b and a.solver.time_s is None
