@@ -1,7 +1,7 @@
 """Steps per second of the crafting env, single and vectorised: `python -m runtime.envs.speed`.
 
 Random actions on the pogo-stick target world (12×12, 4 trees, 2 rocks, 1 table, 2 gems), finished episodes
-reset as training does. Each configuration is timed `repeats` times, interleaved (single, 64, 256, 1024,
+reset as training does. Each configuration is timed `repeats` times, interleaved (single, 16, 64, 256, 1024,
 single, …) so a busy neighbour affects all of them alike; the median, min and max are printed.
 """
 
@@ -72,7 +72,7 @@ def measure(sizes: tuple[int, ...], steps: int, repeats: int) -> dict[str, list[
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[64, 256, 1024])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[16, 64, 256, 1024])
     parser.add_argument("--steps", type=int, default=30_000, help="single-env steps per timing (x10 vector)")
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
