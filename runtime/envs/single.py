@@ -108,6 +108,8 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         a = int(action)
         if not 0 <= a < NUM_ACTIONS:
             raise ValueError(f"action {action!r} is not in 0..{NUM_ACTIONS - 1}")
+        if not self._rows:
+            raise RuntimeError("reset() the env before stepping it")
         rules, h = self._rules, self._heading
         fx, fy = self._x + int(HEADING_DX[h]), self._y + int(HEADING_DY[h])
         ahead = self._rows[fy][fx]

@@ -77,6 +77,7 @@ class CraftingVecEnv:
         self._all = np.arange(n, dtype=np.int64)
         self._obs = np.zeros((n, self.observation_size), dtype=np.float32)
         self._reward = np.full(n, self.step_reward, dtype=np.float32)
+        self._started = np.zeros(n, dtype=bool)  # every env must be reset once before it steps
 
     def reset(self) -> np.ndarray:
         return self.reset_where(np.ones(self.num_envs, dtype=bool))
@@ -92,6 +93,7 @@ class CraftingVecEnv:
             self._x[i], self._y[i], self._heading[i] = world.x, world.y, world.heading
             self._inventory[i] = world.inventory
         self._t[idx] = 0
+        self._started[idx] = True
         obs = self._obs.copy()
         if len(idx):
             obs[idx] = self._observe(idx)
@@ -104,6 +106,8 @@ class CraftingVecEnv:
             raise ValueError(f"actions must have shape ({self.num_envs},), got {a.shape}")
         if a.size and (a.min() < 0 or a.max() >= NUM_ACTIONS):
             raise ValueError(f"actions must be in 0..{NUM_ACTIONS - 1}")
+        if not self._started.all():
+            raise RuntimeError("reset() the envs before stepping them")
         rules = self._rules
         fx = self._x + HEADING_DX[self._heading]
         fy = self._y + HEADING_DY[self._heading]

@@ -135,6 +135,8 @@ def test_observation_layout_stays_fixed_when_a_class_is_absent():
 
 def test_invalid_action_and_world_are_rejected():
     env = CraftingEnv(LAYOUT, world_config(7, 5))
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
     with pytest.raises(ValueError, match="does not fit"):
         env.reset(options={"world": hand_world(6, 5, {}, (2, 2, 1))})
     env.reset(seed=0)

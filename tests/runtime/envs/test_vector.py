@@ -83,6 +83,8 @@ def test_returned_arrays_are_not_modified_by_later_calls():
 
 def test_truncation_and_bad_inputs():
     vec = CraftingVecEnv(LAYOUT, TARGET, 2, seed=0, max_steps=3)
+    with pytest.raises(RuntimeError, match="reset"):
+        vec.step(np.array([1, 2]))
     vec.reset()
     flags = [vec.step(np.array([1, 2])).truncated.tolist() for _ in range(3)]
     assert flags == [[False, False], [False, False], [True, True]]
