@@ -111,11 +111,14 @@ def _refine_explicit(table: np.ndarray, members: list[int], cls: list[int], coun
     """Moore rounds on an explicit table, vectorised: signature = (class, classes of the successors)."""
     rows = np.asarray(members, dtype=np.int64)
     current = np.asarray(cls, dtype=np.int64)
+    targets = table[rows]
     while count < len(members):
-        sig = np.column_stack([current[rows], current[table[rows]]])
-        _, inverse = np.unique(sig, axis=0, return_inverse=True)
-        current[rows] = inverse.reshape(-1)
-        new_count = int(inverse.max()) + 1
+        # fold the signature column by column, renumbering after each, so keys stay below n * classes
+        key = current[rows]
+        for column in range(targets.shape[1]):
+            _, key = np.unique(key * count + current[targets[:, column]], return_inverse=True)
+        current[rows] = key
+        new_count = int(key.max()) + 1
         if new_count == count:
             break
         count = new_count

@@ -16,7 +16,7 @@ def holds(formula: F.Formula, trace: Sequence[frozenset[str]]) -> bool:
     if not trace:
         raise ValueError("LTLf semantics here are over non-empty traces")
     n = len(trace)
-    memo: dict[tuple[int, int], bool] = {}
+    memo: dict[tuple[int, int], bool] = {}  # keyed by node identity: only nodes of `formula` are evaluated
 
     def at(f: F.Formula, i: int) -> bool:
         key = (id(f), i)
@@ -53,7 +53,8 @@ def holds(formula: F.Formula, trace: Sequence[frozenset[str]]) -> bool:
             case F.Until(left, right):
                 return any(at(right, j) and all(at(left, k) for k in range(i, j)) for j in range(i, n))
             case F.WeakUntil(left, right):
-                return at(F.Until(left, right), i) or all(at(left, j) for j in range(i, n))
+                strong = any(at(right, j) and all(at(left, k) for k in range(i, j)) for j in range(i, n))
+                return strong or all(at(left, j) for j in range(i, n))
             case F.Release(left, right):
                 return all(at(right, j) or any(at(left, k) for k in range(i, j)) for j in range(i, n))
         raise TypeError(f"not an LTLf formula node: {f!r}")

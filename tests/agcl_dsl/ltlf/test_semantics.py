@@ -43,6 +43,14 @@ def test_definitions(formula: F.Formula, trace: list[frozenset[str]], expected: 
     assert holds(formula, trace) is expected
 
 
+def test_weak_until_inside_larger_formula() -> None:
+    # regression: every subformula is evaluated as its own node (no temporaries sharing memo keys)
+    c = F.Atom("c")
+    f = F.And(F.WeakUntil(b, a), F.WeakUntil(c, b))
+    assert holds(f, [A, frozenset({"a", "c"})]) is False
+    assert holds(F.WeakUntil(b, a), [A, frozenset({"a", "c"})]) is True
+
+
 def test_empty_trace_rejected() -> None:
     with pytest.raises(ValueError, match="non-empty"):
         holds(a, [])
