@@ -1,12 +1,14 @@
 """Text → AST: one cached LALR parser per grammar (propagate_positions), lark errors → Diagnostics.
 
 `parse_document` returns the `Document` (or None) and the diagnostics met on the way: a syntax error (E001,
-E002, E003) names what was found and, in plain words, what was expected there; nesting deeper than
+E002, E003) names what was found and, in plain words, what was expected there, and each later section is
+then parsed alone so that its own syntax errors are reported in the same run; nesting deeper than
 `MAX_NESTING` is refused (E007) before any recursive pass could overflow Python's stack.
 """
 
 from __future__ import annotations
 
+import re
 from functools import cache
 from pathlib import Path
 
@@ -37,7 +39,11 @@ _WORDS = {
 @cache
 def document_parser() -> Lark:
     return Lark.open(
-        str(GRAMMARS / "agcl.lark"), parser="lalr", propagate_positions=True, maybe_placeholders=True
+        str(GRAMMARS / "agcl.lark"),
+        parser="lalr",
+        start=["start", "section"],
+        propagate_positions=True,
+        maybe_placeholders=True,
     )
 
 
@@ -50,8 +56,13 @@ def parse_document(text: str, file: str) -> tuple[ast.Document | None, list[Diag
     diagnostics: list[Diagnostic] = []
     if not text.strip():
         return None, [Diagnostic("E005", "error", "the file is empty", Span(file, 1, 1, 1, 1), _EMPTY_HINTS)]
-    tree = _parse(document_parser(), text, file, diagnostics)
-    if tree is None or not _shallow_enough(tree, file, diagnostics):
+    parser = document_parser()
+    try:
+        tree = parser.parse(text, start="start")
+    except UnexpectedInput as e:
+        first = syntax_diagnostic(parser, e, text, file)
+        return None, [first, *_later_section_errors(text, file, first)]
+    if not _shallow_enough(tree, file, diagnostics):
         return None, diagnostics
     doc = make_transformer(file, diagnostics).transform(tree)
     return doc, diagnostics
@@ -71,33 +82,83 @@ def parse_formula(text: str, file: str = "<formula>") -> tuple[ast.FormulaNode |
 _EMPTY_HINTS = ('a task file starts with `task <name> "<description>"`; see docs/language.md',)
 
 
+SECTION_KEYWORDS = ("oomdp", "propositions", "objective", "target", "environment", "curriculum", "training")
+_SECTION_LINE = re.compile(r"[ \t]*(?:" + "|".join(SECTION_KEYWORDS) + r")\b")
+
+
+def _later_section_errors(text: str, file: str, first: Diagnostic) -> list[Diagnostic]:
+    """After a syntax error, one more per later section: each section that starts a line after the error is
+    parsed on its own (the rest of the text blanked out, so positions stay), so one run reports them all."""
+    assert first.span is not None
+    bounds = [*_section_starts(text), len(text)]
+    found = []
+    for start, end in zip(bounds, bounds[1:], strict=False):
+        line = text.count("\n", 0, start) + 1
+        if line <= first.span.line:
+            continue
+        alone = _BLANK.sub(" ", text[:start]) + text[start:end] + _BLANK.sub(" ", text[end:])
+        try:
+            document_parser().parse(alone, start="section")
+        except UnexpectedInput as e:
+            found.append(syntax_diagnostic(document_parser(), e, alone, file))
+    return found
+
+
+_BLANK = re.compile(r"[^\n]")
+
+
+def _section_starts(text: str) -> list[int]:
+    """Offsets of section keywords that begin a line outside braces, strings and comments."""
+    starts: list[int] = []
+    depth = 0
+    for kind, a, b in _segments(text):
+        if kind != "code":
+            continue
+        for i in range(a, b):
+            if depth == 0 and (i == 0 or text[i - 1] == "\n"):
+                m = _SECTION_LINE.match(text, i, b)
+                if m is not None:
+                    starts.append(i + len(m.group()) - len(m.group().lstrip()))
+            depth += {"{": 1, "}": -1}.get(text[i], 0)
+    return starts
+
+
+def _segments(text: str) -> list[tuple[str, int, int]]:
+    """`text` cut into ("code" | "string" | "comment", start, end) pieces, in order."""
+    pieces: list[tuple[str, int, int]] = []
+    i = code = 0
+    while i < len(text):
+        if text[i] == '"':
+            end, kind = _string_end(text, i), "string"
+        elif text.startswith("/*", i):
+            close = text.find("*/", i + 2)
+            end, kind = (len(text) if close < 0 else close + 2), "comment"
+        elif text.startswith("//", i):
+            close = text.find("\n", i)
+            end, kind = (len(text) if close < 0 else close), "comment"
+        else:
+            i += 1
+            continue
+        pieces += [("code", code, i), (kind, i, end)]
+        i = code = end
+    pieces.append(("code", code, len(text)))
+    return pieces
+
+
 def scan_comments(text: str, file: str = "") -> tuple[ast.Comment, ...]:
     """Every comment of `text` in order (strings are skipped: a `//` inside quotes is not a comment).
 
     A block comment's later lines are kept relative to its first line's indentation."""
     comments: list[ast.Comment] = []
-    i, line, line_start = 0, 1, 0
-    while i < len(text):
-        ch = text[i]
-        if ch == "\n":
-            line, line_start = line + 1, i + 1
-            i += 1
-        elif ch == '"':
-            i = _string_end(text, i)
-        elif text.startswith("//", i) or text.startswith("/*", i):
-            block = text[i + 1] == "*"
-            close = text.find("*/", i + 2) if block else text.find("\n", i)
-            end = len(text) if close < 0 else close + (2 if block else 0)
-            body = text[i:end].rstrip()
-            end_line = line + body.count("\n")
-            end_col = len(body) - body.rfind("\n") if "\n" in body else i - line_start + 1 + len(body)
-            col = i - line_start + 1
-            comments.append(ast.Comment(_dedent(body, col - 1), Span(file, line, col, end_line, end_col)))
-            if "\n" in body:
-                line, line_start = end_line, i + body.rfind("\n") + 1
-            i = end
-        else:
-            i += 1
+    for kind, a, b in _segments(text):
+        if kind != "comment":
+            continue
+        body = text[a:b].rstrip()
+        line = text.count("\n", 0, a) + 1
+        col = a - (text.rfind("\n", 0, a) + 1) + 1
+        last = body.rfind("\n")
+        end_line, end_col = line + body.count("\n"), (len(body) - last if last >= 0 else col + len(body))
+        comments.append(ast.Comment(_dedent(body, col - 1), Span(file, line, col, end_line, end_col)))
     return tuple(comments)
 
 
@@ -125,7 +186,7 @@ def _parse(parser: Lark, text: str, file: str, diagnostics: list[Diagnostic]) ->
 def syntax_diagnostic(parser: Lark, e: UnexpectedInput, text: str, file: str) -> Diagnostic:
     words = _terminal_words(parser)
     if isinstance(e, UnexpectedToken):
-        expected = e.accepts or e.expected
+        expected = set(e.expected) | set(e.accepts or ())
         tok = e.token
         if tok.type == "$END":
             line, col = _end_position(text)

@@ -69,3 +69,25 @@ def test_comments_and_blank_lines_are_ignored():
 def test_string_escapes():
     doc, _ = parse_document('task t "say \\"hi\\" \\\\ \\n"', "s.agcl")
     assert doc.header.description.value == 'say "hi" \\ \\n'
+
+
+MANY_SYNTAX_ERRORS = """\
+task t "x"
+oomdp { class a { n: int in [0, 1] } }
+propositions { p = event "e"; }
+objective F p & ;
+target { initial { a.n = 0; } }
+/* a comment naming a section:
+training */
+environment "training" { max_steps 3; }
+"""
+
+
+def test_each_later_section_reports_its_own_syntax_error():
+    _, diagnostics = parse_document(MANY_SYNTAX_ERRORS, "many.agcl")
+    assert [(d.code, d.span.line, d.span.col, d.message) for d in diagnostics] == [
+        ("E001", 2, 36, "unexpected '}'"),
+        ("E001", 4, 17, "unexpected ';'"),
+        ("E001", 8, 36, "unexpected number '3'"),
+    ]
+    assert diagnostics[2].hints == ("expected '='",)
