@@ -268,7 +268,10 @@ def _shallow_enough(tree: Tree, file: str, diagnostics: list[Diagnostic]) -> boo
                     "error",
                     f"expression nested more than {MAX_NESTING} levels deep",
                     span,
-                    ("split the formula or remove redundant parentheses",),
+                    (
+                        "each operator adds a level, and so does each link of a long `a & b & …` chain;"
+                        " split the objective into shorter parts",
+                    ),
                 )
             )
             return False
