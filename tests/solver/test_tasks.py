@@ -1,4 +1,4 @@
-"""P(ω) from the pogo-stick model: every configuration of a slot executes its prefix, every other one fails."""
+"""P(ω) of the pogo-stick model: each slot configuration executes its prefix, every other one fails."""
 
 from __future__ import annotations
 

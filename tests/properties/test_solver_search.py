@@ -1,9 +1,13 @@
-"""Random small search instances: DFA-like layered graphs of slots with random OOMDP ranges (for tests)."""
+"""The solver against the paper's Algorithm 1 on small random instances (DFA-like layered graphs of slots,
+random OOMDP ranges): same argmin under the stated tie-break, the same η-DAG edge for edge, the same max_tasks
+selection as brute force, and both MILP backends agreeing."""
 
 from __future__ import annotations
 
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from solver import dag, exhaustive, search
 from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
 
 
@@ -64,3 +68,54 @@ def instances(draw, max_params: int = 3, max_layers: int = 3, max_width: int = 2
         tuple(p.goal_target for p in params),
         (node,),
     )
+
+
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+JUMP = st.sampled_from(["smooth", "paper"])
+
+
+@SETTINGS
+@given(instances(), JUMP)
+def test_sequence_argmin_equals_exhaustive(inst, jump):
+    ex = exhaustive.sequence(inst, jump)
+    got = search.sequence(inst, jump)
+    assert abs(got.score - ex.score) <= 1e-7
+    assert (got.path, got.configs) == (ex.path, ex.configs)
+    assert abs(dag.best_score(inst, jump) - ex.score) <= 1e-9
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(instances(max_layers=2), JUMP)
+def test_cvxpy_backend_gives_the_same_sequence(inst, jump):
+    a = search.sequence(inst, jump, backend="highs")
+    b = search.sequence(inst, jump, backend="cvxpy")
+    assert (a.path, a.configs, a.tie) == (b.path, b.configs, b.tie)
+
+
+@SETTINGS
+@given(instances(), JUMP, st.floats(0.0, 0.3))
+def test_eta_dag_equals_enumerate_then_merge(inst, jump, slack):
+    eta = exhaustive.sequence(inst, jump).score + slack
+    want = exhaustive.eta_dag(inst, jump, eta)
+    got = dag.eta_dag(inst, jump, eta)
+    assert got.vertices == want.vertices
+    assert got.edges == want.edges
+    size = dag.count_eta_dag(inst, jump, eta)
+    assert size.vertices == len(want.vertices)
+    assert size.edges == len(want.edges) if size.edges_exact else size.edges >= len(want.edges)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(instances(max_values=2), JUMP, st.integers(1, 4), st.sampled_from([None, 0.05, 0.15, 0.4]))
+def test_max_tasks_selection_equals_brute_force(inst, jump, k, eta):
+    brute = exhaustive.best_subdag(inst, jump, eta, k)
+    try:
+        got = search.graph(inst, jump, eta, k)
+    except search.SearchError:
+        assert brute is None
+        return
+    assert brute is not None
+    assert len(got.kept) == len(brute.kept)
+    assert abs(got.objective - brute.objective) <= 1e-6
+    assert len(got.configs) <= k
+    assert all(v <= (eta if eta is not None else float("inf")) + 1e-7 for v in got.scores.values())

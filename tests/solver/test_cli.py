@@ -1,0 +1,82 @@
+"""`agclc compile`: outputs, --explain, --emit, and user mistakes (exit 2, a diagnostic, nothing written)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from solver.cli import main
+from solver.plan import load_plan
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "pogo_stick.agcl"
+
+
+def _variant(tmp_path: Path, old: str, new: str) -> Path:
+    text = EXAMPLE.read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / "task.agcl"
+    path.write_text(text.replace(old, new), encoding="utf-8")
+    return path
+
+
+def test_compile_writes_a_loadable_plan_and_explains(tmp_path, capsys):
+    out = tmp_path / "deep" / "plan.json"
+    assert main(["compile", str(EXAMPLE), "-o", str(out), "--explain"]) == 0
+    plan = load_plan(out)
+    text = capsys.readouterr().out
+    per_path = [int(n) for n in re.findall(r"^  path \d+: .* = (\d+)$", text, re.M)]
+    (considered,) = re.findall(r"considered: (\d+)", text)
+    assert len(per_path) == 3 and int(considered) == sum(per_path) == int(plan.solver.candidates)
+    assert "pruned: 0" in text
+    assert re.search(r"η-DAG .*: \d+ vertices", text)
+    for e in plan.curriculum.edges:
+        assert re.search(rf"{e.src}\s+→ {e.dst}\s+sim_t .* J {e.jump:.6f}, β {e.beta:.4f}", text)
+
+
+def test_emit_dot_and_json(tmp_path, capsys):
+    assert main(["compile", str(EXAMPLE), "--emit", "dot"]) == 0
+    dot = capsys.readouterr().out
+    assert dot.startswith("digraph plan {") and "cluster_dfa" in dot and '"v_target"' in dot
+    assert main(["compile", str(EXAMPLE), "--emit", "json", "-o", str(tmp_path / "p.json")]) == 0
+    assert capsys.readouterr().out == (tmp_path / "p.json").read_text(encoding="utf-8")
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
+def test_emit_svg(capsys):
+    assert main(["compile", str(EXAMPLE), "--emit", "svg"]) == 0
+    assert "<svg" in capsys.readouterr().out
+
+
+def test_seed_changes_nothing_without_sampling(tmp_path):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert main(["compile", str(EXAMPLE), "-o", str(a), "--seed", "1"]) == 0
+    assert main(["compile", str(EXAMPLE), "-o", str(b), "--seed", "1"]) == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "code", "line"),
+    [
+        ("& F pogo;", "& F pogo & F(tree & rock);", "E102", 17),
+        ("trees.inv >= 2,", "trees.inv >= 2, rocks.inv >= 3,", "E103", 4),
+        ("eta = 0.3;", "eta = 0.01;", "E104", 28),
+        ("eta = 0.3;", "eta = 0.3; max_tasks = 2;", "E105", 28),
+    ],
+)
+def test_user_mistakes_exit_2_and_write_nothing(tmp_path, capsys, old, new, code, line):
+    src = _variant(tmp_path, old, new)
+    out = tmp_path / "plan.json"
+    assert main(["compile", str(src), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{src}:{line}:" in err and f"error[{code}]" in err
+    assert "Traceback" not in err
+    assert not out.exists()
+
+
+def test_paper_jump_prints_the_tie_warning(tmp_path, capsys):
+    src = _variant(tmp_path, "jump = smooth", "jump = paper")
+    assert main(["compile", str(src), "-o", str(tmp_path / "p.json")]) == 0
+    assert "warning[W101]" in capsys.readouterr().err
