@@ -12,7 +12,7 @@ import hashlib
 from agcl_dsl import ast, model
 from agcl_dsl.checks.context import Context
 from agcl_dsl.checks.propositions import event_name
-from agcl_dsl.checks.settings import values
+from agcl_dsl.checks.settings import BLOCKS, values
 from agcl_dsl.ltlf import formula as f
 from agcl_dsl.source import Span
 
@@ -124,7 +124,7 @@ def _curriculum(cur: ast.Curriculum | None) -> model.Curriculum:
     )
 
 
-_TRAINING_FIELDS = ("algorithm", "threshold", "source_threshold", "budget", "source_budget", "seeds")
+_TRAINING_FIELDS = tuple(BLOCKS["training"].specs)  # Training's own fields; other keys are options
 
 
 def _training(tr: ast.Training | None) -> model.Training:
