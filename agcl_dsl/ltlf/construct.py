@@ -13,6 +13,9 @@ on non-empty traces, to an accepting state it was merged with (docs/dfa.md).
 
 from __future__ import annotations
 
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
 from operator import itemgetter
 from typing import NoReturn
 
@@ -87,4 +90,21 @@ def to_dfa(
     def stop(reached: int) -> NoReturn:
         raise StateLimitExceeded(state_limit, reached)
 
-    return _numbered(minimise(explore(formula, alphabet, state_limit, stop)), alphabet)
+    with _without_cycle_collection():
+        return _numbered(minimise(explore(formula, alphabet, state_limit, stop)), alphabet)
+
+
+@contextmanager
+def _without_cycle_collection() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector while the (acyclic) tables and edge lists are built.
+
+    The construction allocates hundreds of thousands of small tuples on large DFAs; the collector would
+    rescan them repeatedly for cycles that cannot exist (memory is still freed by reference counting).
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()

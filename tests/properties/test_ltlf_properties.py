@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agcl_dsl.ltlf import formula as F
+from agcl_dsl.ltlf.analysis import equivalent
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.dfa import DFA, guard_holds
 from agcl_dsl.ltlf.families import random_formula
@@ -129,3 +130,16 @@ def test_canonical_numbering(case: tuple[F.Formula, tuple[str, ...]]) -> None:
     dfa = to_dfa(f, atoms)
     assert to_dfa(f, atoms) == dfa
     assert to_dfa(_commuted(f), atoms) == dfa
+
+
+@SETTINGS
+@given(formulas())
+def test_alphabet_order_and_unused_atoms(case: tuple[F.Formula, tuple[str, ...]]) -> None:
+    f, atoms = case
+    wider = (*reversed(atoms), "z")
+    dfa = to_dfa(f, wider)
+    assert dfa.atoms == wider
+    assert equivalent(dfa, to_dfa(f, atoms))
+    assert dfa.num_states == to_dfa(f, atoms).num_states
+    for e in dfa.edges:
+        assert all(list(cube) == sorted(cube) and "z" not in dict(cube) for cube in e.guard)
