@@ -86,10 +86,13 @@ def sample_world(rng: np.random.Generator, spec: WorldSpec) -> World:
             occupied.add(c)
             grid[1 + c // inner_w, 1 + c % inner_w] = objects[placed]
             placed += 1
-    free = np.flatnonzero(grid[1:-1, 1:-1].ravel() == EMPTY)
-    pick, heading = rng.integers((len(free), 4))
-    c = int(free[pick])
-    return World(grid, 1 + c % inner_w, 1 + c // inner_w, int(heading), tuple(spec.inventory))
+    u_cell, u_heading = rng.random(2).tolist()
+    c = int(u_cell * (inner_w * inner_h - len(occupied)))  # the c-th free cell, counted in index order
+    for o in sorted(occupied):
+        if o > c:
+            break
+        c += 1
+    return World(grid, 1 + c % inner_w, 1 + c // inner_w, int(u_heading * 4), tuple(spec.inventory))
 
 
 def _allowed(rule: int, c: int, inner_w: int, inner_h: int, occupied: set[int]) -> bool:

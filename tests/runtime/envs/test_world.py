@@ -59,3 +59,16 @@ def test_beam_values_inverse_and_paper():
     assert paper[3, 1] == pytest.approx(np.sqrt(2) / 5)
     with pytest.raises(ValueError, match="unknown beam encoding"):
         beam_values("log", 3, 4)
+
+
+def test_agent_pose_covers_every_free_cell_and_heading():
+    spec = WorldSpec.from_config(LAYOUT, world_config(5, 4, trees=2))  # 3x2 interior, 2 trees, 4 free cells
+    rng = episode_rng(0, 0)
+    poses: dict[tuple, list[tuple[int, int, int]]] = {}
+    for _ in range(2000):
+        world = sample_world(rng, spec)
+        assert world.grid[world.y, world.x] == EMPTY
+        poses.setdefault(tuple(_objects(world.grid)), []).append((world.x, world.y, world.heading))
+    frequent = [p for p in poses.values() if len(p) >= 100]
+    assert frequent
+    assert all(len(set(p)) == 4 * 4 for p in frequent)  # every free cell with every heading
