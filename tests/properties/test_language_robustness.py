@@ -10,6 +10,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from agcl_dsl.checks.effects import check_effects
 from agcl_dsl.diagnostics import render
 from agcl_dsl.frontend import CheckResult, check_bytes
 from agcl_dsl.parser import parse_document, scan_comments
@@ -18,6 +19,7 @@ from agcl_dsl.printer import format_document
 EXAMPLES = {p.name: p.read_text() for p in sorted((Path(__file__).parents[2] / "examples").glob("*.agcl"))}
 TOKEN = re.compile(r"\w+|\"[^\"\n]*\"|//[^\n]*|<->|->|[+\-]=|[<>=!]=|\S")
 CODE = re.compile(r"^[EW]0\d\d$")
+AST_LEVEL_MODEL_PASSES = (check_effects,)  # the model passes that build no DFA (kept fast)
 SETTINGS = settings(max_examples=600, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 examples = st.sampled_from(sorted(EXAMPLES))
@@ -28,7 +30,7 @@ def tokens(text: str) -> list[tuple[int, int]]:
 
 
 def assert_handled(data: bytes, name: str) -> CheckResult:
-    result = check_bytes(data, name)  # must not raise
+    result = check_bytes(data, name, model_passes=AST_LEVEL_MODEL_PASSES)  # must not raise
     assert isinstance(result, CheckResult)
     assert all(CODE.match(d.code) for d in result.diagnostics)
     assert (result.model is None) == bool(result.errors)
