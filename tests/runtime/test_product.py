@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
@@ -211,3 +213,35 @@ def test_mismatched_propositions_and_goals_are_errors():
         ProductVecEnv(env, DFA_POGO, DFA_POGO.accepting, PROPOSITIONS[:2], GOAL, True)
     with pytest.raises(ProductError, match="not a non-empty set"):
         ProductVecEnv(env, DFA_POGO, frozenset({99}), PROPOSITIONS, GOAL, True)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    size=st.integers(5, 8),
+    actions=st.lists(st.integers(0, 4), min_size=1, max_size=120),
+    observe=st.booleans(),
+)
+def test_product_step_agrees_with_a_plain_dfa_run(seed, size, actions, observe):
+    """Any world and action sequence: node, reward, termination and episode sums follow the DFA run."""
+    layout = CraftingLayout.from_classes(CLASSES, {"recipe.trees": 1, "recipe.rocks": 0})
+    config = {**TARGET, "world_size.width": float(size), "world_size.height": float(size)}
+    env = CraftingVecEnv(layout, config, 1, seed, max_steps=25)
+    product = ProductVecEnv(env, DFA_POGO, DFA_POGO.accepting, PROPOSITIONS, GOAL, observe)
+    product.reset()
+    node, total, length = DFA_POGO.initial, 0.0, 0
+    for a in actions:
+        out = product.step(np.array([a]))
+        name = env.event_names[out.event[0]] if out.event[0] >= 0 else None
+        node = DFA_POGO.step(node, {p.name for p in PROPOSITIONS if p.event == name})
+        success = node in DFA_POGO.accepting
+        dead = product.goal_distance[node] < 0
+        total, length = total + out.reward[0], length + 1
+        assert out.success[0] == success and out.terminated[0] == (success or dead)
+        assert out.reward[0] == pytest.approx(-1.0 + GOAL * success)
+        assert out.truncated[0] == (length == 25 and not out.terminated[0])
+        if observe:
+            assert out.next_obs[0, -DFA_POGO.num_states + node] == 1.0
+        if out.done[0]:
+            assert (out.episode_return[0], out.episode_length[0]) == (pytest.approx(total), length)
+            node, total, length = DFA_POGO.initial, 0.0, 0
