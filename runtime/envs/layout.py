@@ -85,7 +85,7 @@ class CraftingLayout:
             k[len(RECIPE_PREFIX) :]: v for k, v in settings.items() if k.startswith(RECIPE_PREFIX)
         }
         recipe = (
-            tuple((name, _count(f"{RECIPE_PREFIX}{name}", v)) for name, v in sorted(recipe_items.items()))
+            tuple((name, _recipe_count(name, v)) for name, v in sorted(recipe_items.items()))
             if recipe_items
             else DEFAULT_RECIPE
         )
@@ -157,6 +157,13 @@ class WorldSpec:
                 f"agent's); use a larger world_size or fewer objects"
             )
         return WorldSpec(width, height, counts, inventory)
+
+
+def _recipe_count(name: str, value: Any) -> int:
+    whole = isinstance(value, int | float) and math.isfinite(value) and value >= 0 and value == int(value)
+    if isinstance(value, bool) or not whole:
+        raise EnvironmentConfigError(f"{RECIPE_PREFIX}{name} must be a whole number >= 0, got {value!r}")
+    return int(value)
 
 
 def _count(key: str, value: Any) -> int:

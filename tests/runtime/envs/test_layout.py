@@ -30,6 +30,9 @@ def test_recipe_and_station_settings():
     assert layout.recipe == (("gems", 1),)
     with pytest.raises(EnvironmentConfigError, match="recipe needs"):
         CraftingLayout.from_classes(POGO_CLASSES, {"recipe.crafting_table": 1})
+    for bad in (-1, 1.5, float("inf"), float("nan"), "two", True):
+        with pytest.raises(EnvironmentConfigError, match="whole number"):
+            CraftingLayout.from_classes(POGO_CLASSES, {"recipe.trees": bad})
     with pytest.raises(EnvironmentConfigError, match="craft station 'anvil'"):
         CraftingLayout.from_classes(POGO_CLASSES, {"craft_station": "anvil"})
 
