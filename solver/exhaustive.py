@@ -57,7 +57,9 @@ def task_keys(instance: Instance, path: int, configs: tuple[Config, ...]) -> tup
 
 
 def candidates(instance: Instance) -> Iterator[tuple[int, tuple[Config, ...]]]:
-    """Ψ: every path with every choice of one configuration per slot (lines 4–7 of Algorithm 1)."""
+    """Ψ: every path with every choice of one configuration per slot (lines 4–7 of Algorithm 1), less those
+    that
+    break the model's require / forbid patterns."""
     total = instance.num_candidates()
     if total > EXHAUSTIVE_LIMIT:
         raise ExhaustiveLimitError(
@@ -65,7 +67,8 @@ def candidates(instance: Instance) -> Iterator[tuple[int, tuple[Config, ...]]]:
         )
     for i, path in enumerate(instance.paths):
         for configs in product(*(list(instance.slots[s].configs()) for s in path.slots)):
-            yield i, configs
+            if instance.admissible(configs):
+                yield i, configs
 
 
 def score_all(instance: Instance, jump: str) -> dict[tuple[int, tuple[Config, ...]], float]:
@@ -76,6 +79,8 @@ def score_all(instance: Instance, jump: str) -> dict[tuple[int, tuple[Config, ..
 
 def argmin(scores: dict[tuple[int, tuple[Config, ...]], float]) -> Choice:
     """The sequence curriculum (lines 17–18), with the module's tie-break."""
+    if not scores:
+        raise ValueError("no admissible candidate")
     best = min(scores.values())
     tied = sorted(k for k, v in scores.items() if v <= best + TIE_TOL)
     path, configs = tied[0]
@@ -131,6 +136,8 @@ def best_subdag(
             if len(used) > max_tasks or (min_tasks is not None and len(used) < min_tasks):
                 continue
             for choice in product(*(list(instance.slots[s].configs()) for s in used)):
+                if not instance.admissible(choice):
+                    continue
                 configs = dict(zip(used, choice, strict=True))
                 scores = [
                     scorer.mean_jump(i, tuple(configs[s] for s in instance.paths[i].slots)) for i in kept

@@ -13,7 +13,9 @@ exact at the optimum because the objective pushes e down (a change that is a con
 Problems: `sequence_problem` (one path: least mean jump) and `graph_problem` (the max_tasks sub-DAG: kept-path
 binaries y, slot-use binaries u with y ≤ u ≤ Σ y, Σu ≤ K, each kept path's mean ≤ η by big-M; objective:
 most kept
-paths first, then the least total mean jump of the kept paths).
+paths first, then the least total mean jump of the kept paths). Task patterns (`require` / `forbid`) are
+rows on
+one-hot indicators (`add_patterns`).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from solver.instance import Instance
+from solver.instance import Instance, condition_holds
 from solver.linear import INF, LinearModel
 from solver.similarity import Scorer, Scores, param_score
 
@@ -60,7 +62,8 @@ def _add(acc: dict[int, float], coeffs: dict[int, float], scale: float = 1.0) ->
 def encode_slot(m: LinearModel, inst: Instance, slot: int) -> TaskEncoding:
     s = inst.slots[slot]
     enc = TaskEncoding(slot, [], [])
-    for p, dom, op in zip(inst.params, s.domains, s.goal, strict=True):
+    in_patterns = {j for pattern in (*inst.require, *inst.forbid) for j, _, _ in pattern}
+    for j, (p, dom, op) in enumerate(zip(inst.params, s.domains, s.goal, strict=True)):
         ft = [param_score(v, p.target, p.lo, p.hi) for v in dom]
         fg = [param_score(op.apply(v), p.goal_target, p.lo, p.hi) for v in dom]
         if len(dom) == 1:
@@ -68,7 +71,7 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int) -> TaskEncoding:
             enc.g.append(({}, fg[0]))
             enc.decode.append((dom, {}, "const"))
             continue
-        contiguous = p.kind == "int" and bool(np.all(np.diff(dom) == 1))
+        contiguous = p.kind == "int" and bool(np.all(np.diff(dom) == 1)) and j not in in_patterns
         st, sg = ft[1] - ft[0], fg[1] - fg[0]
         affine = (
             contiguous
@@ -89,6 +92,45 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int) -> TaskEncoding:
         enc.ranks.append(({z: float(i) for i, z in enumerate(zs)}, len(dom)))
         enc.decode.append((dom, {z: float(i) for i, z in enumerate(zs)}, "onehot"))
     return enc
+
+
+def violation(enc: TaskEncoding, j: int, op: str, value: float) -> Affine:
+    """1 when `param_j op value` fails on the chosen task, else 0 (parameters in patterns are one-hot)."""
+    dom, expr, how = enc.decode[j]
+    if how == "const":
+        return {}, 0.0 if condition_holds(op, value, dom[0]) else 1.0
+    return {z: 1.0 for z, i in expr.items() if not condition_holds(op, value, dom[int(i)])}, 0.0
+
+
+def add_patterns(m: LinearModel, inst: Instance, tasks, slots, used: dict[int, int] | None) -> None:
+    """forbid: every used slot breaks some condition of each forbidden pattern; require: some used slot meets
+    every condition of each required pattern. `used` maps slot → its use binary (None: every slot is used)."""
+    for pattern in inst.forbid:
+        for s in slots:
+            row: dict[int, float] = {}
+            const = 0.0
+            for j, op, value in pattern:
+                expr, c = violation(tasks[s], j, op, value)
+                _add(row, expr)
+                const += c
+            if used is None:
+                m.add(row, lo=1.0 - const)
+            else:
+                _add(row, {used[s]: -1.0})
+                m.add(row, lo=-const)
+    for pattern in inst.require:
+        met = []
+        for s in slots:
+            b = m.binary()
+            if used is not None:
+                m.add({b: 1.0, used[s]: -1.0}, hi=0.0)
+            for j, op, value in pattern:
+                expr, c = violation(tasks[s], j, op, value)
+                row = {b: 1.0}
+                _add(row, expr)
+                m.add(row, hi=1.0 - c)
+            met.append(b)
+        m.add({b: 1.0 for b in met}, lo=1.0)
 
 
 def constant_encoding(scores: Scores) -> TaskEncoding:
@@ -167,6 +209,7 @@ def sequence_problem(inst: Instance, scorer: Scorer, path: int) -> Formulation:
     tasks: dict[int | None, TaskEncoding] = {s: encode_slot(m, inst, s) for s in inst.paths[path].slots}
     tasks[None] = constant_encoding(scorer.scores(None, ()))
     sums = _path_sums(m, inst, scorer, tasks, [path])
+    add_patterns(m, inst, tasks, sorted(set(inst.paths[path].slots)), None)
     n = inst.paths[path].num_tasks
     m.objective = {v: a / n for v, a in sums[path][0].items()}
     return Formulation(m, tasks, sums)
@@ -212,6 +255,7 @@ def graph_problem(
         row = {u: 1.0}
         _add(row, {f.kept[i]: -1.0 for i in paths if s in inst.paths[i].slots})
         m.add(row, hi=0.0)
+    add_patterns(m, inst, tasks, list(range(len(inst.slots))), f.used)
     m.add({u: 1.0 for u in f.used.values()}, hi=float(max_tasks))
     if min_tasks is not None:
         m.add({u: 1.0 for u in f.used.values()}, lo=float(min_tasks))

@@ -9,18 +9,38 @@ product of per-parameter value sets (`Slot.domains`); the goal state of a config
 prefix's
 net effects applied (`Slot.goal`: per parameter either a constant or a shift). A trace path is a sequence of
 slots followed by the target task. A candidate ψ picks one configuration per slot of one path; it has
-len(slots) + 1 tasks (the last is the target) and len(slots) jumps.
+len(slots) + 1 tasks (the last is the target). `require` / `forbid` task patterns apply to source tasks only.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
 from typing import Literal
 
 Config = tuple[float, ...]  # one value per parameter, in `Instance.params` order
+Pattern = tuple[
+    tuple[int, str, float], ...
+]  # (parameter index, op, value): matches when every condition holds
+
+_OPS = {
+    ">=": lambda a, b: a >= b,
+    "<=": lambda a, b: a <= b,
+    ">": lambda a, b: a > b,
+    "<": lambda a, b: a < b,
+    "==": lambda a, b: a == b,
+    "!=": lambda a, b: a != b,
+}
+
+
+def condition_holds(op: str, value: float, x: float) -> bool:
+    return _OPS[op](x, value)
+
+
+def matches(pattern: Pattern, config: Config) -> bool:
+    return all(condition_holds(op, v, config[j]) for j, op, v in pattern)
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,6 +105,14 @@ class Instance:
     target_initial: Config
     target_goal: Config
     accepting: tuple[int, ...]  # the DFA's accepting nodes (the target's task)
+    require: tuple[Pattern, ...] = ()  # each matched by at least one source task of the curriculum
+    forbid: tuple[Pattern, ...] = ()  # matched by no source task
+
+    def admissible(self, configs: Sequence[Config]) -> bool:
+        """Whether a set of source-task configurations honours `require` and `forbid`."""
+        if any(matches(f, c) for f in self.forbid for c in configs):
+            return False
+        return all(any(matches(r, c) for c in configs) for r in self.require)
 
     def path_candidates(self, path: PathSpec) -> int:
         return math.prod(self.slots[s].size() for s in path.slots)

@@ -63,6 +63,11 @@ def _solve_or_raise(f: Formulation, backend: str) -> Solution:
     return sol
 
 
+def _patterns_admit(inst: Instance, path: int) -> bool:
+    """A path without slots has only the target: source-task patterns are met iff none is required."""
+    return bool(inst.paths[path].slots) or not inst.require
+
+
 def _tie_break(
     inst: Instance, f: Formulation, path: int, bound: float, backend: str, sign: float
 ) -> Solution:
@@ -92,15 +97,23 @@ def sequence(
     for i, p in enumerate(inst.paths):
         if max_tasks is not None and len(p.slots) > max_tasks:
             continue
+        if not _patterns_admit(inst, i):
+            continue
         if not p.slots:
             score = 0.0
         else:
             f = sequence_problem(inst, scorer, i)
-            sol = _solve_or_raise(f, backend)
+            sol = solve(f.model, backend)
+            if sol.status == "infeasible":  # the task patterns rule this path out
+                continue
+            if sol.status != "optimal":
+                raise RuntimeError(f"solver returned {sol.status}")
             score = scorer.mean_jump(i, _configs(f, sol.x, p.slots))
         if best is None or score < best[0] - TIE_TOL:
             best = (score, i)
     if best is None:
+        if inst.require or inst.forbid:
+            raise SearchError("constraints", "no candidate meets the curriculum's require / forbid patterns")
         raise SearchError(
             "constraints", f"every trace path needs more than max_tasks = {max_tasks} source tasks"
         )
@@ -139,7 +152,9 @@ def graph(
     f = graph_problem(inst, scorer, limit, max_tasks, min_tasks)
     sol = solve(f.model, backend)
     if sol.status != "optimal":
-        raise SearchError("constraints", "the curriculum constraints admit no sub-DAG")
+        raise SearchError(
+            "constraints", "the curriculum constraints (task counts, require / forbid) admit no sub-DAG"
+        )
     kept = tuple(i for i, y in sorted(f.kept.items()) if sol.x[y] > 0.5)
     slots = sorted({s for i in kept for s in inst.paths[i].slots})
     configs = {s: f.tasks[s].values(sol.x) for s in slots}
@@ -149,7 +164,8 @@ def graph(
             raise SearchError(
                 "constraints", f"every trace path needs more than max_tasks = {max_tasks} source tasks"
             )
-        raise SearchError("eta", f"no candidate has a mean jump ≤ η = {eta}")
+        also = " and honours the forbid patterns" if inst.forbid else ""
+        raise SearchError("eta", f"no candidate has a mean jump ≤ η = {eta}{also}")
     bad = [i for i, v in scores.items() if v > limit + SOLVE_TOL]
     if bad:
         raise RuntimeError(f"solver kept paths {bad} above η")

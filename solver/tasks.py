@@ -38,7 +38,7 @@ from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.letters import possible_letters
 from agcl_dsl.ltlf.paths import trace_paths
 from agcl_dsl.model import Condition, Model, Param
-from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
+from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Pattern, Slot
 
 LETTER_SEQUENCE_LIMIT = 20_000  # trace paths × letter choices
 
@@ -231,6 +231,10 @@ def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True)
     params = tuple(
         ParamSpec(r, kinds[r], ranges[r][0], ranges[r][1], float(target[r]), float(goal[r])) for r in refs
     )
+
+    def pattern(conditions) -> Pattern:
+        return tuple((refs.index(c.param), c.op, float(c.value)) for c in conditions)
+
     return Instance(
         params,
         tuple(slots),
@@ -238,6 +242,8 @@ def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True)
         tuple(float(target[r]) for r in refs),
         tuple(float(goal[r]) for r in refs),
         tuple(sorted(dfa.accepting)),
+        tuple(pattern(p) for p in cur.require),
+        tuple(pattern(p) for p in cur.forbid),
     )
 
 

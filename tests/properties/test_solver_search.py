@@ -12,7 +12,14 @@ from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
 
 
 @st.composite
-def instances(draw, max_params: int = 3, max_layers: int = 3, max_width: int = 2, max_values: int = 3):
+def instances(
+    draw,
+    max_params: int = 3,
+    max_layers: int = 3,
+    max_width: int = 2,
+    max_values: int = 3,
+    with_patterns=False,
+):
     n_params = draw(st.integers(1, max_params))
     params = []
     for j in range(n_params):
@@ -60,6 +67,14 @@ def instances(draw, max_params: int = 3, max_layers: int = 3, max_width: int = 2
         ParamSpec(p.ref, p.kind, p.lo, p.hi, t, p.goal_target)
         for p, t in zip(params, target_initial, strict=True)
     ]
+
+    def pattern():
+        j = draw(st.integers(0, len(params) - 1))
+        op = draw(st.sampled_from([">=", "<=", "==", "!="]))
+        return ((j, op, float(draw(st.integers(int(params[j].lo), int(params[j].hi))))),)
+
+    require = tuple(pattern() for _ in range(draw(st.integers(0, 1)) if with_patterns else 0))
+    forbid = tuple(pattern() for _ in range(draw(st.integers(0, 1)) if with_patterns else 0))
     return Instance(
         tuple(params),
         tuple(slots),
@@ -67,6 +82,8 @@ def instances(draw, max_params: int = 3, max_layers: int = 3, max_width: int = 2
         target_initial,
         tuple(p.goal_target for p in params),
         (node,),
+        require,
+        forbid,
     )
 
 
@@ -75,13 +92,22 @@ JUMP = st.sampled_from(["smooth", "paper"])
 
 
 @SETTINGS
-@given(instances(), JUMP)
+@given(instances(with_patterns=True), JUMP)
 def test_sequence_argmin_equals_exhaustive(inst, jump):
-    ex = exhaustive.sequence(inst, jump)
+    try:
+        ex = exhaustive.sequence(inst, jump)
+    except ValueError:  # the patterns admit no candidate
+        try:
+            search.sequence(inst, jump)
+        except search.SearchError as e:
+            assert e.reason == "constraints"
+            return
+        raise AssertionError("the solver found a candidate the exhaustive algorithm did not") from None
     got = search.sequence(inst, jump)
     assert abs(got.score - ex.score) <= 1e-7
     assert (got.path, got.configs) == (ex.path, ex.configs)
-    assert abs(dag.best_score(inst, jump) - ex.score) <= 1e-9
+    if not (inst.require or inst.forbid):
+        assert abs(dag.best_score(inst, jump) - ex.score) <= 1e-9
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -106,7 +132,12 @@ def test_eta_dag_equals_enumerate_then_merge(inst, jump, slack):
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(instances(max_values=2), JUMP, st.integers(1, 4), st.sampled_from([None, 0.05, 0.15, 0.4]))
+@given(
+    instances(max_values=2, with_patterns=True),
+    JUMP,
+    st.integers(1, 4),
+    st.sampled_from([None, 0.05, 0.15, 0.4]),
+)
 def test_max_tasks_selection_equals_brute_force(inst, jump, k, eta):
     brute = exhaustive.best_subdag(inst, jump, eta, k)
     try:

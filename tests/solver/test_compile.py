@@ -156,3 +156,29 @@ def test_compile_path_is_deterministic():
     a = compile_path(EXAMPLES / "pogo_stick.agcl")
     b = compile_path(EXAMPLES / "pogo_stick.agcl")
     assert a == b and a.solver.time_s is None
+
+
+@pytest.mark.parametrize("kind", ["graph", "sequence"])
+def test_require_and_forbid_patterns_are_honoured(model, kind):
+    from agcl_dsl.model import Condition
+
+    forbid = ((Condition("world_size.width", "<=", 7.0), Condition("world_size.height", "<=", 7.0)),)
+    require = ((Condition("rocks.env", ">=", 2.0), Condition("trees.env", ">=", 4.0)),)
+    cur = dataclasses.replace(model.curriculum, kind=kind, forbid=forbid, require=require)
+    plan = compile_model(dataclasses.replace(model, curriculum=cur)).plan
+    sources = [v.initial_dict() for v in plan.curriculum.vertices if not v.is_target]
+    assert not any(all(c.holds(s) for c in forbid[0]) for s in sources)
+    assert any(all(c.holds(s) for c in require[0]) for s in sources)
+    unconstrained = [
+        v.initial_dict() for v in compile_model(model).plan.curriculum.vertices if not v.is_target
+    ]
+    assert any(all(c.holds(s) for c in forbid[0]) for s in unconstrained)  # the patterns did change something
+
+
+def test_impossible_require_is_contradictory(model):
+    from agcl_dsl.model import Condition
+
+    cur = dataclasses.replace(model.curriculum, require=((Condition("trees.env", ">=", 9.0),),))
+    with pytest.raises(AgclError) as err:
+        compile_model(dataclasses.replace(model, curriculum=cur))
+    assert err.value.diagnostics[0].code == "E105"
