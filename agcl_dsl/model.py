@@ -164,8 +164,8 @@ class Model:
     training: Training
     noise: Noise | None = None
     # Where the parts of the model were written, for diagnostics raised after checking (e.g. by the solver).
-    # Keys: "task", "objective", "target", "environment", "curriculum", "training", "oomdp",
-    # "curriculum.<setting>", "training.<setting>", "proposition.<name>", "class.<name>".
+    # Keys: "task", "objective", "objective.formula", "target", "environment", "curriculum", "training",
+    # "oomdp", "curriculum.<setting>", "training.<setting>", "proposition.<name>", "class.<name>".
     spans: tuple[tuple[str, Span], ...] = ()
 
     def span(self, key: str) -> Span | None:

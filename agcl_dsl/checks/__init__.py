@@ -13,6 +13,7 @@ from agcl_dsl.checks.context import Context
 from agcl_dsl.checks.effects import check_effects
 from agcl_dsl.checks.environment import check_environment
 from agcl_dsl.checks.names import check_names
+from agcl_dsl.checks.objective import check_objective_language
 from agcl_dsl.checks.propositions import check_propositions
 from agcl_dsl.checks.sections import check_sections
 from agcl_dsl.checks.settings import check_settings
@@ -32,4 +33,4 @@ PASSES: tuple[Pass, ...] = (
     check_environment,
 )
 
-MODEL_PASSES: tuple[ModelPass, ...] = (check_effects,)
+MODEL_PASSES: tuple[ModelPass, ...] = (check_effects, check_objective_language)

@@ -156,6 +156,9 @@ def _spans(ctx: Context) -> tuple[tuple[str, Span], ...]:
         "training": ctx.first(ast.Training),
     }
     out += [(k, s.span) for k, s in sections.items() if s is not None]
+    objective = sections["objective"]
+    if isinstance(objective, ast.Objective):
+        out.append(("objective.formula", objective.formula.span))
     out += [(f"class.{name}", c.span) for name, c in ctx.classes.items()]
     out += [(f"proposition.{name}", p.span) for name, p in ctx.props.items()]
     target = sections["target"]

@@ -1,8 +1,9 @@
 """The DFA data type every later stage consumes (solver, plan.json, runtime product).
 
 Guards are symbolic: a guard is a DNF over the DFA's atoms, a tuple of cubes, each cube a tuple of
-(atom, polarity) literals sorted by atom. `()` is false, `((),)` is true. The DFA is complete and deterministic:
-for every state, the guards of its outgoing edges are pairwise disjoint and cover every letter of 2^atoms.
+(atom, polarity) literals sorted by atom. `()` is false, `((),)` is true. The DFA is complete and
+deterministic: for every state, the guards of its outgoing edges are pairwise disjoint and cover every
+letter of 2^atoms.
 There is at most one edge per (src, dst) pair. States are numbered canonically (0 is the initial state, the
 rest in breadth-first order over edges sorted by destination), so one formula always gives one numbered DFA.
 A non-empty trace σ1…σn is accepted iff the run from `initial` reading σ1…σn ends in `accepting`.

@@ -1,8 +1,8 @@
 """Span-free LTLf formulas: the form the checked model, the DFA compiler and the evaluator share.
 
 Semantics are over finite, non-empty traces (see docs/language.md): `X φ` is strong next (there is a next
-instant and φ holds there), `WX φ` is weak next (no next instant, or φ holds there), `last` holds exactly at the
-final instant. `U` is strong until, `W` weak until, `R` release (φ R ψ ≡ ¬(¬φ U ¬ψ)).
+instant and φ holds there), `WX φ` is weak next (no next instant, or φ holds there), `last` holds exactly at
+the final instant. `U` is strong until, `W` weak until, `R` release (φ R ψ ≡ ¬(¬φ U ¬ψ)).
 """
 
 from __future__ import annotations

@@ -1,0 +1,56 @@
+"""The objective-language pass: empty and universal objectives, and the state limit, are diagnostics with the
+objective's span."""
+
+import pytest
+
+from agcl_dsl.checks.objective import check_objective_language
+from agcl_dsl.frontend import check_source
+from tests.agcl_dsl.test_golden_diagnostics import BASE
+
+
+def _diagnostics(objective: str, env_extra: str = ""):
+    text = BASE.replace("objective F tree & F rock;", f"objective {objective};")
+    if env_extra:
+        text = text.replace("max_steps = 150;", f"max_steps = 150; {env_extra}")
+    return check_source(text, "t.agcl").diagnostics
+
+
+@pytest.mark.parametrize(
+    ("objective", "code", "message"),
+    [
+        ("F tree & G !tree & F rock", "E050", "no trace satisfies the objective when at most 1"),
+        ("F (tree & rock)", "E050", "no trace satisfies the objective when at most 1"),
+        ("(F tree | G !tree) & F rock | !F rock", "E051", "every trace satisfies the objective"),
+    ],
+)
+def test_empty_and_universal_objectives_are_errors_at_the_objective(objective, code, message):
+    found = [d for d in _diagnostics(objective) if d.code == code]
+    assert len(found) == 1
+    d = found[0]
+    assert d.severity == "error" and d.message.startswith(message)
+    assert (d.span.line, d.span.col) == (10, 11)
+
+
+def test_simultaneous_events_become_satisfiable_when_the_environment_allows_them():
+    assert not [d for d in _diagnostics("F (tree & rock)", "events_per_step = any;") if d.code == "E050"]
+
+
+def test_unsatisfiable_hint_differs_from_one_event_per_step_hint():
+    (unsat,) = [d for d in _diagnostics("F tree & G !tree & F rock") if d.code == "E050"]
+    (per_step,) = [d for d in _diagnostics("F (tree & rock)") if d.code == "E050"]
+    assert unsat.hints == ("the objective is unsatisfiable",)
+    assert "one event per step" in per_step.hints[0]
+
+
+def test_a_satisfiable_objective_passes():
+    assert _diagnostics("F tree & F rock") == ()
+
+
+def test_state_limit_is_reported_not_hung(monkeypatch):
+    import agcl_dsl.checks.objective as objective
+
+    result = check_source(BASE, "t.agcl")
+    assert result.model is not None
+    monkeypatch.setattr(objective, "DEFAULT_STATE_LIMIT", 2)
+    (d,) = check_objective_language(result.model)
+    assert d.code == "E052" and "exceeds 2 states" in d.message
