@@ -201,3 +201,64 @@ def count_eta_dag(instance: Instance, jump: str, eta: float) -> DagSize:
             count += int(ok.sum())
     exact = all(n == 1 for n in edge_paths.values()) and not shared_nodes
     return DagSize(count + len(by_task), edges, exact)
+
+
+@dataclass(frozen=True, slots=True)
+class DpChoice:
+    path: int
+    configs: tuple[Config, ...]
+    score: float
+    tie: bool  # another candidate reaches the same score
+
+
+_PARAM_TOL = 1e-12
+
+
+def _lexmin_sequence(scorer: Scorer, pp: PathPass, j: int) -> tuple[list[int], bool]:
+    """Parameter j's lexicographically smallest optimal value sequence (indices) and whether it is unique."""
+    layers = [layer[j] for layer in pp.layers]
+    total = pp.forward[0][j] + pp.backward[0][j]
+    best = total.min()
+    ok = np.flatnonzero(total <= best + _PARAM_TOL)
+    tie = len(ok) > 1
+    seq = [int(ok[0])]
+    for k in range(1, len(layers) - 1):
+        u = seq[-1]
+        cont = _pair(scorer, j, layers[k - 1], layers[k])[u] + pp.backward[k][j]
+        ok = np.flatnonzero(cont <= pp.backward[k - 1][j][u] + _PARAM_TOL)
+        tie = tie or len(ok) > 1
+        seq.append(int(ok[0]))
+    return seq, tie
+
+
+def argmin_sequence(instance: Instance, jump: str, max_tasks: int | None = None) -> DpChoice | None:
+    """The sequence curriculum exactly, by the min-plus passes: least mean jump, ties broken as
+    `solver.exhaustive` states (lowest path index, then lexicographically smallest configurations). Because a
+    slot's configurations are a product and the jump a sum over parameters, the lexicographically smallest
+    optimum is each parameter's own lexicographically smallest optimal sequence. No require / forbid patterns
+    (they couple the parameters; `solver.search` solves those as a MILP). None when no path fits max_tasks."""
+    if instance.require or instance.forbid:
+        raise ValueError("task patterns need the MILP formulation")
+    scorer = Scorer.of(instance, jump)
+    best: tuple[float, int, PathPass] | None = None
+    tie = False
+    for i, path in enumerate(instance.paths):
+        if max_tasks is not None and len(path.slots) > max_tasks:
+            continue
+        pp = path_pass(scorer, i, 0.0)
+        score = float(sum(f[0] for f in pp.forward[-1])) / path.num_tasks
+        if best is not None and abs(score - best[0]) <= TIE_TOL:
+            tie = True
+        if best is None or score < best[0] - TIE_TOL:
+            best = (score, i, pp)
+    if best is None:
+        return None
+    _, path, pp = best
+    slots = instance.paths[path].slots
+    columns = []
+    for j in range(len(instance.params)):
+        seq, many = _lexmin_sequence(scorer, pp, j)
+        tie = tie or many
+        columns.append([float(pp.layers[k][j].values[v]) for k, v in enumerate(seq)])
+    configs = tuple(tuple(col[k] for col in columns) for k in range(len(slots)))
+    return DpChoice(path, configs, scorer.mean_jump(path, configs), tie)

@@ -1,11 +1,11 @@
 """Selection: the sequence curriculum (argmin of the mean jump) and the graph curriculum (the max_tasks
 sub-DAG).
 
-Sequence: one MILP per trace path gives its least mean jump; the best path wins (ties within `TIE_TOL`: the
-lowest index). A second MILP on that path, constrained to that optimum, picks the lexicographically smallest
-configurations — the tie-break `solver.exhaustive` states — and a third (lexicographically largest) tells
-whether
-the choice was a tie. Graph: one MILP (`solver.formulate.graph_problem`). Every score reported is recomputed
+Sequence: without task patterns, the exact min-plus passes of `solver.dag.argmin_sequence` (milliseconds).
+Otherwise, or with method="milp", one MILP per trace path gives its least mean jump; the best path wins (ties
+within `TIE_TOL`: the lowest index). A second MILP on that path, constrained to that optimum, picks the
+lexicographically smallest configurations — the tie-break `solver.exhaustive` states — and a third
+(lexicographically largest) tells whether the choice was a tie. Graph: one MILP (`solver.formulate.graph_problem`). Every score reported is recomputed
 exactly from the chosen configurations by `solver.similarity.Scorer`, never read back from a solver.
 """
 
@@ -88,11 +88,33 @@ def _tie_break(
 
 
 def sequence(
-    inst: Instance, jump: str, backend: str = DEFAULT_BACKEND, max_tasks: int | None = None
+    inst: Instance,
+    jump: str,
+    backend: str = DEFAULT_BACKEND,
+    max_tasks: int | None = None,
+    method: str = "auto",
 ) -> SequenceResult:
+    """method "auto": the exact min-plus passes (`solver.dag.argmin_sequence`) unless the model has task
+    patterns, then the MILP; "milp" forces the MILP (both are checked against the exhaustive oracle)."""
+    if method == "auto" and not (inst.require or inst.forbid):
+        if not inst.paths:
+            raise SearchError("infeasible", "no trace path has a feasible task at every node")
+        from solver.dag import argmin_sequence
+
+        got = argmin_sequence(inst, jump, max_tasks)
+        if got is None:
+            raise SearchError(
+                "constraints", f"every trace path needs more than max_tasks = {max_tasks} source tasks"
+            )
+        return SequenceResult(got.path, got.configs, got.score, got.tie, "min-plus", "optimal")
+    return _sequence_milp(inst, jump, backend, max_tasks)
+
+
+def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | None) -> SequenceResult:
     if not inst.paths:
         raise SearchError("infeasible", "no trace path has a feasible task at every node")
     scorer = Scorer.of(inst, jump)
+    path_tie = False
     best: tuple[float, int] | None = None
     for i, p in enumerate(inst.paths):
         if max_tasks is not None and len(p.slots) > max_tasks:
@@ -109,6 +131,8 @@ def sequence(
             if sol.status != "optimal":
                 raise RuntimeError(f"solver returned {sol.status}")
             score = scorer.mean_jump(i, _configs(f, sol.x, p.slots))
+        if best is not None and abs(score - best[0]) <= TIE_TOL:
+            path_tie = True
         if best is None or score < best[0] - TIE_TOL:
             best = (score, i)
     if best is None:
@@ -120,7 +144,7 @@ def sequence(
     score, path = best
     slots = inst.paths[path].slots
     if not slots:
-        return SequenceResult(path, (), 0.0, False, backend, "optimal")
+        return SequenceResult(path, (), 0.0, path_tie, backend, "optimal")
     n = inst.paths[path].num_tasks
     results = []
     for sign in (1.0, -1.0):
@@ -128,7 +152,8 @@ def sequence(
         sol = _tie_break(inst, f, path, score + SOLVE_TOL / n, backend, sign)
         results.append((_configs(f, sol.x, slots), sol))
     (low, sol), (high, _) = results
-    return SequenceResult(path, low, scorer.mean_jump(path, low), low != high, sol.backend, sol.status)
+    tie = path_tie or low != high
+    return SequenceResult(path, low, scorer.mean_jump(path, low), tie, sol.backend, sol.status)
 
 
 def graph(

@@ -103,9 +103,13 @@ def test_sequence_argmin_equals_exhaustive(inst, jump):
             assert e.reason == "constraints"
             return
         raise AssertionError("the solver found a candidate the exhaustive algorithm did not") from None
-    got = search.sequence(inst, jump)
-    assert abs(got.score - ex.score) <= 1e-7
-    assert (got.path, got.configs) == (ex.path, ex.configs)
+    for method in ("auto", "milp"):
+        got = search.sequence(inst, jump, method=method)
+        assert abs(got.score - ex.score) <= 1e-7
+        assert (got.path, got.configs) == (ex.path, ex.configs)
+    if not (inst.require or inst.forbid):
+        a, b = search.sequence(inst, jump), search.sequence(inst, jump, method="milp")
+        assert a.tie == b.tie
     if not (inst.require or inst.forbid):
         assert abs(dag.best_score(inst, jump) - ex.score) <= 1e-9
 
@@ -113,8 +117,8 @@ def test_sequence_argmin_equals_exhaustive(inst, jump):
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(instances(max_layers=2), JUMP)
 def test_cvxpy_backend_gives_the_same_sequence(inst, jump):
-    a = search.sequence(inst, jump, backend="highs")
-    b = search.sequence(inst, jump, backend="cvxpy")
+    a = search.sequence(inst, jump, backend="highs", method="milp")
+    b = search.sequence(inst, jump, backend="cvxpy", method="milp")
     assert (a.path, a.configs, a.tie) == (b.path, b.configs, b.tie)
 
 

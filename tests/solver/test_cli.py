@@ -60,7 +60,6 @@ def test_seed_changes_nothing_without_sampling(tmp_path):
 @pytest.mark.parametrize(
     ("old", "new", "code", "line"),
     [
-        ("& F pogo;", "& F pogo & F(tree & rock);", "E102", 17),
         ("trees.inv >= 2,", "trees.inv >= 2, rocks.inv >= 3,", "E103", 4),
         ("eta = 0.3;", "eta = 0.01;", "E104", 28),
         ("eta = 0.3;", "eta = 0.3; max_tasks = 2;", "E105", 28),

@@ -182,3 +182,17 @@ def test_impossible_require_is_contradictory(model):
     with pytest.raises(AgclError) as err:
         compile_model(dataclasses.replace(model, curriculum=cur))
     assert err.value.diagnostics[0].code == "E105"
+
+
+def test_objective_without_an_accepting_trace_path(model):
+    from agcl_dsl.ltlf.formula import And, Atom, Eventually
+
+    # satisfiable over 2^AP, but not by an environment reporting one event per step (the checker also rejects
+    # it; the compiler does not rely on that)
+    both = dataclasses.replace(
+        model, objective=And(Eventually(Atom("pogo")), Eventually(And(Atom("tree"), Atom("rock"))))
+    )
+    with pytest.raises(AgclError) as err:
+        compile_model(both)
+    (d,) = err.value.diagnostics
+    assert d.code == "E102" and d.span == model.span("objective")
