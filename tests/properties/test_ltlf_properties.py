@@ -24,14 +24,14 @@ from agcl_dsl.ltlf.progression import explore
 from agcl_dsl.ltlf.semantics import holds
 
 ATOM_SETS = [("a", "b"), ("a", "b", "c"), ("a", "b", "c", "d")]
-SETTINGS = settings(max_examples=120, deadline=None, database=None)
+SETTINGS = settings(max_examples=200, deadline=None, database=None)
 
 
 @st.composite
 def formulas(draw: st.DrawFn) -> tuple[F.Formula, tuple[str, ...]]:
     atoms = draw(st.sampled_from(ATOM_SETS))
     seed = draw(st.integers(0, 2**32 - 1))
-    size = draw(st.integers(1, 7))
+    size = draw(st.integers(1, 9))
     return random_formula(random.Random(seed), atoms, size), atoms
 
 

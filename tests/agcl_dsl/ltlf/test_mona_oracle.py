@@ -36,7 +36,7 @@ def test_families_match_oracle(name: str, formula: F.Formula, states: int) -> No
     assert equivalent(ours, oracle)
 
 
-@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("seed", range(16))
 def test_random_formulas_match_oracle(seed: int) -> None:
     rng = random.Random(seed)
     for _ in range(10):
