@@ -142,14 +142,16 @@ class WorldSpec:
             key = f"{SIZE_CLASS}.{param}"
             if key not in config:
                 raise EnvironmentConfigError(f"the task's initial state has no {key!r}")
-            size.append(_count(key, config[key]))
+            size.append(whole_count(key, config[key]))
         width, height = size
         if width < 3 or height < 3:
             raise EnvironmentConfigError(
                 f"world {width}x{height} is too small: width and height must be >= 3"
             )
-        counts = tuple(_count(f"{c}.env", config.get(f"{c}.env", 0)) for c in layout.object_classes)
-        inventory = tuple(_count(f"{c}.inv", config.get(f"{c}.inv", 0)) for c in layout.inventory_classes)
+        counts = tuple(whole_count(f"{c}.env", config.get(f"{c}.env", 0)) for c in layout.object_classes)
+        inventory = tuple(
+            whole_count(f"{c}.inv", config.get(f"{c}.inv", 0)) for c in layout.inventory_classes
+        )
         free = (width - 2) * (height - 2)
         if sum(counts) > free - 1:
             raise EnvironmentConfigError(
@@ -166,7 +168,8 @@ def _recipe_count(name: str, value: Any) -> int:
     return int(value)
 
 
-def _count(key: str, value: Any) -> int:
+def whole_count(key: str, value: Any) -> int:
+    """A config value as a count: rounded to the nearest integer, clipped at 0."""
     try:
         v = float(value)
     except (TypeError, ValueError):

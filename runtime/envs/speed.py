@@ -1,8 +1,8 @@
-"""Steps per second of the crafting env, single and vectorised: `python -m runtime.envs.speed`.
+"""Steps per second of the envs, single and vectorised: `python -m runtime.envs.speed [--env turtlebot]`.
 
-Random actions on the pogo-stick target world (12×12, 4 trees, 2 rocks, 1 table, 2 gems), finished episodes
-reset as training does. Each configuration is timed `repeats` times, interleaved (single, 16, 64, 256, 1024,
-single, …) so a busy neighbour affects all of them alike; the median, min and max are printed.
+Random actions on the pogo-stick target world (12×12 cells or 4×4 m, 4 trees, 2 rocks, 1 table, 2 gems),
+finished episodes reset as training does. Each configuration is timed `repeats` times, interleaved (single,
+16, 64, 256, 1024, single, …) so a busy neighbour affects all of them alike; median, min and max are printed.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
+from runtime.envs.turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from solver.plan import PlanClass
 
 CLASSES = (
@@ -24,20 +25,20 @@ CLASSES = (
     PlanClass("crafting_table", False, ("env",)),
     PlanClass("gems", True, ("env", "inv")),
 )
-TARGET = {
-    "world_size.width": 12.0,
-    "world_size.height": 12.0,
-    "trees.env": 4.0,
-    "rocks.env": 2.0,
-    "crafting_table.env": 1.0,
-    "gems.env": 2.0,
+COUNTS = {"trees.env": 4.0, "rocks.env": 2.0, "crafting_table.env": 1.0, "gems.env": 2.0}
+TARGET = {"world_size.width": 12.0, "world_size.height": 12.0, **COUNTS}
+TURTLEBOT_TARGET = {"world_size.width": 4.0, "world_size.height": 4.0, **COUNTS}
+ENVS = {  # name → (single env, vectorised env, target config)
+    "crafting": (CraftingEnv, CraftingVecEnv, TARGET),
+    "turtlebot": (TurtlebotEnv, TurtlebotVecEnv, TURTLEBOT_TARGET),
 }
 
 
-def single_rate(steps: int, seed: int = 0) -> float:
-    """Steps/s of one `CraftingEnv` (gymnasium API, numpy observation per step)."""
-    env = CraftingEnv(CraftingLayout.from_classes(CLASSES), TARGET, seed=seed)
-    actions = np.random.default_rng(seed).integers(5, size=steps).tolist()
+def single_rate(env_name: str, steps: int, seed: int = 0) -> float:
+    """Steps/s of one env behind the gymnasium API."""
+    single, _, config = ENVS[env_name]
+    env = single(CraftingLayout.from_classes(CLASSES), config, seed=seed)
+    actions = np.random.default_rng(seed).integers(env.action_space.n, size=steps).tolist()
     env.reset()
     start = time.perf_counter()
     for a in actions:
@@ -46,10 +47,13 @@ def single_rate(steps: int, seed: int = 0) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def vector_rate(num_envs: int, steps: int, seed: int = 0) -> float:
-    """Env steps/s (summed over sub-envs) of a `CraftingVecEnv` with `num_envs` envs."""
-    env = CraftingVecEnv(CraftingLayout.from_classes(CLASSES), TARGET, num_envs, seed)
-    actions = np.random.default_rng(seed).integers(5, size=(max(1, steps // num_envs), num_envs))
+def vector_rate(env_name: str, num_envs: int, steps: int, seed: int = 0) -> float:
+    """Env steps/s (summed over sub-envs) of the vectorised env with `num_envs` envs."""
+    _, vector, config = ENVS[env_name]
+    env = vector(CraftingLayout.from_classes(CLASSES), config, num_envs, seed)
+    actions = np.random.default_rng(seed).integers(
+        env.num_actions, size=(max(1, steps // num_envs), num_envs)
+    )
     env.reset()
     start = time.perf_counter()
     for a in actions:
@@ -59,10 +63,10 @@ def vector_rate(num_envs: int, steps: int, seed: int = 0) -> float:
     return actions.size / (time.perf_counter() - start)
 
 
-def measure(sizes: tuple[int, ...], steps: int, repeats: int) -> dict[str, list[float]]:
-    runs: dict[str, Callable[[], float]] = {"single": lambda: single_rate(steps)}
+def measure(env_name: str, sizes: tuple[int, ...], steps: int, repeats: int) -> dict[str, list[float]]:
+    runs: dict[str, Callable[[], float]] = {"single": lambda: single_rate(env_name, steps)}
     for n in sizes:
-        runs[f"vector {n}"] = lambda n=n: vector_rate(n, steps * 10)
+        runs[f"vector {n}"] = lambda n=n: vector_rate(env_name, n, steps * 10)
     rates: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeats):
         for name, run in runs.items():
@@ -72,12 +76,13 @@ def measure(sizes: tuple[int, ...], steps: int, repeats: int) -> dict[str, list[
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", choices=sorted(ENVS), default="crafting")
     parser.add_argument("--sizes", type=int, nargs="+", default=[16, 64, 256, 1024])
     parser.add_argument("--steps", type=int, default=30_000, help="single-env steps per timing (x10 vector)")
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
     print(f"{'env':<12} {'median steps/s':>15} {'min':>12} {'max':>12}")
-    for name, values in measure(tuple(args.sizes), args.steps, args.repeats).items():
+    for name, values in measure(args.env, tuple(args.sizes), args.steps, args.repeats).items():
         print(f"{name:<12} {statistics.median(values):>15,.0f} {min(values):>12,.0f} {max(values):>12,.0f}")
 
 

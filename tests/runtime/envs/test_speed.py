@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
+
 from runtime.envs.speed import measure
 
 
-def test_measure_reports_every_configuration():
-    rates = measure(sizes=(4, 16), steps=200, repeats=2)
+@pytest.mark.parametrize("env_name", ["crafting", "turtlebot"])
+def test_measure_reports_every_configuration(env_name):
+    rates = measure(env_name, sizes=(4, 16), steps=200, repeats=2)
     assert sorted(rates) == ["single", "vector 16", "vector 4"]
     assert all(len(v) == 2 and min(v) > 0 for v in rates.values())

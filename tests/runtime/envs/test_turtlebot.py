@@ -1,0 +1,168 @@
+"""The continuous (Turtlebot) crafting world: gymnasium conformance, seeding, exact beams, motion, events,
+scene sampling, and the pogo-stick product on a scripted run."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from agcl_dsl.frontend import load_model
+from agcl_dsl.ltlf.construct import to_dfa
+from runtime.envs import TURTLEBOT_ID, make_vec_env
+from runtime.envs.continuous import OBJECT_RADIUS, ROBOT_RADIUS, SEPARATION, WALL_MARGIN, Scene, SceneSpec
+from runtime.envs.continuous import sample_scene as sample
+from runtime.envs.errors import EnvironmentConfigError
+from runtime.envs.turtlebot import BREAK, CRAFT, FORWARD, LEFT, RIGHT, TurtlebotEnv, TurtlebotVecEnv
+from runtime.envs.world import episode_rng
+from runtime.product import ProductVecEnv
+from solver.plan import PlanClass, PlanProposition
+
+from .worlds import LAYOUT, POGO_CLASSES
+
+TARGET = {"world_size.width": 4.0, "world_size.height": 4.0, "trees.env": 4, "rocks.env": 2}
+TARGET |= {"crafting_table.env": 1, "gems.env": 2}
+WIDTH = LAYOUT.beam_width
+
+
+def _scene(objects: list[tuple[float, float]], pose=(1.0, 1.0, 0.0), inventory=(0, 0, 0)) -> Scene:
+    return Scene(np.array(objects, dtype=float).reshape(-1, 2), *pose, inventory)
+
+
+def _config(width: float, height: float, **counts: int) -> dict[str, float]:
+    return {
+        "world_size.width": width,
+        "world_size.height": height,
+        **{f"{k}.env": v for k, v in counts.items()},
+    }
+
+
+def test_check_env_and_gymnasium_make():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(TurtlebotEnv(LAYOUT, TARGET, seed=0), skip_render_check=True)
+        env = gym.make(TURTLEBOT_ID, layout=LAYOUT, config=TARGET, seed=1)
+        assert env.reset(seed=1)[0].shape == (LAYOUT.observation_size,)
+
+
+def test_make_vec_env_dispatches_by_id():
+    env = make_vec_env(TURTLEBOT_ID, POGO_CLASSES, TARGET, 2, 0, {"goal_reward": 1000})
+    assert isinstance(env, TurtlebotVecEnv) and env.max_steps == 300 and env.num_actions == 6
+
+
+@pytest.mark.parametrize("seed", [0, 9])
+def test_sub_env_i_equals_the_single_env_with_stream_i(seed):
+    vec = TurtlebotVecEnv(LAYOUT, TARGET, 3, seed, max_steps=30)
+    single = TurtlebotEnv(LAYOUT, TARGET, max_steps=30, seed=seed, stream=2)
+    np.testing.assert_array_equal(vec.reset()[2], single.reset()[0])
+    for a in np.random.default_rng(seed).integers(6, size=120):
+        out = vec.step(np.full(3, a))
+        obs, reward, _, truncated, info = single.step(a)
+        np.testing.assert_array_equal(out.obs[2], obs)
+        assert (out.reward[2], out.truncated[2]) == (reward, truncated)
+        assert info["event"] == (vec.event_names[out.event[2]] if out.event[2] >= 0 else None)
+        if truncated:
+            np.testing.assert_array_equal(vec.reset_where(out.truncated)[2], single.reset()[0])
+
+
+def test_beams_read_step_over_gap_plus_step():
+    env = TurtlebotEnv(LAYOUT, _config(3.0, 2.0, trees=1))
+    obs, _ = env.reset(options={"scene": _scene([(1.5, 1.0)])})
+    beams = obs[: 8 * WIDTH].reshape(8, WIDTH)
+    assert beams[0, 0] == pytest.approx(0.1 / (0.5 - OBJECT_RADIUS - ROBOT_RADIUS + 0.1))  # the tree, ahead
+    assert beams[2, 4] == pytest.approx(0.1 / (1.0 - ROBOT_RADIUS + 0.1))  # right: the wall y = 0
+    assert beams[1, 4] == pytest.approx(0.1 / (math.sqrt(2) - ROBOT_RADIUS + 0.1))  # forward-right
+    assert ((beams > 0).sum(axis=1) == 1).all()
+
+
+def test_motion_is_blocked_by_objects_and_walls():
+    env = TurtlebotEnv(LAYOUT, _config(3.0, 2.0, trees=1))
+    env.reset(options={"scene": _scene([(1.55, 1.0)])})
+    for _ in range(4):
+        env.step(FORWARD)
+    _, (x, y, heading), _ = env.state()
+    assert (x, y, heading) == (pytest.approx(1.3), 1.0, 0.0)  # the fourth step would overlap the tree
+    for _ in range(4):
+        env.step(LEFT)
+    for _ in range(20):
+        env.step(FORWARD)
+    _, (x, y, _), _ = env.state()
+    assert y == pytest.approx(2.0 - ROBOT_RADIUS, abs=0.1) and y <= 2.0 - ROBOT_RADIUS
+
+
+def test_break_and_craft_need_the_object_in_reach_and_in_front():
+    config = _config(3.0, 2.0, trees=1, crafting_table=1)
+    env = TurtlebotEnv(LAYOUT, config)
+    env.reset(options={"scene": _scene([(1.25, 1.0), (1.0, 1.25)], inventory=(1, 1, 0))})  # gaps 0.05 m
+    env.step(RIGHT)
+    env.step(RIGHT)
+    assert env.step(BREAK)[4]["event"] is None  # the tree is π/4 off the heading
+    env.step(LEFT)
+    env.step(LEFT)
+    assert env.step(BREAK)[4]["event"] == "collect trees"
+    centres, _, inventory = env.state()
+    assert len(centres) == 1 and inventory == (2, 1, 0)
+    assert env.step(CRAFT)[4]["event"] is None  # facing nothing
+    for _ in range(4):
+        env.step(LEFT)  # now facing the table at π/2
+    assert env.step(CRAFT)[4]["event"] == "craft"
+    assert env.state()[2] == (0, 0, 0)
+
+
+@pytest.mark.parametrize(("gap", "event"), [(0.05, "collect trees"), (0.09, "collect trees"), (0.15, None)])
+def test_break_reaches_only_nearby_objects(gap, event):
+    env = TurtlebotEnv(LAYOUT, _config(3.0, 2.0, trees=1))
+    env.reset(options={"scene": _scene([(1.0 + ROBOT_RADIUS + OBJECT_RADIUS + gap, 1.0)])})
+    assert env.step(BREAK)[4]["event"] == event
+
+
+def test_scene_sampling_keeps_margins_and_separation():
+    spec = SceneSpec.from_config(LAYOUT, TARGET)
+    for seed in range(5):
+        scene = sample(episode_rng(seed, 0), spec)
+        p = scene.positions
+        assert p.shape == (9, 2)
+        assert (
+            (p >= WALL_MARGIN).all()
+            and (p[:, 0] <= 4.0 - WALL_MARGIN).all()
+            and (p[:, 1] <= 4.0 - WALL_MARGIN).all()
+        )
+        gaps = np.linalg.norm(p[:, None] - p[None, :], axis=2)[np.triu_indices(9, 1)]
+        assert gaps.min() >= SEPARATION
+        assert np.linalg.norm(p - [scene.x, scene.y], axis=1).min() >= ROBOT_RADIUS + OBJECT_RADIUS
+    crowded = SceneSpec.from_config(LAYOUT, _config(2.0, 2.0, trees=4, rocks=2, crafting_table=1, gems=2))
+    assert sample(episode_rng(0, 0), crowded).positions.shape == (9, 2)
+    with pytest.raises(EnvironmentConfigError, match="do not fit"):
+        SceneSpec.from_config(LAYOUT, _config(1.0, 1.0, trees=4, rocks=2))
+
+
+def test_product_rewards_a_scripted_pogo_stick():
+    """examples/turtlebot.agcl with trees, a rock and the table in a row: drive until blocked and act."""
+    model = load_model(Path(__file__).resolve().parents[3] / "examples" / "turtlebot.agcl")
+    classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
+    props = tuple(PlanProposition(p.name, p.event) for p in model.propositions)
+    dfa = to_dfa(model.objective)
+    config = _config(3.0, 2.0, trees=2, rocks=1, crafting_table=1)
+    env = make_vec_env(TURTLEBOT_ID, classes, config, 1, 0, model.environment.settings_dict())
+    product = ProductVecEnv(env, dfa, dfa.accepting, props, 1000.0, True)
+    product.reset()
+    row = [(0.55, 1.0), (0.85, 1.0), (1.15, 1.0), (1.45, 1.0)]  # tree, tree, rock, table
+    env.load_scene(0, _scene(row, pose=(0.2, 1.0, 0.0), inventory=(0, 0)))
+    rewards = []
+    for final in (BREAK, BREAK, BREAK, CRAFT):
+        while True:
+            before = env.state(0)[1]
+            out = product.step(np.array([FORWARD]))
+            rewards.append(out.reward[0])
+            if env.state(0)[1] == before:
+                break
+        out = product.step(np.array([final]))
+        rewards.append(out.reward[0])
+        assert out.event[0] >= 0
+    assert out.success[0] and out.terminated[0]
+    assert rewards[-1] == 999.0 and all(r == -1.0 for r in rewards[:-1])
