@@ -30,13 +30,22 @@ DEFAULT_STATE_LIMIT = 10_000
 
 
 class StateLimitExceeded(Exception):
-    """The construction needed more states than allowed (before minimisation)."""
+    """The construction needed more states than allowed (counted before minimisation).
+
+    `reached` is the number of states found when it stopped; it is at most `limit` when the decision diagram
+    behind the states outgrew its budget (200 nodes per allowed state) first.
+    """
 
     def __init__(self, limit: int, reached: int) -> None:
         self.limit = limit
         self.reached = reached
+        where = (
+            f"stopped at {reached}"
+            if reached > limit
+            else f"its transition diagram outgrew the budget for {limit} states after {reached}"
+        )
         super().__init__(
-            f"the LTLf objective needs more than {limit} automaton states to compile (stopped at {reached}); "
+            f"the LTLf objective needs more than {limit} automaton states to compile ({where}); "
             f"simplify the objective or raise the limit (state_limit=..., or `--state-limit N`)"
         )
 

@@ -1,9 +1,11 @@
 """Edge guards from a class decision diagram: one simplified DNF guard per destination.
 
-The paths of a reduced ordered diagram give disjoint cubes; for a destination reached by several paths the
-cubes are expanded (a literal is dropped while the larger cube still leads only to that destination) and made
-irredundant (a cube covered by the others is removed), so `tree | rock` is printed rather than
+The paths of a reduced ordered diagram give disjoint cubes; for a destination reached by several paths
+the cubes are expanded (a literal is dropped while the larger cube still leads only to that destination)
+and made irredundant (a cube covered by the others is removed), so `tree | rock` is printed rather than
 `tree | !tree & rock`. Every step is a fixed-order function of the diagram, so guards are deterministic.
+Above `SIMPLIFY_MAX_CUBES` path cubes for one destination (a large propositional part in the formula) the
+disjoint path cubes are kept as they are: still exact, not simplified.
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ from agcl_dsl.ltlf.dfa import Cube, Guard, Literal
 from agcl_dsl.ltlf.minimise import ClassDiagram
 
 _Cube = dict[int, bool]
+
+SIMPLIFY_MAX_CUBES = 256
 
 
 def _paths(cd: ClassDiagram, root: int, literals: list[tuple[Literal, Literal]]) -> dict[int, list[Cube]]:
@@ -92,6 +96,8 @@ def edge_guards(cd: ClassDiagram, root: int, atoms: tuple[str, ...]) -> list[tup
     for dst, cubes in _paths(cd, root, literals).items():
         if len(cubes) == 1:
             guard: Guard = (cubes[0] if name_ordered else tuple(sorted(cubes[0])),)
+        elif len(cubes) > SIMPLIFY_MAX_CUBES:
+            guard = tuple(sorted(tuple(sorted(c)) for c in cubes))
         else:
             as_maps = [{index[a]: p for a, p in c} for c in cubes]
             simple = _simplify(cd, root, -dst - 1, as_maps)

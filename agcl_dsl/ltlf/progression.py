@@ -105,12 +105,12 @@ def explore(
     formula: Formula, atoms: tuple[str, ...], state_limit: int, on_limit: Callable[[int], None]
 ) -> Explored:
     """Breadth-first exploration of the progression states; `on_limit(reached)` must raise."""
-    count = [0]
-    prog = Progression(atoms, max(200 * state_limit, 100_000), lambda: on_limit(count[0]))
+    order: list[int] = []
+    prog = Progression(atoms, max(200 * state_limit, 100_000), lambda: on_limit(len(order)))
     d = prog.diagram
     init_leaf = d.leaf(prog.table.dnf(prog.table.from_formula(formula)))
     state_of_leaf = {init_leaf: 0}
-    order = [init_leaf]
+    order.append(init_leaf)
     roots: list[int] = []
     initial_free = True
     i = 0
@@ -123,7 +123,6 @@ def explore(
             elif leaf not in state_of_leaf:
                 state_of_leaf[leaf] = len(order)
                 order.append(leaf)
-                count[0] = len(order)
                 if len(order) > state_limit:
                     on_limit(len(order))
         i += 1

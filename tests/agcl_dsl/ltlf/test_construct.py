@@ -102,3 +102,28 @@ def test_state_limit_stops_blow_up_quickly() -> None:
 
 def test_same_formula_same_numbered_dfa() -> None:
     assert to_dfa(families.pogo_stick()) == to_dfa(families.pogo_stick())
+
+
+def test_diagram_budget_stops_a_propositional_blow_up() -> None:
+    # (x0 & y0) | … with the atoms ordered x…, y…: the decision diagram has 2^n nodes for only 2 states
+    parts = [F.And(F.Atom(f"x{i:02}"), F.Atom(f"y{i:02}")) for i in range(17)]
+    objective = F.Eventually(_disjunction(parts))
+    with pytest.raises(StateLimitExceeded, match="outgrew the budget for 10 states") as info:
+        to_dfa(objective, state_limit=10)
+    assert info.value.reached <= 10
+
+
+def test_large_guards_stay_exact() -> None:
+    parts = [F.And(F.Atom(f"x{i}"), F.Atom(f"y{i}")) for i in range(5)]
+    dfa = to_dfa(F.Eventually(_disjunction(parts)))
+    assert dfa.num_states == 2
+    assert_complete_deterministic(dfa)
+    assert dfa.accepts([frozenset(), frozenset({"x3", "y3"})])
+    assert not dfa.accepts([frozenset({"x1", "y2"})])
+
+
+def _disjunction(parts: list[F.Formula]) -> F.Formula:
+    out = parts[0]
+    for p in parts[1:]:
+        out = F.Or(out, p)
+    return out
