@@ -1,5 +1,5 @@
 """Property tests (hypothesis): any fitting world, seed and action sequence keeps the envs in agreement and
-the world consistent (walls, one hit per beam, objects conserved between grid, inventory and crafts)."""
+the world consistent (walls, one hit per beam, objects conserved between world, inventory and crafts)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from runtime.envs.continuous import OBJECT_RADIUS, ROBOT_RADIUS
 from runtime.envs.crafting import CraftingEnv, CraftingVecEnv
+from runtime.envs.turtlebot import TurtlebotVecEnv
 from runtime.envs.world import EMPTY, wall_code
 
 from .worlds import LAYOUT, world_config
@@ -75,3 +77,27 @@ def _totals(env: CraftingEnv) -> dict[str, int]:
     """Objects of each class on the grid plus in the inventory."""
     grid, inventory = env.grid, dict(zip(LAYOUT.inventory_classes, env.inventory, strict=True))
     return {c: int((grid == k).sum()) + inventory.get(c, 0) for k, c in enumerate(LAYOUT.object_classes, 1)}
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    width=st.floats(1.5, 4.0),
+    height=st.floats(1.5, 4.0),
+    trees=st.integers(0, 4),
+    tables=st.integers(0, 1),
+    seed=st.integers(0, 2**32 - 1),
+    actions=st.lists(st.integers(0, 5), max_size=150),
+)
+def test_turtlebot_never_overlaps_walls_or_objects(width, height, trees, tables, seed, actions):
+    config = {"world_size.width": width, "world_size.height": height, "trees.env": trees}
+    env = TurtlebotVecEnv(LAYOUT, config | {"crafting_table.env": tables}, 1, seed)
+    obs = env.reset()
+    for a in actions:
+        centres, (x, y, heading), inventory = env.state(0)
+        assert ROBOT_RADIUS - 1e-9 <= x <= width - ROBOT_RADIUS + 1e-9
+        assert ROBOT_RADIUS - 1e-9 <= y <= height - ROBOT_RADIUS + 1e-9
+        assert (np.linalg.norm(centres - [x, y], axis=1) >= ROBOT_RADIUS + OBJECT_RADIUS - 1e-9).all()
+        assert len(centres) + inventory[0] == trees + tables  # trees are collected, tables stay
+        beams = obs[0, : 8 * LAYOUT.beam_width].reshape(8, LAYOUT.beam_width)
+        assert ((beams > 0).sum(axis=1) == 1).all() and (beams <= 1).all()
+        obs = env.step(np.array([a])).obs
