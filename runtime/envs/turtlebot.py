@@ -95,17 +95,8 @@ class TurtlebotVecEnv:
         """Put sub-env i in `scene` (a reset to a given state; `reset_where` samples one); the full obs."""
         if scene.positions.shape != self._centres.shape[1:]:
             raise ValueError(f"scene has {len(scene.positions)} objects, the task {len(self.spec.codes)}")
-        self._centres[i] = scene.positions
-        self._present[i] = True
-        self._pos[i] = scene.x, scene.y
-        self._heading[i] = scene.heading % TWO_PI
-        self._inventory[i] = scene.inventory
-        self._t[i] = 0
-        self._started[i] = True
-        obs = self._obs.copy()
-        obs[i] = self._observe(np.array([i]))[0]
-        self._obs = obs
-        return obs
+        self._put(i, scene)
+        return self._refresh(np.array([i]))
 
     def reset(self) -> np.ndarray:
         return self.reset_where(np.ones(self.num_envs, dtype=bool))
@@ -116,14 +107,20 @@ class TurtlebotVecEnv:
             raise ValueError(f"mask must have shape ({self.num_envs},), got {mask.shape}")
         idx = np.flatnonzero(mask)
         for i in idx.tolist():
-            scene = sample_scene(self._rngs[i], self.spec)
-            self._centres[i] = scene.positions
-            self._pos[i] = scene.x, scene.y
-            self._heading[i] = scene.heading
-            self._inventory[i] = scene.inventory
-        self._present[idx] = True
-        self._t[idx] = 0
-        self._started[idx] = True
+            self._put(i, sample_scene(self._rngs[i], self.spec))
+        return self._refresh(idx)
+
+    def _put(self, i: int, scene: Scene) -> None:
+        self._centres[i] = scene.positions
+        self._present[i] = True
+        self._pos[i] = scene.x, scene.y
+        self._heading[i] = scene.heading % TWO_PI
+        self._inventory[i] = scene.inventory
+        self._t[i] = 0
+        self._started[i] = True
+
+    def _refresh(self, idx: np.ndarray) -> np.ndarray:
+        """A new full observation array with the rows `idx` observed afresh."""
         obs = self._obs.copy()
         if len(idx):
             obs[idx] = self._observe(idx)
