@@ -1,7 +1,7 @@
 """`agclc` with the solver's `compile` subcommand added to the front end's commands (`agcl_dsl.cli`).
 
     agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
-                  [--backend cvxpy|highs] [--time]
+                  [--backend cvxpy|highs] [--time] [--kind graph|sequence] [--jump paper|smooth]
 The plan is written atomically and only after everything succeeded; `--emit` prints a drawing (or the plan's
 JSON) to standard output; `--explain` prints the account of `solver.explain` to standard output. User mistakes
 exit 2 with a diagnostic and write nothing.
@@ -10,6 +10,7 @@ exit 2 with a diagnostic and write nothing.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from agcl_dsl.cli import EXIT_OK, EXIT_USER, Command
 from agcl_dsl.cli import main as agclc_main
 from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
 from solver.linear import BACKENDS, DEFAULT_BACKEND
+from solver.similarity import JUMPS
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -34,6 +36,8 @@ def _arguments(p: argparse.ArgumentParser) -> None:
         help=f"MILP/LP backend (default {DEFAULT_BACKEND})",
     )
     p.add_argument("--time", action="store_true", help="record the search's wall time in the plan")
+    p.add_argument("--kind", choices=("graph", "sequence"), help="override the file's curriculum kind")
+    p.add_argument("--jump", choices=sorted(JUMPS), help="override the file's jump score")
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -43,6 +47,9 @@ def _run(args: argparse.Namespace) -> int:
     from solver.render import RenderError, plan_dot, plan_svg
 
     model = load_model(args.file)
+    overrides = {k: v for k, v in (("kind", args.kind), ("jump", args.jump)) if v is not None}
+    if overrides:
+        model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **overrides))
     compiled = compile_model(model, args.seed, args.backend, args.time)
     if compiled.warnings:
         print(render_all(compiled.warnings), file=sys.stderr)

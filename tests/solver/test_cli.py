@@ -79,3 +79,11 @@ def test_paper_jump_prints_the_tie_warning(tmp_path, capsys):
     src = _variant(tmp_path, "jump = smooth", "jump = paper")
     assert main(["compile", str(src), "-o", str(tmp_path / "p.json")]) == 0
     assert "warning[W101]" in capsys.readouterr().err
+
+
+def test_kind_and_jump_overrides(tmp_path, capsys):
+    out = tmp_path / "seq.json"
+    assert main(["compile", str(EXAMPLE), "-o", str(out), "--kind", "sequence", "--jump", "paper"]) == 0
+    plan = load_plan(out)
+    assert plan.curriculum.kind == "sequence" and plan.curriculum.jump == "paper"
+    assert "warning[W101]" in capsys.readouterr().err
