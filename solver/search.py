@@ -6,7 +6,8 @@ Otherwise, or with method="milp", one MILP per trace path gives its least mean j
 within `TIE_TOL`: the lowest index). A second MILP on that path, constrained to that optimum, picks the
 lexicographically smallest configurations — the tie-break `solver.exhaustive` states — and a third
 (lexicographically largest) tells whether the choice was a tie. Graph: one MILP
-(`solver.formulate.graph_problem`). Every score reported is recomputed exactly from the chosen configurations by `solver.similarity.Scorer`, never read back from a solver.
+(`solver.formulate.graph_problem`). Every score reported is recomputed exactly from the chosen
+configurations by `solver.similarity.Scorer`, never read back from a solver.
 """
 
 from __future__ import annotations
