@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import dataclasses
 import hashlib
 import json
 import multiprocessing
@@ -36,15 +37,18 @@ METHODS = ("graph", "sequence", "scratch")
 
 
 def compile_kind(example: Path, kind: str) -> Plan:
-    """The example compiled with its curriculum kind set to `kind` (through the compiler API)."""
-    from solver.compile import compile_path
+    """The example compiled with its curriculum kind set to `kind` (the checked model, kind replaced)."""
+    from agcl_dsl.frontend import load_model
+    from solver.compile import compile_model
 
-    return compile_path(example, seed=0, curriculum_kind=kind)
+    model = load_model(example)
+    model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, kind=kind))
+    return compile_model(model, seed=0).plan
 
 
-def one_run(plan_path: Path, method: str, seed: int, budget: int, out_dir: Path) -> dict:
+def one_run(plan_path: Path, method: str, seed: int, budget: int, out_dir: Path, overrides: dict) -> dict:
     plan = load_plan(plan_path)
-    config = DQNConfig.from_options(dict(plan.training.options))
+    config = DQNConfig.from_options({**dict(plan.training.options), **overrides})
     settings = RunSettings(budget=budget, seed=seed, scratch=method == "scratch", workers=1)
     start = time.perf_counter()
     outcome = execute(plan, out_dir, settings, config)
@@ -76,7 +80,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "bench_curriculum")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="OPTION=VALUE",
+        help="override a DQN option (runtime.dqn.DQNConfig) in every run",
+    )
     args = parser.parse_args(argv)
+    overrides = dict(item.split("=", 1) for item in args.set)
     methods = [m for m in args.methods.split(",") if m]
     args.out.mkdir(parents=True, exist_ok=True)
     plans = {}
@@ -88,7 +100,9 @@ def main(argv: list[str] | None = None) -> int:
     ctx = multiprocessing.get_context("spawn")
     rows = []
     with cf.ProcessPoolExecutor(max_workers=args.workers, mp_context=ctx) as pool:
-        futures = [pool.submit(one_run, p, m, s, args.budget, args.out / f"{m}-{s}") for p, m, s in jobs]
+        futures = [
+            pool.submit(one_run, p, m, s, args.budget, args.out / f"{m}-{s}", overrides) for p, m, s in jobs
+        ]
         for fut in cf.as_completed(futures):
             row = fut.result()
             rows.append(row)
@@ -99,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
                 flush=True,
             )
     threshold = load_plan(plans["graph"]).training.threshold
+    print(f"\noverrides: {overrides or 'none'}")
     print(
         f"\n{args.example.name}: interactions to {threshold.metric} >= {threshold.value} over the last "
         f"{threshold.window} episodes, budget {args.budget:,}, seeds 0..{args.seeds - 1} (* = censored)"

@@ -148,7 +148,9 @@ def _run(args: argparse.Namespace) -> int:
             _clear_previous(out_dir / CHECKPOINT_DIR)
         atomic_write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
         with _progress(console) as report:
-            outcome = execute(plan, out_dir, settings, config, progress=report.update, on_start=report.start)
+            outcome = execute(
+                plan, out_dir, settings, config, report.update, on_start=report.start, on_finish=report.finish
+            )
         run_info = {
             "seed": settings.seed,
             "budget": settings.budget,
@@ -205,6 +207,12 @@ class _Bars:
     def update(self, vertex_id: str, interactions: int, success: float) -> None:
         if vertex_id in self.tasks:
             self.progress.update(self.tasks[vertex_id], completed=interactions, success=success)
+
+    def finish(self, outcome: Any) -> None:
+        res = outcome.result
+        self.update(res.vertex_id, res.interactions, res.final_success)
+        if res.vertex_id in self.tasks:
+            self.progress.stop_task(self.tasks[res.vertex_id])
 
 
 @contextlib.contextmanager

@@ -339,6 +339,7 @@ def execute(
     config: DQNConfig,
     progress: Progress | None = None,
     on_start: Callable[[TaskJob], None] | None = None,
+    on_finish: Callable[[TaskOutcome], None] | None = None,
 ) -> RunOutcome:
     """Runs (or resumes) the curriculum; every finished task is checkpointed under out_dir."""
     order = stages(plan, settings.scratch)
@@ -380,4 +381,6 @@ def execute(
                         f"could not write the checkpoint of {outcome.result.vertex_id!r}: {exc}"
                     ) from exc
                 finished[outcome.result.vertex_id] = outcome
+                if on_finish is not None:
+                    on_finish(outcome)
     return RunOutcome(order, finished, resumed)
