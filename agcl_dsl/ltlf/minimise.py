@@ -126,6 +126,7 @@ def _refine_explicit(table: np.ndarray, members: list[int], cls: list[int], coun
 
 
 def _refine_symbolic(ex: Explored, members: list[int], cls: list[int], count: int) -> list[int]:
+    """Moore rounds on the diagrams: signature = (class, diagram with leaves replaced by classes)."""
     while count < len(members):
         cd = ClassDiagram(ex.diagram, ex.state_of_leaf, cls)
         ids, new_count = _first_seen_ids([(cls[s], cd.remap(ex.roots[s])) for s in members])
@@ -138,6 +139,7 @@ def _refine_symbolic(ex: Explored, members: list[int], cls: list[int], count: in
 
 
 def minimise(ex: Explored) -> Quotient:
+    """The quotient of the explored automaton by language equivalence on non-empty traces."""
     n = len(ex.roots)
     members = list(range(1, n) if ex.initial_free else range(n))
     cls = [0] * n
