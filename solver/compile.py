@@ -84,6 +84,8 @@ def _instance(model: Model, dfa: DFA, seed: int) -> tuple[Instance, int]:
     except PathLimitExceeded as e:
         raise _error(model, "E101", str(e), "objective") from None
     except TaskSpaceError as e:
+        if "sequences" in str(e):
+            raise _error(model, "E101", str(e), "objective") from None
         if "no trace path" in str(e):
             raise _error(
                 model,
