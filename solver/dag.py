@@ -1,15 +1,14 @@
 """The paper's η-threshold DAG, computed without enumerating Ψ: forward and backward min-cost over each path.
 
 For a path with tasks 1 … n (the last is the target) let F_k(x) be the least jump sum of a prefix ending
-with x at
-position k and B_k(x) the least jump sum from x to the target. Some candidate through x has mean jump ≤ η iff
-F_k(x) + B_k(x) ≤ η·n; an edge x → y (positions k−1, k) lies on such a candidate iff
+with x at position k and B_k(x) the least jump sum from x to the target. Some candidate through x has mean
+jump ≤ η iff F_k(x) + B_k(x) ≤ η·n; an edge x → y (positions k−1, k) lies on such a candidate iff
 F_{k−1}(x) + J(x, y) + B_k(y) ≤ η·n. The η-DAG (all candidates ≤ η, equal tasks merged) is the union of these
-vertices and edges over the paths.
-Structure used: a slot's configurations are a product of per-parameter sets and a jump is a sum of
-per-parameter terms, so F and B are sums of per-parameter functions, each found by a min-plus pass over that
-parameter's few values. The work is Σ_k Σ_p |D_k,p|·|D_k+1,p| instead of |Ψ| = Π_k Π_p |D_k,p|; listing the
-vertices and edges (`eta_dag`) is only for small instances, `count_eta_dag` gives the size without listing.
+vertices and edges over the paths. Structure used: a slot's configurations are a product of per-parameter
+sets and a jump is a sum of per-parameter terms, so F and B are sums of per-parameter functions, each found
+by a min-plus pass over that parameter's few values. The work is Σ_k Σ_p |D_k,p|·|D_k+1,p| instead of |Ψ| =
+Π_k Π_p |D_k,p|; listing the vertices and edges (`eta_dag`) is only for small instances, `count_eta_dag`
+gives the size without listing.
 """
 
 from __future__ import annotations

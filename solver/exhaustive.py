@@ -1,11 +1,9 @@
-"""The paper's Algorithm 1, literally: enumerate Ψ, score every candidate, argmin or threshold, merge into a
-DAG.
+"""The paper's Algorithm 1, literally: enumerate Ψ, score every candidate, argmin or threshold, merge.
 
 It is the oracle for the tests and the baseline for the benchmarks, and it refuses instances with more than
 `EXHAUSTIVE_LIMIT` candidates (`ExhaustiveLimitError`). Tie-break of the argmin (shared with `solver.search`):
 scores within `TIE_TOL` of the best are equal; among them the lowest path index wins, then the
-lexicographically
-smallest sequence of configurations (tasks in path order, parameters in reference order).
+lexicographically smallest sequence of configurations (tasks in path order, parameters in reference order).
 A task is identified by `TaskKey` = (DFA node, initial configuration, goal configuration); equal tasks of
 different candidates become one vertex when the candidates are merged. The target's key uses node −1.
 """
@@ -58,8 +56,9 @@ def task_keys(instance: Instance, path: int, configs: tuple[Config, ...]) -> tup
 
 def candidates(instance: Instance) -> Iterator[tuple[int, tuple[Config, ...]]]:
     """Ψ: every path with every choice of one configuration per slot (lines 4–7 of Algorithm 1), less those
-    that
-    break the model's require / forbid patterns."""
+    that break the model's require / forbid patterns."""
+    if instance.is_continuous():
+        raise ExhaustiveLimitError("the exhaustive algorithm needs listed values, not continuous parameters")
     total = instance.num_candidates()
     if total > EXHAUSTIVE_LIMIT:
         raise ExhaustiveLimitError(
@@ -121,9 +120,8 @@ def best_subdag(
     instance: Instance, jump: str, eta: float | None, max_tasks: int, min_tasks: int | None = None
 ) -> SubDag | None:
     """Brute force of the max_tasks selection: every set of kept paths whose tasks (one configuration per
-    slot,
-    shared) number at most max_tasks, every configuration of those slots; most kept paths first, then least Σ
-    mean jump (ties: the first found in this enumeration order). None when no set qualifies."""
+    slot, shared) number at most max_tasks, every configuration of those slots; most kept paths first, then
+    least Σ mean jump (ties: the first found in this enumeration order). None when no set qualifies."""
     from itertools import combinations
 
     scorer = Scorer.of(instance, jump)

@@ -1,21 +1,18 @@
 """The curriculum search as mixed-integer linear programs over one task vector per slot.
 
-Encoding of a slot's task (one per slot, shared by every path through it): each parameter with a single
-allowed
-value is a constant; one whose allowed values are consecutive integers on which both of its scores are
-affine is
-one integer variable; any other is a one-hot choice among its values. Every per-parameter score (initial and
-goal) is then affine in these variables, and so is each parameter's *rank* (the index of its value in the
-sorted
-domain, used for the lexicographic tie-break). The jump of an edge is ½ mean_p (e_t,p + e_g,p) with each e ≥
-every affine piece of the registered jump score (`solver.similarity.JUMPS`) on that parameter's score change;
-exact at the optimum because the objective pushes e down (a change that is a constant contributes a constant).
+Encoding of a slot's task (one per slot, shared by every path through it): a parameter with a single allowed
+value is a constant; a continuous one (exact optimisation of a real parameter) is a real variable; one whose
+values are consecutive integers on which both of its scores are affine is one integer variable; any other
+(and any parameter a task pattern mentions) is a one-hot choice among its values. Every per-parameter score
+(initial and goal) is then affine in these variables, and so is each listed parameter's *rank* (the index of
+its value in the sorted domain, used for the lexicographic tie-break). The jump of an edge is
+½ mean_p (e_t,p + e_g,p) with each e ≥ every affine piece of the registered jump score
+(`solver.similarity.JUMPS`) on that parameter's score change; exact at the optimum because the objective
+pushes e down (a change that is a constant contributes a constant).
 Problems: `sequence_problem` (one path: least mean jump) and `graph_problem` (the max_tasks sub-DAG: kept-path
-binaries y, slot-use binaries u with y ≤ u ≤ Σ y, Σu ≤ K, each kept path's mean ≤ η by big-M; objective:
-most kept
-paths first, then the least total mean jump of the kept paths). Task patterns (`require` / `forbid`) are
-rows on
-one-hot indicators (`add_patterns`).
+binaries y, slot-use binaries u with y ≤ u ≤ Σ y, Σu ≤ K, each kept path's mean ≤ η by big-M; objective: most
+kept paths first, then the least total mean jump of the kept paths). Task patterns (`require` / `forbid`) are
+rows on one-hot indicators (`add_patterns`).
 """
 
 from __future__ import annotations
@@ -48,6 +45,9 @@ class TaskEncoding:
             elif how == "int":
                 ((v, _),) = expr.items()
                 out.append(float(round(x[v])))
+            elif how == "real":
+                ((v, _),) = expr.items()
+                out.append(float(min(max(x[v], domain[0]), domain[-1])))
             else:
                 chosen = max(expr, key=lambda v: x[v])
                 out.append(domain[int(expr[chosen])])
@@ -66,6 +66,13 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int) -> TaskEncoding:
     for j, (p, dom, op) in enumerate(zip(inst.params, s.domains, s.goal, strict=True)):
         ft = [param_score(v, p.target, p.lo, p.hi) for v in dom]
         fg = [param_score(op.apply(v), p.goal_target, p.lo, p.hi) for v in dom]
+        if s.continuous and s.continuous[j]:
+            v = m.var(dom[0], dom[-1])
+            a, b = _score_line(dom[0], dom[-1], p.target, p)
+            enc.t.append(({v: a}, b))
+            enc.g.append(_goal_score(v, dom, p, op))
+            enc.decode.append((dom, {v: 1.0}, "real"))
+            continue
         if len(dom) == 1:
             enc.t.append(({}, ft[0]))
             enc.g.append(({}, fg[0]))
@@ -94,9 +101,34 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int) -> TaskEncoding:
     return enc
 
 
+def _score_line(lo: float, hi: float, target: float, p) -> tuple[float, float]:
+    """(slope, intercept) of f_p on [lo, hi]; it must not straddle a zero target (|v| is not affine there)."""
+    if target != 0:
+        return 1.0 / target, 0.0
+    if p.hi == p.lo:
+        return 0.0, 1.0
+    if lo >= 0:
+        return -1.0 / (p.hi - p.lo), 1.0
+    if hi <= 0:
+        return 1.0 / (p.hi - p.lo), 1.0
+    raise ValueError(
+        f"{p.ref}: an interval around a zero target cannot be optimised exactly; sample it instead"
+    )
+
+
+def _goal_score(v: int, dom, p, op) -> Affine:
+    """The goal-state score of continuous variable v: f_p(v + c), or f_p(constant) after `=`."""
+    if op.is_set:
+        return {}, param_score(op.value, p.goal_target, p.lo, p.hi)
+    a, b = _score_line(dom[0] + op.value, dom[-1] + op.value, p.goal_target, p)
+    return {v: a}, b + a * op.value
+
+
 def violation(enc: TaskEncoding, j: int, op: str, value: float) -> Affine:
     """1 when `param_j op value` fails on the chosen task, else 0 (parameters in patterns are one-hot)."""
     dom, expr, how = enc.decode[j]
+    if how == "real":
+        raise ValueError("task patterns on a continuous parameter need sampled values")
     if how == "const":
         return {}, 0.0 if condition_holds(op, value, dom[0]) else 1.0
     return {z: 1.0 for z, i in expr.items() if not condition_holds(op, value, dom[int(i)])}, 0.0

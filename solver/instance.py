@@ -1,15 +1,13 @@
 """The search instance: what the curriculum search works on, independent of the `.agcl` front end.
 
 `solver.tasks` builds an `Instance` from a checked model and its DFA; tests build them directly. A *slot* is
-one
-source-task family: a DFA node together with the OOMDP configurations from which one event prefix reaching
-that
-node is executable. Because every precondition and every effect bound involves one parameter, that set is a
-product of per-parameter value sets (`Slot.domains`); the goal state of a configuration x is `x` with the
-prefix's
-net effects applied (`Slot.goal`: per parameter either a constant or a shift). A trace path is a sequence of
-slots followed by the target task. A candidate ψ picks one configuration per slot of one path; it has
-len(slots) + 1 tasks (the last is the target). `require` / `forbid` task patterns apply to source tasks only.
+one source-task family: a DFA node together with the OOMDP configurations from which one event prefix reaching
+that node is executable. Because every precondition and every effect bound involves one parameter, that set
+is a product of per-parameter value sets (`Slot.domains`); the goal state of a configuration x is `x` with the
+prefix's net effects applied (`Slot.goal`: per parameter either a constant or a shift). A trace path is a
+sequence of slots followed by the target task. A candidate ψ picks one configuration per slot of one path; it
+has len(slots) + 1 tasks (the last is the target). `require` / `forbid` task patterns apply to source tasks
+only.
 """
 
 from __future__ import annotations
@@ -21,9 +19,8 @@ from itertools import product
 from typing import Literal
 
 Config = tuple[float, ...]  # one value per parameter, in `Instance.params` order
-Pattern = tuple[
-    tuple[int, str, float], ...
-]  # (parameter index, op, value): matches when every condition holds
+# a task pattern: (parameter index, op, value) conditions; it matches when every condition holds
+Pattern = tuple[tuple[int, str, float], ...]
 
 _OPS = {
     ">=": lambda a, b: a >= b,
@@ -71,8 +68,16 @@ class Slot:
     events: tuple[str, ...]  # the propositions along that prefix, in order
     domains: tuple[tuple[float, ...], ...]  # allowed initial values per parameter, sorted, non-empty
     goal: tuple[GoalOp, ...]
+    # per parameter: True when its domain is the whole interval [domains[j][0], domains[j][-1]] (exact
+    # optimisation of a real parameter) rather than the listed values; () means every domain is listed
+    continuous: tuple[bool, ...] = ()
+
+    def is_continuous(self) -> bool:
+        return any(self.continuous)
 
     def size(self) -> int:
+        if self.is_continuous():
+            raise ValueError("a slot with a continuous parameter has uncountably many configurations")
         return math.prod(len(d) for d in self.domains)
 
     def configs(self) -> Iterator[Config]:
@@ -113,6 +118,9 @@ class Instance:
         if any(matches(f, c) for f in self.forbid for c in configs):
             return False
         return all(any(matches(r, c) for c in configs) for r in self.require)
+
+    def is_continuous(self) -> bool:
+        return any(s.is_continuous() for s in self.slots)
 
     def path_candidates(self, path: PathSpec) -> int:
         return math.prod(self.slots[s].size() for s in path.slots)

@@ -1,12 +1,11 @@
 """A small mixed-integer linear model (variables, rows, objective) and the backends that solve it.
 
 The search states its problems here once; a backend turns them into a solver call. Backends (name → what it
-can
-do): `cvxpy` builds a cvxpy problem and solves MILPs with HiGHS and LPs with Clarabel; `highs` passes the same
-matrices to HiGHS through scipy (no cvxpy import, for fast command-line runs). Both are asked for exact optima
-(zero MIP gap, tight feasibility tolerances) so that their answers agree. The default is `highs`: importing
-cvxpy alone takes about 1.5 s here, and both backends give the same plans (tested), apart from the backend
-name.
+can do): `cvxpy` builds a cvxpy problem and solves MILPs with HiGHS and LPs with Clarabel; `highs` passes the
+same matrices to HiGHS through scipy (no cvxpy import, for fast command-line runs). Both are asked for exact
+optima (zero MIP gap, tight feasibility tolerances) so that their answers agree. The default is `highs`:
+importing cvxpy alone takes about 1.5 s here, and both backends give the same plans (tested), apart from the
+backend name.
 """
 
 from __future__ import annotations

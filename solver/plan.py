@@ -337,9 +337,8 @@ def validate_schema(data: Any) -> None:
 
 def check_integrity(data: Mapping[str, Any]) -> None:
     """Semantic checks the schema cannot express: vertex ids unique and known to every edge and stage, the
-    graph
-    acyclic, β summing to 1 per vertex with in-edges, stages a topological order ending with ("target",), DFA
-    nodes within the DFA."""
+    graph acyclic, β summing to 1 per vertex with in-edges, stages a topological order ending with
+    ("target",), DFA nodes within the DFA."""
     cur = data["curriculum"]
     ids = [v["id"] for v in cur["vertices"]]
     if len(set(ids)) != len(ids):

@@ -1,5 +1,4 @@
-"""Selection: the sequence curriculum (argmin of the mean jump) and the graph curriculum (the max_tasks
-sub-DAG).
+"""Selection: the sequence curriculum (argmin of the mean jump) and the graph curriculum (max_tasks sub-DAG).
 
 Sequence: without task patterns, the exact min-plus passes of `solver.dag.argmin_sequence` (milliseconds).
 Otherwise, or with method="milp", one MILP per trace path gives its least mean jump; the best path wins (ties
@@ -96,8 +95,9 @@ def sequence(
     method: str = "auto",
 ) -> SequenceResult:
     """method "auto": the exact min-plus passes (`solver.dag.argmin_sequence`) unless the model has task
-    patterns, then the MILP; "milp" forces the MILP (both are checked against the exhaustive oracle)."""
-    if method == "auto" and not (inst.require or inst.forbid):
+    patterns or continuous parameters, then the MILP; "milp" forces the MILP (both are checked against the
+    exhaustive oracle)."""
+    if method == "auto" and not (inst.require or inst.forbid or inst.is_continuous()):
         if not inst.paths:
             raise SearchError("infeasible", "no trace path has a feasible task at every node")
         from solver.dag import argmin_sequence

@@ -5,27 +5,23 @@ Per parameter p with target value t_p and search range [lo, hi], a value v score
     f_p(v) = 1 − |v − t_p| / (hi − lo)     when t_p = 0 (the ratio is undefined; 1 at the target, falling
                                            linearly to 0 one full range away), and 1 when hi = lo.
 sim_t(x) = mean_p f_p(x_p) over every parameter (distractors included) on initial states, sim_g the same on
-goal
-states with the target's goal values. The target scores sim_t = sim_g = 1.
+goal states with the target's goal values. The target scores sim_t = sim_g = 1.
 
 A jump score applies a convex piecewise-linear c (the maximum of a few affine pieces, so it is exact as linear
 constraints in a MILP) to each parameter's change of score along an edge, and averages like eq. 2–3 do:
     J(a → b) = ½ (mean_p c(Δf_p / R_p) + mean_p c(Δf^g_p / R^g_p))
 with Δf_p the change of parameter p's score on initial states and Δf^g_p on goal states. `JUMPS` is the
-registry
-shared by this module's evaluator, by `solver.dag` and by `solver.formulate`:
+registry shared by this module's evaluator, by `solver.dag` and by `solver.formulate`:
     paper   c(δ) = δ, R = 1: then J = ½(Δsim_t + Δsim_g), eq. 1 as published. Signed; along a path the sum
             telescopes, so every choice of intermediate tasks ties.
-    smooth  c(δ) = max(−δ, the secants of δ² between a and a + 1/8 for a = 0, 1/8, …, 7/8) and R_p the range
-    of
-            f_p over the search range: a parameter moving backwards costs |δ|, forwards about δ² (never less,
-            equal at multiples of 1/8); so J stays in [0, 1], does not telescope, penalises any parameter
-            going
-            backwards and, being convex, prefers even steps. It also charges the step from the path's *origin*
-            (the minimal configuration of its first node, the easiest task reaching it: where the paper's
-            appendix starts each node's tasks) to the first task; otherwise the least jump would be a
-            curriculum that starts next to the target. A candidate with k tasks then has k jumps; mean = Σ J
-            / k.
+    smooth  c(δ) = max(−δ, the secants of δ² between a and a + 1/8 for a = 0, 1/8, …, 7/8), R_p the
+            range of f_p over the search range: a parameter moving backwards costs |δ|, forwards about δ²
+            (never less, equal at multiples of 1/8); so J stays in [0, 1], does not telescope, penalises any
+            parameter going backwards and, being convex, prefers even steps. It also charges the step from
+            the path's *origin* (the minimal configuration of its first node, the easiest task reaching it:
+            where the paper's appendix starts each node's tasks) to the first task; otherwise the least jump
+            would be a curriculum that starts next to the target. A candidate with k tasks then has k jumps;
+            mean = Σ J / k.
 """
 
 from __future__ import annotations

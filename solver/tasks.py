@@ -2,14 +2,11 @@
 
 For a trace path ω0 → … → ω_f and one letter per edge, walk the events in order (several in one letter: by
 proposition name). Each parameter's value after a prefix is x_p + c (after += / -=) or a constant (after =),
-so
-every `requires` condition and every "effects keep the value in range" check is a bound on one x_p (or a
-constant
-that holds or fails). The configurations from which the prefix to ω is executable are therefore a product of
-per-parameter sets: integers in [lower, upper] minus `!=` exclusions, or for a real parameter an interval
-(strict
-bounds on reals are taken as closed: a measure-zero difference). Real intervals are replaced by
-`samples_per_node` seeded values per parameter, always including the interval's lower end, so the minimal
+so every `requires` condition and every "effects keep the value in range" check is a bound on one x_p (or a
+constant that holds or fails). The configurations from which the prefix to ω is executable are therefore a
+product of per-parameter sets: integers in [lower, upper] minus `!=` exclusions, or for a real parameter an
+interval (strict bounds on reals are taken as closed: a measure-zero difference). Real intervals are replaced
+by `samples_per_node` seeded values per parameter, always including the interval's lower end, so the minimal
 feasible configuration is always a candidate. The goal state of x is x with the prefix's net effects applied.
 Prefixes that reach the same node with the same net effects and the same sets share one slot (their tasks are
 the same tasks, so no candidate is lost). A path none of whose configurations can execute all its events is
@@ -17,12 +14,13 @@ dropped.
 
 Model options realised here:
 - `noise gaussian`: each range [a, b] becomes [a − N(0, σ), b + N(0, σ)] (seeded; integers rounded),
-intersected
-  with the declared range so no task leaves what the environment accepts; the search then works from it.
+  intersected with the declared range so no task leaves what the environment accepts; the search then works
+  from it.
+- continuous="exact": a real parameter keeps its whole feasible interval and the search optimises it as a
+  continuous variable (an LP when no integer choices remain); the candidate count is then uncountable.
 - `candidates = fraction f seed s`: each slot keeps each value of each of its parameters with probability
   q = f^(1/D), D the largest number of free (slot, parameter) choices on one path, at least one value kept;
-  so a
-  path's candidate set shrinks by about f, and the realised count stays an exact product.
+  so a path's candidate set shrinks by about f, and the realised count stays an exact product.
 """
 
 from __future__ import annotations
@@ -135,15 +133,19 @@ def _apply_letter(model: Model, walk: _Walk, letter: frozenset[str], ranges, kin
             return
 
 
-def _domain(ref: str, param: Param, walk: _Walk, samples: int, seed_parts: tuple) -> tuple[float, ...]:
+def _domain(
+    ref: str, param: Param, walk: _Walk, samples: int, seed_parts: tuple, exact: bool
+) -> tuple[float, ...]:
     lo, hi = walk.lower[ref], walk.upper[ref]
     if lo > hi:
         return ()
     if param.kind == "int":
         bad = walk.excluded.get(ref, set())
         return tuple(float(v) for v in range(int(math.ceil(lo)), int(math.floor(hi)) + 1) if v not in bad)
-    if lo == hi or samples <= 1:
+    if lo == hi or (samples <= 1 and not exact):
         return (float(lo),)
+    if exact:
+        return (float(lo), float(hi))
     drawn = rng_for(*seed_parts, ref).uniform(lo, hi, size=samples - 1)
     return tuple(sorted({float(lo), *(float(v) for v in drawn)}))
 
@@ -167,8 +169,15 @@ def _subset(domain: tuple[float, ...], q: float, rng: np.random.Generator) -> tu
     return keep or domain[:1]
 
 
-def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True) -> Instance:
-    """The search instance of a checked model and its DFA (see the module docstring)."""
+def build_instance(
+    model: Model, dfa: DFA, seed: int = 0, fraction: bool = True, continuous: str = "sample"
+) -> Instance:
+    """The search instance of a checked model and its DFA (see the module docstring). continuous="exact" keeps
+    each real parameter's feasible interval whole (the search then optimises it directly) instead of
+    sampling."""
+    if continuous not in ("sample", "exact"):
+        raise ValueError(f"continuous must be 'sample' or 'exact', not {continuous!r}")
+    exact = continuous == "exact"
     ranges = search_ranges(model)
     refs = sorted(ranges)
     kinds = {ref: model.param(ref).kind for ref in refs}
@@ -193,7 +202,12 @@ def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True)
             key = (nodes[k + 1], walk.key())
             if key not in slot_index:
                 parts = ("slot", cur.seed, seed, key)
-                domains = tuple(_domain(r, model.param(r), walk, cur.samples_per_node, parts) for r in refs)
+                domains = tuple(
+                    _domain(r, model.param(r), walk, cur.samples_per_node, parts, exact) for r in refs
+                )
+                whole = tuple(
+                    exact and kinds[r] == "real" and len(d) == 2 for r, d in zip(refs, domains, strict=True)
+                )
                 if any(not d for d in domains):
                     walk.failed = "no value is left for " + ", ".join(
                         r for r, d in zip(refs, domains, strict=True) if not d
@@ -201,12 +215,11 @@ def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True)
                     break
                 events = tuple("+".join(sorted(x)) for x in seq[: k + 1])
                 slot_index[key] = len(slots)
+                ops = tuple(walk.ops[r] for r in refs)
                 slots.append(
-                    Slot(nodes[k + 1], nodes[: k + 2], events, domains, tuple(walk.ops[r] for r in refs))
+                    Slot(nodes[k + 1], nodes[: k + 2], events, domains, ops, whole if any(whole) else ())
                 )
             path_slots.append(slot_index[key])
-        else:  # pragma: no cover - the loop always breaks at the last letter
-            pass
         ok = walk.failed is None and all(walk.lower[r] <= walk.upper[r] for r in refs)
         ok = ok and len(path_slots) == len(seq) - 1
         if not ok:
@@ -248,12 +261,18 @@ def build_instance(model: Model, dfa: DFA, seed: int = 0, fraction: bool = True)
 
 
 def _fraction(slots: list[Slot], paths: list[PathSpec], f: float, seed: int) -> list[Slot]:
-    free = max(sum(sum(len(d) > 1 for d in slots[s].domains) for s in p.slots) for p in paths)
+    def listed(s: Slot) -> list[tuple[float, ...]]:  # continuous domains are kept whole
+        return [d for j, d in enumerate(s.domains) if not (s.continuous and s.continuous[j])]
+
+    free = max(sum(sum(len(d) > 1 for d in listed(slots[s])) for s in p.slots) for p in paths)
     if free == 0:
         return slots
     q = f ** (1.0 / free)
     out = []
     for i, s in enumerate(slots):
         rng = rng_for("fraction", seed, i)
-        out.append(Slot(s.node, s.prefix, s.events, tuple(_subset(d, q, rng) for d in s.domains), s.goal))
+        kept = tuple(
+            d if (s.continuous and s.continuous[j]) else _subset(d, q, rng) for j, d in enumerate(s.domains)
+        )
+        out.append(Slot(s.node, s.prefix, s.events, kept, s.goal, s.continuous))
     return out
