@@ -2,6 +2,7 @@
 
     agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
                   [--backend cvxpy|highs] [--time] [--kind graph|sequence] [--jump paper|smooth]
+                  [--continuous sample|exact]
 The plan is written atomically and only after everything succeeded; `--emit` prints a drawing (or the plan's
 JSON) to standard output; `--explain` prints the account of `solver.explain` to standard output. User mistakes
 exit 2 with a diagnostic and write nothing.
@@ -38,6 +39,12 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time", action="store_true", help="record the search's wall time in the plan")
     p.add_argument("--kind", choices=("graph", "sequence"), help="override the file's curriculum kind")
     p.add_argument("--jump", choices=sorted(JUMPS), help="override the file's jump score")
+    p.add_argument(
+        "--continuous",
+        choices=("sample", "exact"),
+        default="sample",
+        help="real parameters: samples_per_node seeded values (default) or exact optimisation",
+    )
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -50,7 +57,7 @@ def _run(args: argparse.Namespace) -> int:
     overrides = {k: v for k, v in (("kind", args.kind), ("jump", args.jump)) if v is not None}
     if overrides:
         model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **overrides))
-    compiled = compile_model(model, args.seed, args.backend, args.time)
+    compiled = compile_model(model, args.seed, args.backend, args.time, args.continuous)
     if compiled.warnings:
         print(render_all(compiled.warnings), file=sys.stderr)
     plan = compiled.plan

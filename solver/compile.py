@@ -54,7 +54,7 @@ class Compiled:
     chosen: dict[str, tuple[int | None, Config]]  # vertex id → (slot, configuration); target: (None, ())
     kept_paths: tuple[int, ...]
     tie: bool  # sequence: another candidate reaches the same least mean jump
-    candidates_before_fraction: int
+    candidates_before_fraction: int | None  # None: continuous parameters (uncountably many candidates)
     warnings: tuple[Diagnostic, ...]
 
 
@@ -71,13 +71,16 @@ def build_dfa(model: Model) -> DFA:
         raise _error(model, "E101", str(e), "objective") from None
 
 
-def _instance(model: Model, dfa: DFA, seed: int) -> tuple[Instance, int]:
+def _instance(model: Model, dfa: DFA, seed: int, continuous: str) -> tuple[Instance, int | None]:
+    """The instance and |Ψ| before `candidates = fraction` (None: continuous parameters, infinitely many)."""
     from agcl_dsl.ltlf.paths import PathLimitExceeded
 
     try:
-        inst = build_instance(model, dfa, seed)
+        inst = build_instance(model, dfa, seed, True, continuous)
         full = (
-            inst if model.curriculum.candidates_fraction is None else build_instance(model, dfa, seed, False)
+            inst
+            if model.curriculum.candidates_fraction is None
+            else build_instance(model, dfa, seed, False, continuous)
         )
     except PathLimitExceeded as e:
         raise _error(model, "E101", str(e), "objective") from None
@@ -99,6 +102,18 @@ def _instance(model: Model, dfa: DFA, seed: int) -> tuple[Instance, int]:
             "oomdp",
             "widen the parameter ranges or relax the propositions' `requires`",
         ) from None
+    if inst.is_continuous():
+        mentioned = {c.param for p in (*model.curriculum.require, *model.curriculum.forbid) for c in p}
+        real = sorted(r for r in mentioned if model.param(r).kind == "real")
+        if real:
+            raise _error(
+                model,
+                "E105",
+                f"task patterns on {', '.join(real)} need sampled values, not exact optimisation",
+                "curriculum",
+                "drop --continuous exact, or the patterns on real parameters",
+            )
+        return inst, None
     return inst, full.num_candidates()
 
 
@@ -155,12 +170,16 @@ def _tie_warning(model: Model) -> Diagnostic:
 
 
 def compile_model(
-    model: Model, seed: int = 0, backend: str = DEFAULT_BACKEND, timed: bool = False
+    model: Model,
+    seed: int = 0,
+    backend: str = DEFAULT_BACKEND,
+    timed: bool = False,
+    continuous: str = "sample",
 ) -> Compiled:
     """Compile a checked model; raises AgclError for a user's mistake (nothing is written here)."""
     start = time.perf_counter()
     dfa = build_dfa(model)
-    inst, before = _instance(model, dfa, seed)
+    inst, before = _instance(model, dfa, seed, continuous)
     cur = model.curriculum
     scorer = Scorer.of(inst, cur.jump)
     ids = _vertex_ids(inst)
@@ -303,8 +322,8 @@ def _plan(
             backend,
             status,
             _r(objective),
-            str(inst.num_candidates()),
-            str(before - inst.num_candidates()),
+            "inf" if before is None else str(inst.num_candidates()),
+            "0" if before is None else str(before - inst.num_candidates()),
             None if time_s is None else round(time_s, 6),
         ),
     )

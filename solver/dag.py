@@ -66,6 +66,8 @@ def _pair(scorer: Scorer, j: int, a: ParamLayer, b: ParamLayer) -> np.ndarray:
 
 def path_pass(scorer: Scorer, path: int, eta: float) -> PathPass:
     inst = scorer.instance
+    if inst.is_continuous():
+        raise ValueError("the min-plus passes need listed values; continuous parameters are solved as an LP")
     slots = (*inst.paths[path].slots, None)
     layers = tuple(_layers(inst, s) for s in slots)
     nj = len(inst.params)

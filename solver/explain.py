@@ -15,6 +15,33 @@ def _product_text(sizes: list[int]) -> str:
     return " × ".join(map(str, sizes)) if sizes else "1"
 
 
+def _counts(c: Compiled) -> list[str]:
+    inst, cur = c.instance, c.model.curriculum
+    lines = ["candidates (one task per node along a path; |P| = configurations per slot):"]
+    for i, p in enumerate(inst.paths):
+        sizes = [inst.slots[s].size() for s in p.slots]
+        lines.append(
+            f"  path {i}: {' → '.join(map(str, p.nodes))} ({' '.join(p.events)}): {_product_text(sizes)}"
+            f" = {inst.path_candidates(p)}"
+        )
+    lines.append(f"  considered: {inst.num_candidates()}")
+    pruned = c.candidates_before_fraction - inst.num_candidates()
+    why = "candidates = fraction" if cur.candidates_fraction is not None else "candidates = all: none"
+    lines.append(f"  pruned: {pruned} ({why})")
+    if inst.require or inst.forbid:
+        lines.append("  (the counts below ignore the require / forbid patterns)")
+    lines.append(f"  least mean jump over all candidates: {dag.best_score(inst, cur.jump):.6f}")
+    if cur.kind == "graph":
+        eta = float("inf") if cur.eta is None else cur.eta
+        size = dag.count_eta_dag(inst, cur.jump, eta)
+        bound = "" if size.edges_exact else "at most "
+        lines.append(
+            f"  η-DAG (every candidate with mean jump ≤ η, equal tasks merged): {size.vertices} vertices,"
+            f" {bound}{size.edges} edges"
+        )
+    return lines
+
+
 def explain(c: Compiled) -> str:
     plan, inst, model = c.plan, c.instance, c.model
     cur = model.curriculum
@@ -29,28 +56,13 @@ def explain(c: Compiled) -> str:
         f" with feasible tasks, {len(inst.slots)} source-task slots"
     )
     lines.append("")
-    lines.append("candidates (one task per node along a path; |P| = configurations per slot):")
-    for i, p in enumerate(inst.paths):
-        sizes = [inst.slots[s].size() for s in p.slots]
-        events = " ".join(p.events)
+    if c.candidates_before_fraction is None:
         lines.append(
-            f"  path {i}: {' → '.join(map(str, p.nodes))} ({events}): {_product_text(sizes)}"
-            f" = {inst.path_candidates(p)}"
+            "candidates: uncountable (real parameters are optimised exactly, as continuous variables)"
         )
-    lines.append(f"  considered: {inst.num_candidates()}")
-    pruned = c.candidates_before_fraction - inst.num_candidates()
-    why = "candidates = fraction" if cur.candidates_fraction is not None else "candidates = all: none"
-    lines.append(f"  pruned: {pruned} ({why})")
-    best = dag.best_score(inst, cur.jump)
-    lines.append(f"  least mean jump over all candidates: {best:.6f}")
-    if cur.kind == "graph":
-        eta = float("inf") if cur.eta is None else cur.eta
-        size = dag.count_eta_dag(inst, cur.jump, eta)
-        bound = "" if size.edges_exact else "at most "
-        lines.append(
-            f"  η-DAG (every candidate with mean jump ≤ η, equal tasks merged): {size.vertices} vertices,"
-            f" {bound}{size.edges} edges"
-        )
+        lines.append(f"  least mean jump of the chosen curriculum: {plan.solver.objective:.6f}")
+    else:
+        lines += _counts(c)
     lines.append("")
     lines.append("tasks:")
     for v in plan.curriculum.vertices:

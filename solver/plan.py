@@ -120,7 +120,8 @@ class SolverInfo:
     backend: str
     status: str
     objective: float
-    candidates: str  # the number of candidates considered, as a decimal string (may exceed 2^64)
+    candidates: str  # the number of candidates considered, as a decimal string (may exceed 2^64); "inf" when
+    # real parameters are optimised exactly
     pruned: str
     time_s: float | None  # None unless asked for: wall time would break byte-identical plans
 

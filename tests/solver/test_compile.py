@@ -196,3 +196,22 @@ def test_objective_without_an_accepting_trace_path(model):
         compile_model(both)
     (d,) = err.value.diagnostics
     assert d.code == "E102" and d.span == model.span("objective")
+
+
+@pytest.mark.parametrize("kind", ["graph", "sequence"])
+def test_exact_continuous_optimum_is_at_most_the_sampled_one(kind):
+    tb = load_model(EXAMPLES / "turtlebot.agcl")
+    tb = dataclasses.replace(tb, curriculum=dataclasses.replace(tb.curriculum, kind=kind))
+    sampled = compile_model(tb)
+    exact = compile_model(tb, continuous="exact")
+    assert exact.instance.is_continuous() and not sampled.instance.is_continuous()
+    assert exact.plan.solver.candidates == "inf"
+    # every sampled curriculum is feasible for the exact problem; graphs are compared with the same kept paths
+    if kind == "sequence" or len(exact.kept_paths) == len(sampled.kept_paths):
+        assert exact.plan.solver.objective <= sampled.plan.solver.objective + 1e-9
+    for v in exact.plan.curriculum.vertices:
+        w = v.initial_dict()["world_size.width"]
+        assert 2.0 <= w <= 4.0
+    from solver.plan import plan_to_json, validate_schema
+
+    validate_schema(plan_to_json(exact.plan))
