@@ -1,14 +1,14 @@
 """Throughput of the crafting runtime, side by side with stable-baselines3 in the same process.
 
-    .venv/bin/python bench/throughput.py [--repeats 3] [--interactions 20000] [--num-envs 16]
+    .venv/bin/python bench/throughput.py [--repeats 3] [--interactions 20000] [--num-envs 16] [--ratio R]
 
 Prints (1) env steps/s of the single gymnasium env and of the vectorised env at several widths, and (2) DQN
 training throughput (interactions/s and gradient updates/s) of `runtime.train.train_task` and of SB3's DQN on
 the same task (the pogo-stick target: 12×12, 4 trees, 2 rocks, a table, product with the objective's DFA), at
-the same update ratio (one gradient step of batch 128 per 4 interactions), the same network (64, 64), the
-same learning_starts and buffer size; the two run alternately A B A B and the ratio is reported pair by pair
-with its median. torch uses one thread in both. SB3 steps one env (its DQN's usual form); ours steps
-`--num-envs` envs at once, which is the point of the vectorised design.
+the same update ratio (`--ratio`: interactions per gradient step of batch 128; default the DQN default),
+the same network (64, 64), the same learning_starts and buffer size; the two run alternately A B A B and
+the ratio is reported pair by pair with its median. torch uses one thread in both. SB3 steps one env (its
+DQN's usual form); ours steps `--num-envs` envs at once, which is the point of the vectorised design.
 """
 
 from __future__ import annotations
@@ -32,7 +32,13 @@ from runtime.train import TaskJob, TaskSpec, make_product_env, train_task  # noq
 from solver.plan import Plan, PlanThreshold  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "pogo_stick.agcl"
-RATIO, BATCH, HIDDEN, STARTS, BUFFER = 4, 128, (64, 64), 1000, 50_000
+DEFAULTS = DQNConfig()
+BATCH, HIDDEN, STARTS, BUFFER = (
+    DEFAULTS.batch_size,
+    DEFAULTS.hidden,
+    DEFAULTS.learning_starts,
+    DEFAULTS.buffer_size,
+)
 
 
 def target_spec(plan: Plan) -> TaskSpec:
@@ -88,11 +94,11 @@ class ProductGymEnv(gym.Env):
         return out.next_obs[0], reward, bool(out.terminated[0]), bool(out.truncated[0]), {}
 
 
-def ours(spec: TaskSpec, interactions: int, num_envs: int) -> tuple[float, float]:
+def ours(spec: TaskSpec, interactions: int, num_envs: int, ratio: int) -> tuple[float, float]:
     config = DQNConfig(
         hidden=HIDDEN,
         batch_size=BATCH,
-        interactions_per_update=RATIO,
+        interactions_per_update=ratio,
         learning_starts=STARTS,
         buffer_size=BUFFER,
         num_envs=num_envs,
@@ -104,7 +110,7 @@ def ours(spec: TaskSpec, interactions: int, num_envs: int) -> tuple[float, float
     return result.interactions / wall, result.updates / wall
 
 
-def sb3(spec: TaskSpec, interactions: int) -> tuple[float, float]:
+def sb3(spec: TaskSpec, interactions: int, ratio: int) -> tuple[float, float]:
     from stable_baselines3 import DQN
 
     env = ProductGymEnv(spec, DQNConfig().reward_scale)
@@ -115,7 +121,7 @@ def sb3(spec: TaskSpec, interactions: int) -> tuple[float, float]:
         buffer_size=BUFFER,
         learning_starts=STARTS,
         batch_size=BATCH,
-        train_freq=RATIO,
+        train_freq=ratio,
         gradient_steps=1,
         target_update_interval=1000,
         policy_kwargs={"net_arch": list(HIDDEN)},
@@ -126,7 +132,7 @@ def sb3(spec: TaskSpec, interactions: int) -> tuple[float, float]:
     start = time.perf_counter()
     model.learn(total_timesteps=interactions)
     wall = time.perf_counter() - start
-    updates = (interactions - STARTS) // RATIO
+    updates = (interactions - STARTS) // ratio
     return interactions / wall, updates / wall
 
 
@@ -140,7 +146,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--interactions", type=int, default=20_000)
-    parser.add_argument("--num-envs", type=int, default=16)
+    parser.add_argument("--num-envs", type=int, default=DEFAULTS.num_envs)
+    parser.add_argument(
+        "--ratio",
+        type=int,
+        default=DEFAULTS.interactions_per_update,
+        help="interactions per gradient step, for both (default: the DQN default)",
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     spec = target_spec(load_target_plan())
@@ -151,13 +163,13 @@ def main(argv: list[str] | None = None) -> int:
         rate = statistics.median(env_vector(spec, n, 200_000) for _ in range(3))
         print(f"vectorised env, {n:>4} envs: {rate:,.0f} steps/s")
     print(
-        f"DQN training, {args.interactions:,} interactions, 1 update (batch {BATCH}) per {RATIO} "
+        f"DQN training, {args.interactions:,} interactions, 1 update (batch {BATCH}) per {args.ratio} "
         f"interactions, net {HIDDEN}; ours with {args.num_envs} envs, SB3 with 1:"
     )
     ratios = []
     for r in range(args.repeats):
-        a_int, a_upd = ours(spec, args.interactions, args.num_envs)
-        b_int, b_upd = sb3(spec, args.interactions)
+        a_int, a_upd = ours(spec, args.interactions, args.num_envs, args.ratio)
+        b_int, b_upd = sb3(spec, args.interactions, args.ratio)
         ratios.append(a_int / b_int)
         print(
             f"  pair {r + 1}: ours {a_int:,.0f} interactions/s ({a_upd:,.0f} updates/s) | "
