@@ -61,9 +61,10 @@ def sim(config: Sequence[float], params: Sequence[ParamSpec], goal: bool) -> flo
 
 
 def score_extent(p: ParamSpec, goal: bool) -> float:
-    """R_p: how far f_p can move within the search range (1 when it cannot move, so Δ/R stays 0)."""
+    """R_p: how far f_p can move over the search range and the target (a noisy range may exclude the
+    target); 1 when it cannot move, so Δ/R stays 0. f_p is monotone or V-shaped, so the extremes are at these points."""
     target = p.goal_target if goal else p.target
-    points = [p.lo, p.hi, target] if p.lo <= target <= p.hi else [p.lo, p.hi]
+    points = [p.lo, p.hi, target]
     scores = [param_score(v, target, p.lo, p.hi) for v in points]
     extent = max(scores) - min(scores)
     return extent if extent > 0 else 1.0

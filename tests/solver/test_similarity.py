@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
@@ -83,3 +85,24 @@ def test_smooth_pieces_are_convex_and_exact_at_breakpoints():
     assert js.component(-0.25) == pytest.approx(0.25)
     slopes = sorted(a for a, _ in js.pieces)
     assert slopes == sorted(set(slopes))
+
+
+def test_score_extent_covers_a_target_outside_a_noisy_range():
+    p = ParamSpec("trees.env", "int", 0.0, 3.0, 4.0, 4.0)
+    assert score_extent(p, False) == pytest.approx(1.0)  # from 0/4 up to the target's 4/4
+
+
+def test_smooth_jumps_to_the_target_stay_in_unit_interval_with_noisy_ranges():
+
+    from agcl_dsl.frontend import load_model
+    from agcl_dsl.ltlf.construct import to_dfa
+    from solver.tasks import build_instance
+
+    model = load_model(Path(__file__).resolve().parents[2] / "examples" / "pogo_noisy.agcl")
+    inst = build_instance(model, to_dfa(model.objective))
+    sc = Scorer.of(inst, "smooth")
+    target = sc.scores(None, ())
+    for i, s in enumerate(inst.slots):
+        for config in (s.minimal(), tuple(d[-1] for d in s.domains)):
+            assert 0.0 <= sc.jump_between(sc.scores(i, config), target) <= 1.0
+            assert 0.0 <= sc.jump_between(target, sc.scores(i, config)) <= 1.0
