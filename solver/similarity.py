@@ -62,7 +62,8 @@ def sim(config: Sequence[float], params: Sequence[ParamSpec], goal: bool) -> flo
 
 def score_extent(p: ParamSpec, goal: bool) -> float:
     """R_p: how far f_p can move over the search range and the target (a noisy range may exclude the
-    target); 1 when it cannot move, so Δ/R stays 0. f_p is monotone or V-shaped, so the extremes are at these points."""
+    target); 1 when it cannot move, so Δ/R stays 0. f_p is monotone or V-shaped: its extremes are at these
+    three points."""
     target = p.goal_target if goal else p.target
     points = [p.lo, p.hi, target]
     scores = [param_score(v, target, p.lo, p.hi) for v in points]
