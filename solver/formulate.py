@@ -23,7 +23,7 @@ import numpy as np
 
 from solver.instance import Instance, condition_holds
 from solver.linear import INF, LinearModel
-from solver.similarity import Scorer, Scores, param_score
+from solver.similarity import Scorer, Scores, param_score, score_extent
 
 Affine = tuple[dict[int, float], float]
 
@@ -171,12 +171,15 @@ def constant_encoding(scores: Scores) -> TaskEncoding:
 
 
 def jump_bounds(scorer: Scorer) -> tuple[float, float]:
-    """Bounds of one edge's jump over any two tasks in the search ranges (with a margin)."""
+    """Bounds of one edge's jump over any two tasks in the search ranges (with a margin): each score change is
+    at most the score's extent (`score_extent`, target included), divided by the score's normaliser."""
     c = scorer.jump.component
-    n = len(scorer.r_t)
+    params = scorer.instance.params
+    n = len(params)
+    extents = [score_extent(p, False) for p in params] + [score_extent(p, True) for p in params]
     lo = hi = 0.0
-    for r in (*scorer.r_t, *scorer.r_g):
-        d = 1.0 if scorer.jump.normalised else r
+    for extent, r in zip(extents, (*scorer.r_t, *scorer.r_g), strict=True):
+        d = extent / r
         lo += min(c(-d), c(0.0), c(d))
         hi += max(c(-d), c(0.0), c(d))
     return 0.5 * lo / n - 1e-6, 0.5 * hi / n + 1e-6

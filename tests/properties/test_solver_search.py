@@ -154,3 +154,25 @@ def test_max_tasks_selection_equals_brute_force(inst, jump, k, eta):
     assert abs(got.objective - brute.objective) <= 1e-6
     assert len(got.configs) <= k
     assert all(v <= (eta if eta is not None else float("inf")) + 1e-7 for v in got.scores.values())
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(instances(max_values=2), st.integers(1, 4))
+def test_paper_graph_with_small_targets_equals_brute_force(inst, k):
+    """Targets far below the range make the signed paper scores large: the big-M bounds must still hold."""
+    import dataclasses
+
+    params = tuple(dataclasses.replace(p, target=0.25, goal_target=0.25) for p in inst.params)
+    inst = dataclasses.replace(
+        inst,
+        params=params,
+        target_initial=tuple(p.target for p in params),
+        target_goal=tuple(p.goal_target for p in params),
+    )
+    brute = exhaustive.best_subdag(inst, "paper", None, k)
+    if brute is None:  # every path needs more than k tasks
+        assert all(len(set(p.slots)) > k for p in inst.paths)
+        return
+    got = search.graph(inst, "paper", None, k)
+    assert len(got.kept) == len(brute.kept)
+    assert abs(got.objective - brute.objective) <= 1e-6
