@@ -169,6 +169,64 @@ def _tie_warning(model: Model) -> Diagnostic:
     return Diagnostic("W101", "warning", msg, model.span("curriculum.jump"), hints)
 
 
+@dataclass(frozen=True, slots=True)
+class Selection:
+    """What the search chose, in vertex ids: tasks, edges, kept paths, and the solver's account."""
+
+    chosen: dict[str, tuple[int | None, Config]]  # vertex id → (slot, configuration); the target: (None, ())
+    edges: tuple[tuple[str, str], ...]
+    kept: tuple[int, ...]
+    objective: float
+    status: str
+    backend: str
+    tie: bool
+
+
+def _select_sequence(inst: Instance, model: Model, ids: dict[int, str], backend: str) -> Selection:
+    cur = model.curriculum
+    res = search.sequence(inst, cur.jump, backend, cur.max_tasks)
+    chosen: dict[str, tuple[int | None, Config]] = {
+        ids[s]: (s, c) for s, c in zip(inst.paths[res.path].slots, res.configs, strict=True)
+    }
+    order = [*chosen, "target"]
+    chosen["target"] = (None, ())
+    edges = tuple(zip(order, order[1:], strict=False))
+    return Selection(chosen, edges, (res.path,), res.score, res.status, res.backend, res.tie)
+
+
+def _select_graph(inst: Instance, model: Model, ids: dict[int, str], backend: str) -> Selection:
+    cur = model.curriculum
+    k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
+    res = search.graph(inst, cur.jump, cur.eta, k, cur.min_tasks, backend)
+    edges: set[tuple[str, str]] = set()
+    for i in res.kept:
+        seq = [ids[s] for s in inst.paths[i].slots] + ["target"]
+        edges.update(zip(seq, seq[1:], strict=False))
+    chosen: dict[str, tuple[int | None, Config]] = {
+        ids[s]: (s, res.configs[s]) for s in sorted(res.configs, key=lambda s: ids[s])
+    }
+    chosen["target"] = (None, ())
+    # the paper score telescopes: a kept path's mean depends on its first task only, the others are free
+    free = [inst.slots[s] for i in res.kept for s in inst.paths[i].slots[1:]]
+    tie = cur.jump == "paper" and any(s.is_continuous() or s.size() > 1 for s in free)
+    return Selection(chosen, tuple(sorted(edges)), res.kept, res.objective, res.status, res.backend, tie)
+
+
+def _search_error(model: Model, inst: Instance, e: search.SearchError) -> AgclError:
+    if e.reason == "eta":
+        hint = "raise `eta`"
+        if not inst.is_continuous():
+            from solver.dag import best_score
+
+            least = best_score(inst, model.curriculum.jump)
+            hint = f"the least mean jump of any candidate is {least:.6f}; η must be at least that"
+        return _error(model, "E104", f"η admits nothing: {e}", "curriculum.eta", hint)
+    if e.reason == "infeasible":
+        return _error(model, "E103", f"infeasible task space: {e}", "oomdp")
+    where = "curriculum.max_tasks" if "max_tasks" in str(e) else "curriculum"
+    return _error(model, "E105", f"contradictory curriculum constraints: {e}", where)
+
+
 def compile_model(
     model: Model,
     seed: int = 0,
@@ -180,84 +238,30 @@ def compile_model(
     start = time.perf_counter()
     dfa = build_dfa(model)
     inst, before = _instance(model, dfa, seed, continuous)
-    cur = model.curriculum
-    scorer = Scorer.of(inst, cur.jump)
+    scorer = Scorer.of(inst, model.curriculum.jump)
     ids = _vertex_ids(inst)
-    warnings: list[Diagnostic] = []
-    chosen: dict[str, tuple[int | None, Config]] = {}
+    select = _select_sequence if model.curriculum.kind == "sequence" else _select_graph
     try:
-        if cur.kind == "sequence":
-            res = search.sequence(inst, cur.jump, backend, cur.max_tasks)
-            kept = (res.path,)
-            for s, c in zip(inst.paths[res.path].slots, res.configs, strict=True):
-                chosen[ids[s]] = (s, c)
-            order = [*chosen, "target"]
-            edge_pairs = list(zip(order, order[1:], strict=False))
-            objective, status, backend_name = res.score, res.status, res.backend
-            tie = res.tie
-            if tie and cur.jump == "paper":
-                warnings.append(_tie_warning(model))
-        else:
-            k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
-            res_g = search.graph(inst, cur.jump, cur.eta, k, cur.min_tasks, backend)
-            kept = res_g.kept
-            edge_set: set[tuple[str, str]] = set()
-            for i in kept:
-                seq = [ids[s] for s in inst.paths[i].slots] + ["target"]
-                edge_set.update(zip(seq, seq[1:], strict=False))
-            for s in sorted(res_g.configs, key=lambda s: ids[s]):
-                chosen[ids[s]] = (s, res_g.configs[s])
-            edge_pairs = sorted(edge_set)
-            objective, status, backend_name = res_g.objective, res_g.status, res_g.backend
-            # the paper score telescopes: a kept path's mean depends on its first task only
-            tie = cur.jump == "paper" and any(
-                inst.slots[s].size() > 1 for i in kept for s in inst.paths[i].slots[1:]
-            )
-            if tie:
-                warnings.append(_tie_warning(model))
+        sel = select(inst, model, ids, backend)
     except search.SearchError as e:
-        if e.reason == "eta":
-            from solver.dag import best_score
-
-            least = best_score(inst, cur.jump)
-            raise _error(
-                model,
-                "E104",
-                f"η admits nothing: {e}",
-                "curriculum.eta",
-                f"the least mean jump of any candidate is {least:.6f}; η must be at least that",
-            ) from None
-        if e.reason == "infeasible":
-            raise _error(model, "E103", f"infeasible task space: {e}", "oomdp") from None
-        raise _error(
-            model,
-            "E105",
-            f"contradictory curriculum constraints: {e}",
-            "curriculum.max_tasks" if "max_tasks" in str(e) else "curriculum",
-        ) from None
-    chosen["target"] = (None, ())
+        raise _search_error(model, inst, e) from None
+    warnings = (_tie_warning(model),) if sel.tie and model.curriculum.jump == "paper" else ()
     elapsed = time.perf_counter() - start
-    plan = _plan(
-        model,
-        dfa,
-        inst,
-        scorer,
-        chosen,
-        edge_pairs,
-        kept,
-        seed,
-        objective,
-        status,
-        backend_name,
-        before,
-        elapsed if timed else None,
-    )
-    return Compiled(plan, model, dfa, inst, scorer, chosen, kept, tie, before, tuple(warnings))
+    plan = _plan(model, dfa, inst, scorer, sel, seed, before, elapsed if timed else None)
+    return Compiled(plan, model, dfa, inst, scorer, sel.chosen, sel.kept, sel.tie, before, warnings)
 
 
 def _plan(
-    model, dfa, inst, scorer, chosen, edge_pairs, kept, seed, objective, status, backend, before, time_s
-):
+    model: Model,
+    dfa: DFA,
+    inst: Instance,
+    scorer: Scorer,
+    sel: Selection,
+    seed: int,
+    before: int | None,
+    time_s: float | None,
+) -> Plan:
+    chosen, kept = sel.chosen, sel.kept
     refs = [p.ref for p in inst.params]
     first_path = inst.paths[kept[0]].nodes
     vertices = []
@@ -286,7 +290,7 @@ def _plan(
             )
         )
     into: dict[str, list[tuple[str, float]]] = {}
-    for a, b in edge_pairs:
+    for a, b in sel.edges:
         into.setdefault(b, []).append((a, scorer.jump_between(scores[a], scores[b])))
     edges = []
     for b in sorted(into):
@@ -319,9 +323,9 @@ def _plan(
         curriculum=PlanCurriculum(cur.kind, cur.jump, cur.eta, tuple(vertices), tuple(edges), stages),
         training=_training(model),
         solver=SolverInfo(
-            backend,
-            status,
-            _r(objective),
+            sel.backend,
+            sel.status,
+            _r(sel.objective),
             "inf" if before is None else str(inst.num_candidates()),
             "0" if before is None else str(before - inst.num_candidates()),
             None if time_s is None else round(time_s, 6),
