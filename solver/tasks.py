@@ -18,9 +18,10 @@ Model options realised here:
   from it.
 - continuous="exact": a real parameter keeps its whole feasible interval and the search optimises it as a
   continuous variable (an LP when no integer choices remain); the candidate count is then uncountable.
-- `candidates = fraction f seed s`: each slot keeps each value of each of its parameters with probability
-  q = f^(1/D), D the largest number of free (slot, parameter) choices on one path, at least one value kept;
-  so a path's candidate set shrinks by about f, and the realised count stays an exact product.
+- `candidates = fraction f seed s`: each slot keeps a seeded k of the n values of each of its parameters,
+  k = q·n randomly rounded (E[k] = q·n, k ≥ 1), q = f^(1/D) with D the largest number of free (slot,
+  parameter) choices on one path; so a path's candidate set shrinks by about f (in expectation) without
+  listing Ψ, and the realised count stays an exact product.
 """
 
 from __future__ import annotations
@@ -165,8 +166,12 @@ def _letter_sequences(model: Model, dfa: DFA) -> list[tuple[tuple[int, ...], tup
 
 
 def _subset(domain: tuple[float, ...], q: float, rng: np.random.Generator) -> tuple[float, ...]:
-    keep = tuple(v for v, r in zip(domain, rng.random(len(domain)), strict=True) if r < q)
-    return keep or domain[:1]
+    """A seeded choice of k of the n values, in order: k = q·n rounded up or down at random (so E[k] = q·n),
+    at least 1."""
+    want = q * len(domain)
+    k = max(1, int(want) + (1 if rng.random() < want - int(want) else 0))
+    picked = rng.choice(len(domain), size=k, replace=False)
+    return tuple(domain[i] for i in sorted(picked))
 
 
 def build_instance(
