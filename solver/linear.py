@@ -4,8 +4,7 @@ The search states its problems here once; a backend turns them into a solver cal
 can do): `cvxpy` builds a cvxpy problem and solves MILPs with HiGHS and LPs with Clarabel; `highs` passes the
 same matrices to HiGHS through scipy (no cvxpy import, for fast command-line runs). Both are asked for exact
 optima (zero MIP gap, tight feasibility tolerances) so that their answers agree. The default is `highs`:
-importing cvxpy alone takes about 1.5 s here, and both backends give the same plans (tested), apart from the
-backend name.
+importing cvxpy alone takes about 1.5 s here; both backends reach the same optima (tested).
 """
 
 from __future__ import annotations

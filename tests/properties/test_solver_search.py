@@ -176,3 +176,15 @@ def test_paper_graph_with_small_targets_equals_brute_force(inst, k):
     got = search.graph(inst, "paper", None, k)
     assert len(got.kept) == len(brute.kept)
     assert abs(got.objective - brute.objective) <= 1e-6
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(instances(max_layers=2, max_values=2), JUMP, st.integers(1, 3))
+def test_cvxpy_backend_gives_the_same_graph_objective(inst, jump, k):
+    try:
+        a = search.graph(inst, jump, None, k, backend="highs")
+    except search.SearchError:
+        return
+    b = search.graph(inst, jump, None, k, backend="cvxpy")
+    assert len(a.kept) == len(b.kept)
+    assert abs(a.objective - b.objective) <= 1e-6
