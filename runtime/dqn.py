@@ -34,19 +34,19 @@ class DQNConfig:
     batch_size: int = 128
     buffer_size: int = 50_000
     learning_starts: int = 1_000  # interactions per task before the first update
-    interactions_per_update: int = 4  # the update ratio: one gradient step per this many env interactions
+    interactions_per_update: int = 2  # the update ratio: one gradient step per this many env interactions
     target_update: int = 250  # gradient steps between target-network syncs
     double_dqn: bool = True
     huber_delta: float = 1.0
     max_grad_norm: float = 10.0
     eps_start: float = 1.0  # for a task learned from scratch
-    eps_start_transfer: float = 0.3  # for a task that starts from transferred values
+    eps_start_transfer: float = 0.5  # for a task that starts from transferred values
     eps_end: float = 0.05
     eps_decay: int = 20_000  # interactions over which ε decays linearly to eps_end
     num_envs: int = 16
     reward_scale: float = 0.01  # rewards are multiplied by this before learning (fixed, not z-scored)
-    distill_width_factor: float = 2.0  # a combined network wider than this × base width is distilled back
-    distill_steps: int = 1_000
+    distill_width_factor: float = 4.0  # a combined network wider than this × base width is distilled back
+    distill_steps: int = 2_000
     distill_batch: int = 256
     log_every: int = 1_024  # interactions between learning-curve points
 
