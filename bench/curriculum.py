@@ -112,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"(curriculum {row['curriculum']:,})",
                 flush=True,
             )
-    threshold = load_plan(plans["graph"]).training.threshold
+    threshold = load_plan(next(iter(plans.values()))).training.threshold
     print(f"\noverrides: {overrides or 'none'}")
     print(
         f"\n{args.example.name}: interactions to {threshold.metric} >= {threshold.value} over the last "
