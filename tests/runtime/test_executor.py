@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+import signal
+import threading
+import time
 
 import pytest
 
@@ -10,15 +14,18 @@ import runtime.executor
 from runtime.dqn import DQNConfig
 from runtime.executor import (
     CurriculumError,
+    LocalBackend,
+    RunInterrupted,
     RunSettings,
     checkpoint_path,
     execute,
     stages,
     task_budgets,
     task_seed,
+    task_specs,
 )
-from runtime.train import train_task
-from solver.plan import PlanEdge
+from runtime.train import TaskJob, train_task
+from solver.plan import PlanEdge, PlanThreshold
 from tests.runtime.compiled import compiled_plan
 
 TINY = DQNConfig(learning_starts=200, batch_size=32, hidden=(16, 16), num_envs=8)
@@ -80,3 +87,29 @@ def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, 
     assert first not in trained and len(trained) == len(full.outcomes) - 1
     for vid, outcome in full.outcomes.items():
         assert resumed.outcomes[vid].result.numbers() == outcome.result.numbers()
+
+
+def test_a_killed_worker_process_interrupts_the_run():
+    plan = compiled_plan("tree_and_rock")
+    specs = task_specs(plan)
+    never = PlanThreshold("success", 2.0, 40)  # unreachable: the jobs run until they are killed
+    jobs = [
+        TaskJob(specs[vid], TINY, never, 10_000_000, task_seed(0, vid), None) for vid in stages(plan)[0][:2]
+    ]
+    assert len(jobs) == 2
+
+    def kill_a_worker(backend: LocalBackend) -> None:
+        deadline = time.monotonic() + 60
+        while backend._pool is None or not backend._pool._processes:
+            if time.monotonic() > deadline:
+                return
+            time.sleep(0.05)
+        time.sleep(1.0)
+        os.kill(next(iter(backend._pool._processes)), signal.SIGKILL)
+
+    with LocalBackend(2) as backend:
+        killer = threading.Thread(target=kill_a_worker, args=(backend,))
+        killer.start()
+        with pytest.raises(RunInterrupted, match="worker process died"):
+            list(backend.run(jobs, lambda *_: None))
+        killer.join()
