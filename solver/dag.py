@@ -101,6 +101,8 @@ def best_score(instance: Instance, jump: str) -> float:
 def _vertex_costs(pp: PathPass, k: int) -> np.ndarray:
     """F + B for every configuration at position k (configurations in lexicographic order)."""
     terms = [f + b for f, b in zip(pp.forward[k], pp.backward[k], strict=True)]
+    if not terms:  # no parameters: one configuration, ()
+        return np.zeros(1)
     total = terms[0]
     for t in terms[1:]:
         total = np.add.outer(total, t)

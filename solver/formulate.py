@@ -175,14 +175,14 @@ def jump_bounds(scorer: Scorer) -> tuple[float, float]:
     at most the score's extent (`score_extent`, target included), divided by the score's normaliser."""
     c = scorer.jump.component
     params = scorer.instance.params
-    n = len(params)
+    n = max(1, len(params))
     extents = [score_extent(p, False) for p in params] + [score_extent(p, True) for p in params]
     lo = hi = 0.0
     for extent, r in zip(extents, (*scorer.r_t, *scorer.r_g), strict=True):
         d = extent / r
         lo += min(c(-d), c(0.0), c(d))
         hi += max(c(-d), c(0.0), c(d))
-    return 0.5 * lo / n - 1e-6, 0.5 * hi / n + 1e-6
+    return 0.5 * lo / n - 1e-3, 0.5 * hi / n + 1e-3  # margins keep big-M rows well scaled
 
 
 def add_jump(m: LinearModel, scorer: Scorer, a: TaskEncoding, b: TaskEncoding) -> Affine:

@@ -54,6 +54,8 @@ def param_scores(values: np.ndarray, target: float, lo: float, hi: float) -> np.
 
 def sim(config: Sequence[float], params: Sequence[ParamSpec], goal: bool) -> float:
     """sim_t (goal=False: against the target's initial values) or sim_g (goal=True: its goal values)."""
+    if not params:  # nothing to tell tasks apart: every task is the target's twin
+        return 1.0
     total = 0.0
     for v, p in zip(config, params, strict=True):
         total += param_score(v, p.goal_target if goal else p.target, p.lo, p.hi)
@@ -153,6 +155,8 @@ class Scorer:
     def point(self, slot: int | None, config: Config) -> tuple[float, float]:
         """(sim_t, sim_g) of a task."""
         t, g = self.scores(slot, config)
+        if not t:
+            return 1.0, 1.0
         return sum(t) / len(t), sum(g) / len(g)
 
     def param_jump(self, j: int, a_t, a_g, b_t, b_g):
@@ -164,9 +168,9 @@ class Scorer:
 
     def jump_between(self, a: Scores, b: Scores) -> float:
         c = self.jump.component
-        n = len(self.r_t)
+        n = max(1, len(self.r_t))
         total = 0.0
-        for j in range(n):
+        for j in range(len(self.r_t)):
             total += c((b[0][j] - a[0][j]) / self.r_t[j]) + c((b[1][j] - a[1][j]) / self.r_g[j])
         return 0.5 * total / n
 

@@ -87,3 +87,23 @@ def test_kind_and_jump_overrides(tmp_path, capsys):
     plan = load_plan(out)
     assert plan.curriculum.kind == "sequence" and plan.curriculum.jump == "paper"
     assert "warning[W101]" in capsys.readouterr().err
+
+
+def test_a_model_without_parameters_compiles(tmp_path):
+    src = tmp_path / "bare.agcl"
+    src.write_text(
+        'task bare "two events, nothing to vary"\n'
+        "oomdp { class c { } }\n"
+        'propositions { a = event "a"; b = event "b"; }\n'
+        "objective F a & F b;\n"
+        "target { initial { } }\n"
+        'environment "agcl/Crafting-v0" { }\n'
+        "curriculum graph { eta = 0.5; }\n",
+        encoding="utf-8",
+    )
+    for kind in ("graph", "sequence"):
+        out = tmp_path / f"{kind}.json"
+        assert main(["compile", str(src), "-o", str(out), "--kind", kind]) == 0
+        plan = load_plan(out)
+        assert all(e.jump == 0.0 for e in plan.curriculum.edges)
+        assert sum(e.beta for e in plan.curriculum.in_edges("target")) == pytest.approx(1.0)
