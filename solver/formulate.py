@@ -216,6 +216,7 @@ class Formulation:
     path_jump_sums: dict[int, Affine]  # path index → Σ J along it
     kept: dict[int, int] = field(default_factory=dict)  # path index → y variable
     used: dict[int, int] = field(default_factory=dict)  # slot → u variable
+    means: dict[int, int] = field(default_factory=dict)  # path → w variable (its mean jump when kept, else 0)
 
 
 def _path_sums(m: LinearModel, inst: Instance, scorer: Scorer, tasks, paths) -> dict[int, Affine]:
@@ -286,6 +287,7 @@ def graph_problem(
         m.add({w: 1.0, y: -w_lo}, lo=0.0)
         objective[w] = 1.0
         objective[y] = -big
+        f.means[i] = w
     for s, u in f.used.items():
         row = {u: 1.0}
         _add(row, {f.kept[i]: -1.0 for i in paths if s in inst.paths[i].slots})

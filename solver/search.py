@@ -5,7 +5,9 @@ Otherwise, or with method="milp", one MILP per trace path gives its least mean j
 within `TIE_TOL`: the lowest index). A second MILP on that path, constrained to that optimum, picks the
 lexicographically smallest configurations — the tie-break `solver.exhaustive` states — and a third
 (lexicographically largest) tells whether the choice was a tie. Graph: one MILP
-(`solver.formulate.graph_problem`). Every score reported is recomputed exactly from the chosen
+(`solver.formulate.graph_problem`), then a second with the kept paths fixed and the total held at its
+optimum that picks the smallest tasks (least Σ rank / domain size), so the plan does not hang on solver
+internals. Every score reported is recomputed exactly from the chosen
 configurations by `solver.similarity.Scorer`, never read back from a solver.
 """
 
@@ -157,6 +159,25 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
     return SequenceResult(path, low, scorer.mean_jump(path, low), tie, sol.backend, sol.status)
 
 
+def _smallest_tasks(
+    inst: Instance, f: Formulation, sol: Solution, kept: tuple[int, ...], backend: str
+) -> Solution:
+    """Tie-break of the graph MILP: with the kept paths fixed and Σ mean jump held at its optimum, the
+    smallest tasks (least Σ rank / domain size over the used slots' listed parameters)."""
+    for i, y in f.kept.items():
+        f.model.lb[y] = f.model.ub[y] = 1.0 if i in kept else 0.0
+    total = sum(sol.x[w] for w in f.means.values())
+    f.model.add({w: 1.0 for w in f.means.values()}, hi=total + SOLVE_TOL * len(f.means))
+    weights: dict[int, float] = {}
+    for s in sorted({s for i in kept for s in inst.paths[i].slots}):
+        for expr, size in f.tasks[s].ranks:
+            for v, a in expr.items():
+                weights[v] = weights.get(v, 0.0) + a / size
+    f.model.objective = weights
+    again = solve(f.model, backend)
+    return again if again.status == "optimal" else sol
+
+
 def graph(
     inst: Instance,
     jump: str,
@@ -182,6 +203,8 @@ def graph(
             "constraints", "the curriculum constraints (task counts, require / forbid) admit no sub-DAG"
         )
     kept = tuple(i for i, y in sorted(f.kept.items()) if sol.x[y] > 0.5)
+    if kept:
+        sol = _smallest_tasks(inst, f, sol, kept, backend)
     slots = sorted({s for i in kept for s in inst.paths[i].slots})
     configs = {s: f.tasks[s].values(sol.x) for s in slots}
     scores = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
