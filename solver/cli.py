@@ -85,9 +85,14 @@ def _run(args: argparse.Namespace) -> int:
         sys.stdout.write(explain(compiled))
     if emitted is not None:
         sys.stdout.write(emitted)
+    n = len(plan.curriculum.vertices)
     if args.output is not None and not args.explain:
-        n = len(plan.curriculum.vertices)
         print(f"{args.output}: {plan.curriculum.kind} curriculum, {n} tasks", file=sys.stderr)
+    elif args.output is None and emitted is None and not args.explain:
+        print(
+            f"{plan.curriculum.kind} curriculum, {n} tasks; nothing written (give -o plan.json)",
+            file=sys.stderr,
+        )
     return EXIT_OK
 
 
