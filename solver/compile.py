@@ -85,9 +85,17 @@ def _instance(model: Model, dfa: DFA, seed: int, continuous: str) -> tuple[Insta
     except PathLimitExceeded as e:
         raise _error(model, "E101", str(e), "objective") from None
     except TaskSpaceError as e:
-        if "sequences" in str(e):
+        if e.reason == "limit":
             raise _error(model, "E101", str(e), "objective") from None
-        if "no trace path" in str(e):
+        if e.reason == "target":
+            raise _error(
+                model,
+                "E103",
+                f"infeasible target: {e}",
+                "target",
+                "the target's initial state must allow the events of some trace path",
+            ) from None
+        if e.reason == "no_path":
             raise _error(
                 model,
                 "E102",

@@ -10,7 +10,8 @@ by `samples_per_node` seeded values per parameter, always including the interval
 feasible configuration is always a candidate. The goal state of x is x with the prefix's net effects applied.
 Prefixes that reach the same node with the same net effects and the same sets share one slot (their tasks are
 the same tasks, so no candidate is lost). A path none of whose configurations can execute all its events is
-dropped.
+dropped, and so is one the target itself cannot execute (every candidate ends at the target, which must lie in
+P(ω_f) of its path).
 
 Model options realised here:
 - `noise gaussian`: each range [a, b] becomes [a − N(0, σ), b + N(0, σ)] (seeded; integers rounded),
@@ -43,7 +44,13 @@ LETTER_SEQUENCE_LIMIT = 20_000  # trace paths × letter choices
 
 
 class TaskSpaceError(ValueError):
-    """No configuration can execute any trace path (the message names the first node that fails)."""
+    """No task to search: `reason` is "limit" (too many letter sequences), "no_path" (no trace path reaches
+    acceptance), "target" (the target executes no trace path) or "infeasible" (no configuration executes any
+    trace path; the message names the first node that fails)."""
+
+    def __init__(self, reason: str, message: str):
+        super().__init__(message)
+        self.reason = reason
 
 
 def rng_for(*parts: object) -> np.random.Generator:
@@ -151,6 +158,23 @@ def _domain(
     return tuple(sorted({float(lo), *(float(v) for v in drawn)}))
 
 
+def target_executes(model: Model, seq: tuple[frozenset[str], ...]) -> bool:
+    """Whether the target's initial state executes the events (the model's own semantics, declared ranges): a
+    candidate ends at the target, which must lie in P(ω_f) of its path."""
+    state = model.target.initial_dict()
+    for letter in seq:
+        for name in sorted(letter):
+            prop = model.proposition(name)
+            if not all(c.holds(state) for c in prop.requires):
+                return False
+            for e in prop.effects:
+                e.apply(state)
+                p = model.param(e.param)
+                if not p.lo <= state[e.param] <= p.hi:
+                    return False
+    return True
+
+
 def _letter_sequences(model: Model, dfa: DFA) -> list[tuple[tuple[int, ...], tuple[frozenset[str], ...]]]:
     letters = possible_letters(dfa.atoms, model.environment.events_per_step)
     out = []
@@ -160,7 +184,7 @@ def _letter_sequences(model: Model, dfa: DFA) -> list[tuple[tuple[int, ...], tup
             if len(out) > LETTER_SEQUENCE_LIMIT:
                 limit = LETTER_SEQUENCE_LIMIT
                 raise TaskSpaceError(
-                    f"more than {limit} (trace path, letter) sequences; simplify the objective"
+                    "limit", f"more than {limit} (trace path, letter) sequences; simplify the objective"
                 )
     return out
 
@@ -193,6 +217,7 @@ def build_instance(
     paths: list[PathSpec] = []
     first_failure: str | None = None
     derived_goal: dict[str, float] | None = None
+    target_failures: list[str] = []
     sequences = _letter_sequences(model, dfa)
     for nodes, seq in sequences:
         walk = _Walk({r: ranges[r][0] for r in refs}, {r: ranges[r][1] for r in refs})
@@ -234,13 +259,24 @@ def build_instance(
                     f": {walk.failed}" if walk.failed else ""
                 )
             continue
+        if not target_executes(model, seq):
+            target_failures.append(" ".join("+".join(sorted(x)) for x in seq))
+            continue
         if derived_goal is None:
             derived_goal = {r: walk.ops[r].apply(target[r]) for r in refs}
         paths.append(PathSpec(nodes, tuple("+".join(sorted(x)) for x in seq), tuple(path_slots)))
     if not sequences:
-        raise TaskSpaceError("no trace path reaches acceptance")
+        raise TaskSpaceError("no_path", "no trace path reaches acceptance")
+    if not paths and target_failures:
+        raise TaskSpaceError(
+            "target",
+            f"the target's initial state executes no trace path (e.g. {target_failures[0]}),"
+            " so no candidate can end at it",
+        )
     if not paths:
-        raise TaskSpaceError(f"no configuration within the ranges executes any trace path ({first_failure})")
+        raise TaskSpaceError(
+            "infeasible", f"no configuration within the ranges executes any trace path ({first_failure})"
+        )
     goal = dict(derived_goal or {})
     if model.target.goal is not None:
         goal.update(dict(model.target.goal))

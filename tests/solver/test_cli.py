@@ -62,6 +62,7 @@ def test_seed_changes_nothing_without_sampling(tmp_path):
     [
         ("trees.inv >= 2,", "trees.inv >= 2, rocks.inv >= 3,", "E103", 4),
         ("eta = 0.3;", "eta = 0.01;", "E104", 28),
+        ("trees.env = 4;", "trees.env = 1;", "E103", 21),
         ("eta = 0.3;", "eta = 0.3; max_tasks = 2;", "E105", 28),
     ],
 )
