@@ -2,9 +2,9 @@
 
 The search states its problems here once; a backend turns them into a solver call. Backends (name → what it
 can do): `cvxpy` builds a cvxpy problem and solves MILPs with HiGHS and LPs with Clarabel; `highs` passes the
-same matrices to HiGHS through scipy (no cvxpy import, for fast command-line runs). Both are asked for exact
-optima (zero MIP gap, tight feasibility tolerances) so that their answers agree. The default is `highs`:
-importing cvxpy alone takes about 1.5 s here; both backends reach the same optima (tested).
+same matrices to HiGHS through scipy (no cvxpy import: about 1.2 s faster to start). Both are asked for exact
+optima (zero MIP gap, tight feasibility tolerances) so that their answers agree (tested). The default is
+`cvxpy`, the project's modelling layer; `--backend highs` is the fast path for scripts that compile often.
 """
 
 from __future__ import annotations
@@ -157,7 +157,7 @@ def _solve_highs(model: LinearModel) -> Solution:
     return Solution(status, x, obj, "scipy/HIGHS")
 
 
-DEFAULT_BACKEND = "highs"
+DEFAULT_BACKEND = "cvxpy"
 
 
 def solve(model: LinearModel, backend: str = DEFAULT_BACKEND) -> Solution:
