@@ -172,7 +172,8 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
             if progress is not None:
                 progress(spec.vertex_id, interactions, _mean(successes))
     distilled = False
-    if not spec.is_target and needs_distillation(online, config.hidden, config.distill_width_factor):
+    wide = needs_distillation(online, config.hidden, config.distill_width_factor)
+    if wide and not spec.is_target and buffer.size > 0:
         online = distill(
             online,
             buffer.states(),
