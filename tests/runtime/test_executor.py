@@ -113,3 +113,17 @@ def test_a_killed_worker_process_interrupts_the_run():
         with pytest.raises(RunInterrupted, match="worker process died"):
             list(backend.run(jobs, lambda *_: None))
         killer.join()
+
+
+def test_wide_combined_sources_are_distilled_back_to_the_base_width(tmp_path):
+    plan = compiled_plan("pogo_stick")
+    merged = {e.dst for e in plan.curriculum.edges if len(plan.curriculum.in_edges(e.dst)) > 1}
+    assert merged - {"target"}, "the pogo-stick graph merges two sources into one task"
+    config = dataclasses.replace(TINY, distill_width_factor=1.0, distill_steps=20)
+    run = execute(plan, tmp_path, RunSettings(budget=2_000, seed=0, workers=1), config)
+    for vid, outcome in run.outcomes.items():
+        if vid in merged and vid != "target":
+            assert outcome.result.distilled
+            assert outcome.network["hidden"] == list(TINY.hidden)
+    assert run.outcomes["target"].result.transferred
+    assert not run.outcomes["target"].result.distilled
