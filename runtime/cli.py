@@ -149,7 +149,14 @@ def _run(args: argparse.Namespace) -> int:
         atomic_write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
         with _progress(console) as report:
             outcome = execute(
-                plan, out_dir, settings, config, report.update, on_start=report.start, on_finish=report.finish
+                plan,
+                out_dir,
+                settings,
+                config,
+                report.update,
+                on_start=report.start,
+                on_finish=report.finish,
+                resume=args.resume is not None,
             )
         run_info = {
             "seed": settings.seed,

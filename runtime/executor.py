@@ -340,13 +340,17 @@ def execute(
     progress: Progress | None = None,
     on_start: Callable[[TaskJob], None] | None = None,
     on_finish: Callable[[TaskOutcome], None] | None = None,
+    resume: bool = False,
 ) -> RunOutcome:
-    """Runs (or resumes) the curriculum; every finished task is checkpointed under out_dir."""
+    """Runs the curriculum; every finished task is checkpointed under out_dir. With `resume`, the tasks
+    already checkpointed there are loaded instead of trained (the caller checks that they belong to this
+    plan, seed and budget: the CLI keeps DIR/run.json for that); without it, existing checkpoints are
+    ignored and overwritten."""
     order = stages(plan, settings.scratch)
     specs = task_specs(plan)
     sources = [vid for stage in order[:-1] for vid in stage]
     source_budget = task_budgets(plan, settings, sources)
-    finished = load_finished(out_dir, [vid for stage in order for vid in stage])
+    finished = load_finished(out_dir, [vid for stage in order for vid in stage]) if resume else {}
     resumed = tuple(sorted(finished))
     report = progress or (lambda *_: None)
     with make_backend(settings) as backend:

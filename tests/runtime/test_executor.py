@@ -69,6 +69,7 @@ def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, 
     settings = RunSettings(budget=3_000, seed=1, workers=1)
     full = execute(plan, tmp_path / "full", settings, TINY)
     first = full.order[0][0]
+    assert execute(plan, tmp_path / "full", settings, TINY).resumed == ()  # no resume: checkpoints ignored
     # a partial run: only the first task is finished (its checkpoint is what the crash left behind)
     partial_dir = tmp_path / "partial"
     partial_dir.mkdir()
@@ -82,7 +83,7 @@ def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, 
         return train_task(job, progress)
 
     monkeypatch.setattr(runtime.executor, "train_task", recording_train_task)
-    resumed = execute(plan, partial_dir, settings, TINY)
+    resumed = execute(plan, partial_dir, settings, TINY, resume=True)
     assert resumed.resumed == (first,)
     assert first not in trained and len(trained) == len(full.outcomes) - 1
     for vid, outcome in full.outcomes.items():
