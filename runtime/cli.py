@@ -81,6 +81,8 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
     if args.out is not None and args.resume is not None and args.out.resolve() != args.resume.resolve():
         raise UsageError("--out and --resume name different directories")
     out_dir: Path = args.resume if args.resume is not None else args.out
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"{out_dir} exists and is not a directory")
     if args.budget is not None and args.budget < 1:
         raise UsageError("--budget must be a positive number of interactions")
     if args.workers < 1:
