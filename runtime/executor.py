@@ -22,7 +22,6 @@ import dataclasses
 import hashlib
 import multiprocessing
 import os
-import queue
 import re
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
@@ -190,7 +189,7 @@ def _drain(q: Any, progress: Progress) -> None:
     while True:
         try:
             item = q.get_nowait()
-        except (queue.Empty, Exception):
+        except Exception:  # queue.Empty, ray.util.queue.Empty, or a queue already shut down
             return
         progress(*item)
 
@@ -234,11 +233,12 @@ class LocalBackend:
             _drain(self._queue, progress)
             for fut in done:
                 try:
-                    yield fut.result()
+                    outcome = fut.result()
                 except cf.process.BrokenProcessPool as exc:
                     raise RunInterrupted(f"a worker process died ({exc})") from exc
                 except Exception as exc:
                     raise TaskFailed(f"task {futures[fut].spec.vertex_id!r} failed: {exc!r}") from exc
+                yield outcome
 
 
 class RayBackend:
@@ -285,7 +285,7 @@ class RayBackend:
                 _drain(q, progress)
                 for ref in done:
                     try:
-                        yield ray.get(ref)
+                        outcome = ray.get(ref)
                     except (
                         ray.exceptions.WorkerCrashedError,
                         ray.exceptions.NodeDiedError,
@@ -294,6 +294,7 @@ class RayBackend:
                         raise RunInterrupted(f"a Ray worker died ({type(exc).__name__})") from exc
                     except ray.exceptions.RayTaskError as exc:
                         raise TaskFailed(f"task {refs[ref].spec.vertex_id!r} failed: {exc}") from exc
+                    yield outcome
         finally:
             for ref in pending:
                 with contextlib.suppress(Exception):
