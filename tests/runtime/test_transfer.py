@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from runtime.dqn import hidden_widths, mlp
 from runtime.transfer import combine, distill, needs_distillation
@@ -67,3 +69,19 @@ def test_distillation_returns_base_width_close_to_teacher():
         err_student = torch.mean((student(x) - target) ** 2).item()
         err_fresh = torch.mean((fresh(x) - target) ** 2).item()
     assert err_student < 0.1 * err_fresh
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    widths=st.lists(st.lists(st.integers(1, 12), min_size=2, max_size=2), min_size=1, max_size=4),
+    seed=st.integers(0, 2**16),
+)
+def test_combination_is_exact_for_any_widths_and_betas(widths, seed):
+    """Sources of equal depth but different widths (as after earlier combinations) still combine exactly."""
+    torch.manual_seed(seed)
+    sources = [mlp(5, tuple(w), 3) for w in widths]
+    betas = np.random.default_rng(seed).dirichlet(np.ones(len(sources))).tolist()
+    x = torch.randn(64, 5) * 2
+    with torch.no_grad():
+        expected = sum(b * net(x) for b, net in zip(betas, sources, strict=True))
+        torch.testing.assert_close(combine(sources, betas)(x), expected, rtol=1e-5, atol=1e-5)
