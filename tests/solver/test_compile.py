@@ -40,14 +40,25 @@ def _monotone(plan) -> bool:
     )
 
 
+def _node_after(dfa, *events: str) -> int:
+    """The DFA node reached by one event per step (numbering-independent names for the tests)."""
+    return dfa.run([{e} for e in events])
+
+
 def test_graph_has_a_source_task_at_each_intermediate_dfa_node(graph):
     plan = graph.plan
     cur = plan.curriculum
+    dfa = plan.dfa
     sources = [v for v in cur.vertices if not v.is_target]
     assert len(sources) == 5
-    assert {v.dfa_node for v in sources} == {1, 2, 4, 5, 6}
+    intermediate = {
+        _node_after(dfa, *events)
+        for events in (("tree",), ("rock",), ("tree", "tree"), ("tree", "rock"), ("tree", "tree", "rock"))
+    }
+    assert {v.dfa_node for v in sources} == intermediate
     assert cur.stages[-1] == ("target",)
-    assert cur.stages[0] == ("n1", "n2")  # "1 tree" and "1 rock" learn in parallel
+    # "1 tree" and "1 rock" learn in parallel
+    assert set(cur.stages[0]) == {f"n{_node_after(dfa, 'tree')}", f"n{_node_after(dfa, 'rock')}"}
     assert cur.vertex("target").accepting == tuple(sorted(graph.dfa.accepting))
     assert all(v.accepting == (v.dfa_node,) for v in sources)
     assert _monotone(plan)
@@ -55,11 +66,14 @@ def test_graph_has_a_source_task_at_each_intermediate_dfa_node(graph):
 
 
 def test_graph_tasks_are_what_their_dfa_node_needs(graph):
+    init = {v.dfa_node: v.initial_dict() for v in graph.plan.curriculum.vertices if not v.is_target}
+    dfa = graph.plan.dfa
+    assert init[_node_after(dfa, "tree")]["trees.env"] >= 1
+    assert init[_node_after(dfa, "rock")]["rocks.env"] >= 1
+    assert init[_node_after(dfa, "tree", "tree")]["trees.env"] >= 2
+    ready = init[_node_after(dfa, "tree", "tree", "rock")]
+    assert ready["trees.env"] >= 2 and ready["rocks.env"] >= 1
     init = {v.id: v.initial_dict() for v in graph.plan.curriculum.vertices}
-    assert init["n1"]["trees.env"] >= 1
-    assert init["n2"]["rocks.env"] >= 1
-    assert init["n4"]["trees.env"] >= 2
-    assert init["n6"]["trees.env"] >= 2 and init["n6"]["rocks.env"] >= 1
     assert init["target"]["world_size.width"] == 12
 
 
