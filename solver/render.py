@@ -6,12 +6,8 @@ from __future__ import annotations
 import shutil
 import subprocess
 
-from agcl_dsl.ltlf.render import guard_text
+from agcl_dsl.ltlf.render import dot_quote, dot_states
 from solver.plan import Plan
-
-
-def _q(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def plan_dot(plan: Plan) -> str:
@@ -23,24 +19,21 @@ def plan_dot(plan: Plan) -> str:
     lines += [
         "  subgraph cluster_dfa {",
         '    label="DFA of the objective"; rankdir=LR;',
-        "    q_start [shape=point];",
+        *dot_states(dfa, prefix="q", indent="    "),
+        "  }",
     ]
-    for s in range(dfa.num_states):
-        shape = "doublecircle" if s in dfa.accepting else "circle"
-        lines.append(f"    q{s} [shape={shape}, label={_q(str(s))}];")
-    lines.append(f"    q_start -> q{dfa.initial};")
-    for e in dfa.edges:
-        lines.append(f"    q{e.src} -> q{e.dst} [label={_q(guard_text(e.guard))}];")
-    lines.append("  }")
-    lines += ["  subgraph cluster_curriculum {", f"    label={_q(plan.curriculum.kind + ' curriculum')};"]
+    lines += [
+        "  subgraph cluster_curriculum {",
+        f"    label={dot_quote(plan.curriculum.kind + ' curriculum')};",
+    ]
     for v in plan.curriculum.vertices:
         values = "\\n".join(f"{k}={x:g}" for k, x in v.initial)
         label = f"{v.id} (node {v.dfa_node})\\n{values}\\nsim_t {v.sim_t:.3f}, sim_g {v.sim_g:.3f}"
         style = ", style=bold" if v.is_target else ""
-        lines.append(f'    {_q("v_" + v.id)} [shape=box, label="{label}"{style}];')
+        lines.append(f'    {dot_quote("v_" + v.id)} [shape=box, label="{label}"{style}];')
     for e in plan.curriculum.edges:
         label = f"J {e.jump:.3f}\\nβ {e.beta:.2f}"
-        lines.append(f'    {_q("v_" + e.src)} -> {_q("v_" + e.dst)} [label="{label}"];')
+        lines.append(f'    {dot_quote("v_" + e.src)} -> {dot_quote("v_" + e.dst)} [label="{label}"];')
     lines += ["  }", "}"]
     return "\n".join(lines) + "\n"
 

@@ -17,21 +17,29 @@ def guard_text(guard: Guard) -> str:
     return " | ".join(" & ".join(a if p else f"!{a}" for a, p in cube) or "true" for cube in guard)
 
 
-def _dot(dfa: DFA) -> str:
-    lines = [
-        "digraph dfa {",
-        "  rankdir=LR;",
-        '  node [shape=circle, fontname="Helvetica"];',
-        "  start [shape=point];",
-    ]
+def dot_quote(text: str) -> str:
+    """A Graphviz double-quoted string."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def dot_states(dfa: DFA, prefix: str = "", indent: str = "  ") -> list[str]:
+    """The DOT statements of the DFA's states and edges (node ids `prefix + state`, a point for the start);
+    shared by `agclc dfa --format dot` and the plan drawing."""
+    lines = [f"{indent}{prefix}start [shape=point];"]
     for s in range(dfa.num_states):
         shape = "doublecircle" if s in dfa.accepting else "circle"
-        lines.append(f'  {s} [shape={shape}, label="{s}"];')
-    lines.append(f"  start -> {dfa.initial};")
-    for e in dfa.edges:
-        lines.append(f'  {e.src} -> {e.dst} [label="{guard_text(e.guard)}"];')
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+        lines.append(f"{indent}{prefix}{s} [shape={shape}, label={dot_quote(str(s))}];")
+    lines.append(f"{indent}{prefix}start -> {prefix}{dfa.initial};")
+    lines += [
+        f"{indent}{prefix}{e.src} -> {prefix}{e.dst} [label={dot_quote(guard_text(e.guard))}];"
+        for e in dfa.edges
+    ]
+    return lines
+
+
+def _dot(dfa: DFA) -> str:
+    head = ["digraph dfa {", "  rankdir=LR;", '  node [shape=circle, fontname="Helvetica"];']
+    return "\n".join([*head, *dot_states(dfa), "}"]) + "\n"
 
 
 def _text(dfa: DFA) -> str:
