@@ -26,6 +26,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from runtime.envs.batch import checked_actions, checked_mask
 from runtime.envs.continuous import (
     FACING,
     OBJECT_RADIUS,
@@ -102,10 +103,7 @@ class TurtlebotVecEnv:
         return self.reset_where(np.ones(self.num_envs, dtype=bool))
 
     def reset_where(self, mask: np.ndarray) -> np.ndarray:
-        mask = np.asarray(mask, dtype=bool)
-        if mask.shape != (self.num_envs,):
-            raise ValueError(f"mask must have shape ({self.num_envs},), got {mask.shape}")
-        idx = np.flatnonzero(mask)
+        idx = checked_mask(mask, self.num_envs)
         for i in idx.tolist():
             self._put(i, sample_scene(self._rngs[i], self.spec))
         return self._refresh(idx)
@@ -128,13 +126,7 @@ class TurtlebotVecEnv:
         return obs
 
     def step(self, actions: np.ndarray) -> EnvStep:
-        a = np.asarray(actions).astype(np.int64, copy=False)
-        if a.shape != (self.num_envs,):
-            raise ValueError(f"actions must have shape ({self.num_envs},), got {a.shape}")
-        if a.size and (a.min() < 0 or a.max() >= NUM_ACTIONS):
-            raise ValueError(f"actions must be in 0..{NUM_ACTIONS - 1}")
-        if not self._started.all():
-            raise RuntimeError("reset() the envs before stepping them")
+        a = checked_actions(actions, NUM_ACTIONS, self._started)
         rules = self._rules
         self._move(np.where(a == FORWARD, STEP, 0.0) - np.where(a == BACKWARD, STEP, 0.0))
         self._heading = (self._heading + TURN * ((a == LEFT).astype(float) - (a == RIGHT))) % TWO_PI

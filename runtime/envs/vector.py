@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from runtime.envs.batch import checked_actions, checked_mask
 from runtime.envs.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.world import (
     BEAM_DX,
@@ -83,10 +84,7 @@ class CraftingVecEnv:
         return self.reset_where(np.ones(self.num_envs, dtype=bool))
 
     def reset_where(self, mask: np.ndarray) -> np.ndarray:
-        mask = np.asarray(mask, dtype=bool)
-        if mask.shape != (self.num_envs,):
-            raise ValueError(f"mask must have shape ({self.num_envs},), got {mask.shape}")
-        idx = np.flatnonzero(mask)
+        idx = checked_mask(mask, self.num_envs)
         for i in idx.tolist():
             world = sample_world(self._rngs[i], self.spec)
             self._grid[i] = world.grid
@@ -101,13 +99,7 @@ class CraftingVecEnv:
         return obs
 
     def step(self, actions: np.ndarray) -> EnvStep:
-        a = np.asarray(actions).astype(np.int64, copy=False)
-        if a.shape != (self.num_envs,):
-            raise ValueError(f"actions must have shape ({self.num_envs},), got {a.shape}")
-        if a.size and (a.min() < 0 or a.max() >= NUM_ACTIONS):
-            raise ValueError(f"actions must be in 0..{NUM_ACTIONS - 1}")
-        if not self._started.all():
-            raise RuntimeError("reset() the envs before stepping them")
+        a = checked_actions(actions, NUM_ACTIONS, self._started)
         rules = self._rules
         fx = self._x + HEADING_DX[self._heading]
         fy = self._y + HEADING_DY[self._heading]
