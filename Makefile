@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 EXAMPLE ?= examples/pogo_stick.agcl
 DEMO    ?= runs/demo
 
-.PHONY: setup demo test test-all lint bench clean
+.PHONY: setup demo test test-all lint bench bench-curriculum clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -18,7 +18,7 @@ setup: $(STAMP)
 
 demo: setup
 	$(BIN)/agclc compile $(EXAMPLE) -o $(DEMO)/plan.json --explain
-	$(BIN)/agcl run $(DEMO)/plan.json --out $(DEMO) --budget 30000 --seed 0
+	$(BIN)/agcl run $(DEMO)/plan.json --out $(DEMO) --budget 60000 --seed 0
 
 test: setup
 	$(BIN)/ruff check .
@@ -36,6 +36,10 @@ bench: setup
 	$(BIN)/python bench/ltlf.py
 	$(BIN)/python bench/search.py
 	$(BIN)/python bench/throughput.py
+
+# time-to-threshold over 5 seeds (graph, sequence, scratch): about 6 minutes on 2 idle cores
+bench-curriculum: setup
+	$(BIN)/python bench/curriculum.py --seeds 5 --budget 300000 --workers 2 --out runs/bench_curriculum
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache .hypothesis
