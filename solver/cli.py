@@ -86,13 +86,11 @@ def _run(args: argparse.Namespace) -> int:
     if emitted is not None:
         sys.stdout.write(emitted)
     n = len(plan.curriculum.vertices)
+    summary = f"{plan.curriculum.kind} curriculum, {n} task{'s' * (n != 1)}"
     if args.output is not None and not args.explain:
-        print(f"{args.output}: {plan.curriculum.kind} curriculum, {n} tasks", file=sys.stderr)
+        print(f"{args.output}: {summary}", file=sys.stderr)
     elif args.output is None and emitted is None and not args.explain:
-        print(
-            f"{plan.curriculum.kind} curriculum, {n} tasks; nothing written (give -o plan.json)",
-            file=sys.stderr,
-        )
+        print(f"{summary}; nothing written (give -o plan.json)", file=sys.stderr)
     return EXIT_OK
 
 

@@ -34,14 +34,25 @@ def check_objective_language(model: Model) -> Iterator[Diagnostic]:
     letters = possible_letters(atoms, model.environment.events_per_step)
     per_step = model.environment.events_per_step
     where = "" if per_step is None else f" when at most {per_step} event happens per step"
-    if is_empty(dfa, letters):
-        hint = (
-            "the objective is unsatisfiable"
-            if is_empty(dfa)
-            else "it needs several propositions in the same step; the environment reports one event per step"
-            " (set `events_per_step = any;` in the environment block if it can report more)"
+    if is_empty(dfa):
+        yield Diagnostic(
+            "E050",
+            "error",
+            "no trace satisfies the objective: it is unsatisfiable",
+            span,
+            ("look for a requirement and its negation, e.g. `F p & G !p`",),
         )
-        yield Diagnostic("E050", "error", f"no trace satisfies the objective{where}", span, (hint,))
+    elif is_empty(dfa, letters):
+        yield Diagnostic(
+            "E050",
+            "error",
+            f"no trace satisfies the objective{where}",
+            span,
+            (
+                "it needs several propositions in the same step; set `events_per_step = any;` in the"
+                " environment block if the environment can report more than one event per step",
+            ),
+        )
     elif is_universal(dfa, letters):
         yield Diagnostic(
             "E051",

@@ -18,7 +18,7 @@ def _diagnostics(objective: str, env_extra: str = ""):
 @pytest.mark.parametrize(
     ("objective", "code", "message"),
     [
-        ("F tree & G !tree & F rock", "E050", "no trace satisfies the objective when at most 1"),
+        ("F tree & G !tree & F rock", "E050", "no trace satisfies the objective: it is unsatisfiable"),
         ("F (tree & rock)", "E050", "no trace satisfies the objective when at most 1"),
         ("(F tree | G !tree) & F rock | !F rock", "E051", "every trace satisfies the objective"),
     ],
@@ -38,8 +38,8 @@ def test_simultaneous_events_become_satisfiable_when_the_environment_allows_them
 def test_unsatisfiable_hint_differs_from_one_event_per_step_hint():
     (unsat,) = [d for d in _diagnostics("F tree & G !tree & F rock") if d.code == "E050"]
     (per_step,) = [d for d in _diagnostics("F (tree & rock)") if d.code == "E050"]
-    assert unsat.hints == ("the objective is unsatisfiable",)
-    assert "one event per step" in per_step.hints[0]
+    assert "negation" in unsat.hints[0]
+    assert "events_per_step = any;" in per_step.hints[0]
 
 
 def test_a_satisfiable_objective_passes():
