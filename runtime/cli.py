@@ -104,7 +104,7 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
     except PlanError as exc:
         raise UsageError(f"{args.plan}: {exc}") from exc
     except UnknownEnvironment as exc:
-        raise UsageError(f"{args.plan}: unknown environment: {exc}") from exc
+        raise UsageError(f"{args.plan}: {exc}") from exc
     except (CurriculumError, EnvironmentConfigError, ValueError) as exc:
         raise UsageError(f"{args.plan}: {exc}") from exc
     settings = RunSettings(
