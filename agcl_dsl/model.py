@@ -7,6 +7,7 @@ hold integral floats, and every value lies inside its declared range.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -189,6 +190,20 @@ class Model:
     def params(self) -> tuple[tuple[ParamRef, Param, OClass], ...]:
         """Every parameter with its reference and class, in declaration order."""
         return tuple((c.ref(p.name), p, c) for c in self.classes for p in c.params)
+
+    def executes(self, state: dict[ParamRef, float], events: Sequence[str]) -> bool:
+        """Runs the propositions' events in order on `state` (updated in place): each event's `requires`
+        must hold before it and its effects must keep every value inside the declared range."""
+        for name in events:
+            prop = self.proposition(name)
+            if not all(c.holds(state) for c in prop.requires):
+                return False
+            for e in prop.effects:
+                e.apply(state)
+                p = self.param(e.param)
+                if not p.lo <= state[e.param] <= p.hi:
+                    return False
+        return True
 
     def proposition(self, name: str) -> Proposition:
         for p in self.propositions:

@@ -161,18 +161,7 @@ def _domain(
 def target_executes(model: Model, seq: tuple[frozenset[str], ...]) -> bool:
     """Whether the target's initial state executes the events (the model's own semantics, declared ranges): a
     candidate ends at the target, which must lie in P(ω_f) of its path."""
-    state = model.target.initial_dict()
-    for letter in seq:
-        for name in sorted(letter):
-            prop = model.proposition(name)
-            if not all(c.holds(state) for c in prop.requires):
-                return False
-            for e in prop.effects:
-                e.apply(state)
-                p = model.param(e.param)
-                if not p.lo <= state[e.param] <= p.hi:
-                    return False
-    return True
+    return model.executes(model.target.initial_dict(), [name for letter in seq for name in sorted(letter)])
 
 
 def _letter_sequences(model: Model, dfa: DFA) -> list[tuple[tuple[int, ...], tuple[frozenset[str], ...]]]:

@@ -39,6 +39,10 @@ def _run(plan: Path, out: Path, *extra: str) -> int:
     )
 
 
+def _resume(plan: Path, out: Path) -> int:
+    return main(["run", str(plan), "--resume", str(out), "--budget", BUDGET, "--seed", "2", "--workers", "1"])
+
+
 def _numbers(doc: dict) -> list[dict]:
     return [{k: v for k, v in t.items() if k != "wall_time_s"} for t in doc["tasks"]]
 
@@ -128,23 +132,7 @@ def test_full_disk_stops_cleanly_and_resume_continues(plan_file, reference, tmp_
     (first,) = [p for p in (tmp_path / "checkpoints").glob("*.pt")]
     before = (first.read_bytes(), first.stat().st_mtime_ns)
     monkeypatch.setattr(runtime.executor, "save_checkpoint", real)
-    assert (
-        main(
-            [
-                "run",
-                str(plan_file),
-                "--resume",
-                str(tmp_path),
-                "--budget",
-                BUDGET,
-                "--seed",
-                "2",
-                "--workers",
-                "1",
-            ]
-        )
-        == 0
-    )
+    assert _resume(plan_file, tmp_path) == 0
     doc = json.loads((tmp_path / "results.json").read_text())
     assert doc["run"]["resumed"] == [calls[0]]
     assert (first.read_bytes(), first.stat().st_mtime_ns) == before  # not retrained, not rewritten
@@ -176,23 +164,7 @@ def test_killed_run_resumes_to_the_same_results(plan_file, reference, tmp_path):
     proc.wait()
     assert not (tmp_path / "results.json").exists()
     finished = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "checkpoints").glob("*.pt")}
-    assert (
-        main(
-            [
-                "run",
-                str(plan_file),
-                "--resume",
-                str(tmp_path),
-                "--budget",
-                BUDGET,
-                "--seed",
-                "2",
-                "--workers",
-                "1",
-            ]
-        )
-        == 0
-    )
+    assert _resume(plan_file, tmp_path) == 0
     doc = json.loads((tmp_path / "results.json").read_text())
     assert len(doc["run"]["resumed"]) == len(finished) >= 1
     assert all((tmp_path / "checkpoints" / n).stat().st_mtime_ns == t for n, t in finished.items())

@@ -22,21 +22,6 @@ def pogo():
     return model, to_dfa(model.objective)
 
 
-def _executes(model, refs, config, events) -> bool:
-    """Run the events on the configuration with the model's own Condition/Effect semantics."""
-    state = dict(zip(refs, config, strict=True))
-    for name in events:
-        prop = model.proposition(name)
-        if not all(c.holds(state) for c in prop.requires):
-            return False
-        for e in prop.effects:
-            e.apply(state)
-            p = model.param(e.param)
-            if not p.lo <= state[e.param] <= p.hi:
-                return False
-    return True
-
-
 def test_pogo_slots_paths_and_counts(pogo):
     model, dfa = pogo
     inst = build_instance(model, dfa)
@@ -64,7 +49,8 @@ def test_every_slot_configuration_executes_and_no_other_does(pogo):
         allowed = set(slot.configs())
         names = [e for e in slot.events]
         for config in itertools.islice(itertools.product(*full), 0, None, 7):  # a seventh of all 22,050
-            assert _executes(model, refs, config, names) == (config in allowed), (slot.events, config)
+            state = dict(zip(refs, config, strict=True))
+            assert model.executes(state, names) == (config in allowed), (slot.events, config)
 
 
 def test_goal_state_applies_the_prefix_effects(pogo):
