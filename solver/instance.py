@@ -95,7 +95,7 @@ class Slot:
 class PathSpec:
     nodes: tuple[int, ...]  # DFA nodes ω0 … ω_f
     events: tuple[str, ...]  # the proposition(s) taking each edge, joined by "+" ("" for the empty letter)
-    slots: tuple[int, ...]  # slot index for each intermediate node nodes[1:-1]
+    slots: tuple[int, ...]  # slot index for each node after the initial one, nodes[1:] (accepting included)
 
     @property
     def num_tasks(self) -> int:

@@ -1,9 +1,11 @@
 """P(ω): the source tasks of every DFA node along every trace path, as a search `Instance`.
 
 For a trace path ω0 → … → ω_f and one letter per edge, walk the events in order (several in one letter: by
-proposition name). Each parameter's value after a prefix is x_p + c (after += / -=) or a constant (after =),
-so every `requires` condition and every "effects keep the value in range" check is a bound on one x_p (or a
-constant that holds or fails). The configurations from which the prefix to ω is executable are therefore a
+proposition name). Every node after ω0 gets a slot, the accepting node ω_f included (Algorithm 1 takes a task
+from P(ω) for each node of the path): its tasks are the whole objective in an easier world, and the candidate
+then ends at the target. Each parameter's value after a prefix is x_p + c (after += / -=) or a constant (after
+=), so every `requires` condition and every "effects keep the value in range" check is a bound on one x_p (or
+a constant that holds or fails). The configurations from which the prefix to ω is executable are therefore a
 product of per-parameter sets: integers in [lower, upper] minus `!=` exclusions, or for a real parameter an
 interval (strict bounds on reals are taken as closed: a measure-zero difference). Real intervals are replaced
 by `samples_per_node` seeded values per parameter, always including the interval's lower end, so the minimal
@@ -216,8 +218,6 @@ def build_instance(
             _apply_letter(model, walk, letter, ranges, kinds)
             if walk.failed is not None or any(walk.lower[r] > walk.upper[r] for r in refs):
                 break
-            if k == len(seq) - 1:
-                break
             key = (nodes[k + 1], walk.key())
             if key not in slot_index:
                 parts = ("slot", cur.seed, seed, key)
@@ -240,7 +240,7 @@ def build_instance(
                 )
             path_slots.append(slot_index[key])
         ok = walk.failed is None and all(walk.lower[r] <= walk.upper[r] for r in refs)
-        ok = ok and len(path_slots) == len(seq) - 1
+        ok = ok and len(path_slots) == len(seq)
         if not ok:
             if first_failure is None:
                 where = nodes[len(path_slots) + 1]

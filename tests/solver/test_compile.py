@@ -50,12 +50,22 @@ def test_graph_has_a_source_task_at_each_intermediate_dfa_node(graph):
     cur = plan.curriculum
     dfa = plan.dfa
     sources = [v for v in cur.vertices if not v.is_target]
-    assert len(sources) == 5
-    intermediate = {
+    assert len(sources) == 6
+    nodes = {
         _node_after(dfa, *events)
-        for events in (("tree",), ("rock",), ("tree", "tree"), ("tree", "rock"), ("tree", "tree", "rock"))
+        for events in (
+            ("tree",),
+            ("rock",),
+            ("tree", "tree"),
+            ("tree", "rock"),
+            ("tree", "tree", "rock"),
+            ("tree", "tree", "rock", "pogo"),  # the accepting node: the whole objective in an easier world
+        )
     }
-    assert {v.dfa_node for v in sources} == intermediate
+    assert {v.dfa_node for v in sources} == nodes
+    (crafting,) = [v for v in sources if v.dfa_node in dfa.accepting]
+    assert crafting.initial_dict()["crafting_table.env"] == 1
+    assert crafting.sim_t < 1.0  # easier than the target
     assert cur.stages[-1] == ("target",)
     # "1 tree" and "1 rock" learn in parallel
     assert set(cur.stages[0]) == {f"n{_node_after(dfa, 'tree')}", f"n{_node_after(dfa, 'rock')}"}
@@ -159,11 +169,13 @@ def test_max_tasks_below_every_path_is_contradictory(model):
 
 
 def test_max_tasks_keeps_the_paths_that_fit(model):
-    k4 = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, max_tasks=4))
-    c = compile_model(k4)
-    sources = [v for v in c.plan.curriculum.vertices if not v.is_target]
-    assert len(sources) <= 4
-    assert len(c.kept_paths) == 2  # two of the three orders share 4 tasks; all three need 5
+    # each order needs 4 source tasks; two orders share 3 of them (5 in all); all three need 6
+    for k, kept in ((4, 1), (5, 2), (6, 3)):
+        small = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, max_tasks=k))
+        c = compile_model(small)
+        sources = [v for v in c.plan.curriculum.vertices if not v.is_target]
+        assert len(sources) <= k
+        assert len(c.kept_paths) == kept
 
 
 def test_compile_path_is_deterministic():
@@ -222,7 +234,8 @@ def test_exact_continuous_optimum_is_at_most_the_sampled_one(kind):
     assert exact.plan.solver.candidates == "inf"
     # every sampled curriculum is feasible for the exact problem; graphs are compared with the same kept paths
     if kind == "sequence" or len(exact.kept_paths) == len(sampled.kept_paths):
-        assert exact.plan.solver.objective <= sampled.plan.solver.objective + 1e-9
+        # up to the LP/MILP solver's feasibility tolerance on the continuous values
+        assert exact.plan.solver.objective <= sampled.plan.solver.objective + 1e-6
     for v in exact.plan.curriculum.vertices:
         w = v.initial_dict()["world_size.width"]
         assert 2.0 <= w <= 4.0

@@ -27,7 +27,7 @@ def test_pogo_slots_paths_and_counts(pogo):
     inst = build_instance(model, dfa)
     assert dfa.num_states == 8
     assert sorted(" ".join(s.events) for s in inst.slots) == sorted(
-        ["tree", "rock", "tree tree", "tree rock", "tree tree rock"]
+        ["tree", "rock", "tree tree", "tree rock", "tree tree rock", "tree tree rock pogo"]
     )
     assert [p.events for p in inst.paths] == [
         ("tree", "tree", "rock", "pogo"),
@@ -36,6 +36,8 @@ def test_pogo_slots_paths_and_counts(pogo):
     ]
     # prefixes "tree rock" and "rock tree" reach one node with the same task set: one shared slot
     assert inst.paths[1].slots[1] == inst.paths[2].slots[1]
+    # every order ends in one accepting slot, shared by the three paths
+    assert len({p.slots[-1] for p in inst.paths}) == 1
     assert inst.num_candidates() == sum(inst.path_candidates(p) for p in inst.paths)
     assert inst.num_candidates() > 10**11
 
