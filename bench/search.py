@@ -124,8 +124,8 @@ def main() -> int:
         ("chain L=3, 2 params × 3", chain_instance(3, 2, 3)),
         ("chain L=4, 2 params × 3", chain_instance(4, 2, 3)),
         ("chain L=5, 2 params × 3", chain_instance(5, 2, 3)),
+        # the largest pogo-stick instance under the exhaustive limit (width 11–12 already has 1.2M candidates)
         ("pogo, 12×12, small inventories", pogo_instance(0, 0, False)),
-        ("pogo, 11–12×12, small inventories", pogo_instance(1, 0, False)),
     ]
     head = f"{'instance':40s} {'|Ψ|':>9s} | {'what':8s} | {'exhaustive s':>24s} | {'solver s':>24s} | ratio"
     print(head)
