@@ -33,9 +33,9 @@ def plan_file(tmp_path_factory) -> Path:
     return path
 
 
-def _run(plan: Path, out: Path, *extra: str) -> int:
+def _run(plan: Path, out: Path, *extra: str, workers: str = "1") -> int:
     return main(
-        ["run", str(plan), "--out", str(out), "--budget", BUDGET, "--seed", "2", "--workers", "1", *extra]
+        ["run", str(plan), "--out", str(out), "--budget", BUDGET, "--seed", "2", "--workers", workers, *extra]
     )
 
 
@@ -181,45 +181,11 @@ def test_resume_refuses_a_different_seed(plan_file, reference, tmp_path, capsys)
 
 
 def test_process_pool_gives_the_same_numbers(plan_file, reference, tmp_path):
-    assert (
-        main(
-            [
-                "run",
-                str(plan_file),
-                "--out",
-                str(tmp_path),
-                "--budget",
-                BUDGET,
-                "--seed",
-                "2",
-                "--workers",
-                "2",
-            ]
-        )
-        == 0
-    )
+    assert _run(plan_file, tmp_path, workers="2") == 0
     assert _numbers(json.loads((tmp_path / "results.json").read_text())) == _numbers(reference)
 
 
 def test_ray_executor_gives_the_same_numbers(plan_file, reference, tmp_path):
     pytest.importorskip("ray")
-    assert (
-        main(
-            [
-                "run",
-                str(plan_file),
-                "--out",
-                str(tmp_path),
-                "--budget",
-                BUDGET,
-                "--seed",
-                "2",
-                "--executor",
-                "ray",
-                "--workers",
-                "2",
-            ]
-        )
-        == 0
-    )
+    assert _run(plan_file, tmp_path, "--executor", "ray", workers="2") == 0
     assert _numbers(json.loads((tmp_path / "results.json").read_text())) == _numbers(reference)
