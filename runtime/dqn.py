@@ -1,8 +1,13 @@
-"""DQN: the Q-network, the replay buffer, the ε schedule, the hyperparameters and ONE update function.
+"""DQN: the Q-network, the replay buffer, the ε schedule, the hyperparameters and ONE update rule.
 
-The update (`td_update`) is the whole learning rule on one screen: Double-DQN targets from the target
-network, bootstrapping masked by `terminated` only (a time-limit truncation still bootstraps), Huber loss,
-gradient-norm clipping, one Adam step. Everything random is drawn from generators seeded by the caller;
+The update (`TDLearner.update`) is the whole learning rule: Double-DQN targets
+y = r + γ·(1 − terminated)·Q_target(s', argmax_a Q_online(s', a)), bootstrapping masked by `terminated` only
+(a time-limit truncation still bootstraps), the mean Huber loss of Q_online(s, a) − y, gradient-norm clipping
+at `max_grad_norm`, one Adam step. It runs on flat buffers: the online network's parameters, their gradient
+and Adam's moments are each one tensor (the `nn.Sequential` Q-network's parameters are views into the first),
+and the backward pass of Linear/ReLU/Huber is written out with torch ops, so an update is a few dozen tensor
+operations and no autograd graph. tests/runtime/test_dqn.py checks it against the plain autograd +
+`torch.optim.Adam` update. Everything random is drawn from generators seeded by the caller;
 `configure_torch` pins torch to one thread, as every process that trains must.
 """
 
@@ -16,6 +21,10 @@ from typing import Any
 import numpy as np
 import torch
 from torch import nn
+
+ADAM_BETAS = (0.9, 0.999)  # torch.optim.Adam's defaults
+ADAM_EPS = 1e-8
+CLIP_EPS = 1e-6  # as in torch.nn.utils.clip_grad_norm_: scale = max_norm / (norm + CLIP_EPS), at most 1
 
 
 def configure_torch(seed: int) -> None:
@@ -96,16 +105,32 @@ def epsilon(config: DQNConfig, interactions: int, transferred: bool) -> float:
     return start + frac * (config.eps_end - start)
 
 
+@dataclass(frozen=True, slots=True)
+class Batch:
+    """Sampled transitions; `states` is obs stacked over next_obs (2 × batch rows, one forward for both)."""
+
+    states: torch.Tensor
+    action: torch.Tensor  # int64
+    reward: torch.Tensor
+    terminated: torch.Tensor
+
+    @property
+    def obs(self) -> torch.Tensor:
+        return self.states[: len(self.action)]
+
+    @property
+    def next_obs(self) -> torch.Tensor:
+        return self.states[len(self.action) :]
+
+
 class ReplayBuffer:
-    """A numpy ring buffer of transitions (obs, action, reward, next_obs, terminated)."""
+    """A ring buffer of transitions, one float32 row each: obs | next_obs | action | reward | terminated."""
 
     def __init__(self, capacity: int, obs_size: int):
         self.capacity = capacity
-        self.obs = np.zeros((capacity, obs_size), np.float32)
-        self.next_obs = np.zeros((capacity, obs_size), np.float32)
-        self.action = np.zeros(capacity, np.int64)
-        self.reward = np.zeros(capacity, np.float32)
-        self.terminated = np.zeros(capacity, np.float32)
+        self.obs_size = obs_size
+        self.rows = torch.zeros(capacity, 2 * obs_size + 3)
+        self._rows = self.rows.numpy()  # the same memory, for numpy writes
         self.size = 0
         self.pos = 0
 
@@ -120,82 +145,131 @@ class ReplayBuffer:
         """Adds a batch of transitions (one per sub-env), wrapping around at capacity."""
         n = len(action)
         idx = (self.pos + np.arange(n)) % self.capacity
-        self.obs[idx] = obs
-        self.action[idx] = action
-        self.reward[idx] = reward
-        self.next_obs[idx] = next_obs
-        self.terminated[idx] = terminated
+        self._rows[idx] = np.column_stack([obs, next_obs, action, reward, terminated])
         self.pos = int((self.pos + n) % self.capacity)
         self.size = min(self.capacity, self.size + n)
 
-    def sample(self, rng: np.random.Generator, batch_size: int) -> Batch:
-        idx = rng.integers(0, self.size, size=batch_size)
-        return Batch(
-            obs=torch.from_numpy(self.obs[idx]),
-            action=torch.from_numpy(self.action[idx]),
-            reward=torch.from_numpy(self.reward[idx]),
-            next_obs=torch.from_numpy(self.next_obs[idx]),
-            terminated=torch.from_numpy(self.terminated[idx]),
-        )
+    def sample(self, rng: np.random.Generator, batch_size: int, count: int = 1) -> list[Batch]:
+        """`count` batches of `batch_size` transitions drawn uniformly with replacement, in one gather."""
+        idx = torch.from_numpy(rng.integers(0, self.size, size=count * batch_size))
+        rows = self.rows.index_select(0, idx).view(count, batch_size, -1)
+        o = self.obs_size
+        states = rows[..., : 2 * o].reshape(count, batch_size, 2, o).transpose(1, 2).reshape(count, -1, o)
+        action = rows[..., 2 * o].long()
+        return [
+            Batch(states[i], action[i], rows[i, :, 2 * o + 1], rows[i, :, 2 * o + 2]) for i in range(count)
+        ]
 
     def states(self) -> np.ndarray:
         """The stored observations (for distillation)."""
-        return self.obs[: self.size]
+        return self._rows[: self.size, : self.obs_size]
 
 
-@dataclass(frozen=True, slots=True)
-class Batch:
-    obs: torch.Tensor
-    action: torch.Tensor
-    reward: torch.Tensor
-    next_obs: torch.Tensor
-    terminated: torch.Tensor
+class FlatMLP:
+    """An `mlp`'s parameters as views into one flat tensor; the module's own parameters become those views.
+
+    The module stays the stored model (state_dict, transfer, distillation see every update), while the
+    learner reads and writes `flat` and calls `__call__`, a forward pass without module-call overhead.
+    """
+
+    def __init__(self, net: nn.Sequential):
+        layers = linear_layers(net)
+        self.shapes = [tuple(layer.weight.shape) for layer in layers]
+        tensors = [t for layer in layers for t in (layer.weight, layer.bias)]
+        self.flat = torch.cat([t.detach().reshape(-1) for t in tensors])
+        self.weights, self.biases = self.views(self.flat)
+        for layer, w, b in zip(layers, self.weights, self.biases, strict=True):
+            layer.weight.data = w
+            layer.bias.data = b
+        self.weights_t = [w.t() for w in self.weights]
+
+    def views(self, flat: torch.Tensor) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
+        """Weight and bias views, in layer order, into a tensor laid out like `flat`."""
+        weights, biases, offset = [], [], 0
+        for out_features, in_features in self.shapes:
+            weights.append(flat[offset : offset + out_features * in_features].view(out_features, in_features))
+            offset += out_features * in_features
+            biases.append(flat[offset : offset + out_features])
+            offset += out_features
+        return weights, biases
+
+    def activations(self, x: torch.Tensor) -> list[torch.Tensor]:
+        """The input, each hidden layer's ReLU output and the Q-values (no autograd)."""
+        out = [x]
+        last = len(self.biases) - 1
+        for i, (wt, b) in enumerate(zip(self.weights_t, self.biases, strict=True)):
+            h = torch.addmm(b, out[-1], wt)
+            out.append(h.relu_() if i < last else h)
+        return out
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        return self.activations(x)[-1]
 
 
-def td_targets(
-    online: nn.Module, target: nn.Module, batch: Batch, gamma: float, double: bool
-) -> torch.Tensor:
-    """r + γ·(1 − terminated)·Q_target(s', a*); a* = argmax of the online net (Double DQN) or the target."""
-    with torch.no_grad():
-        next_q = target(batch.next_obs)
-        best = online(batch.next_obs).argmax(1, keepdim=True) if double else next_q.argmax(1, keepdim=True)
-        bootstrap = next_q.gather(1, best).squeeze(1)
-        return batch.reward + gamma * (1.0 - batch.terminated) * bootstrap
+class TDLearner:
+    """The DQN update on an online and a target network (see the module docstring for the rule)."""
 
+    def __init__(self, online: nn.Sequential, target: nn.Sequential, config: DQNConfig):
+        self.online = FlatMLP(online)
+        self.target = FlatMLP(target)
+        self.config = config
+        self.grad = torch.zeros_like(self.online.flat)
+        self.grad_weights, self.grad_biases = self.online.views(self.grad)
+        self.exp_avg = torch.zeros_like(self.grad)
+        self.exp_avg_sq = torch.zeros_like(self.grad)
+        self.denom = torch.empty_like(self.grad)
+        self.steps = 0
 
-def td_loss(online: nn.Module, target: nn.Module, batch: Batch, config: DQNConfig) -> torch.Tensor:
-    q = online(batch.obs).gather(1, batch.action.unsqueeze(1)).squeeze(1)
-    y = td_targets(online, target, batch, config.gamma, config.double_dqn)
-    return nn.functional.huber_loss(q, y, delta=config.huber_delta)
+    def sync_target(self) -> None:
+        self.target.flat.copy_(self.online.flat)
 
+    def targets(self, batch: Batch) -> torch.Tensor:
+        """r + γ·(1 − terminated)·Q_target(s', a*), a* the online (Double DQN) or the target net's argmax."""
+        return self._targets(batch, self.online(batch.next_obs))
 
-def td_update(
-    online: nn.Module, target: nn.Module, optimizer: torch.optim.Optimizer, batch: Batch, config: DQNConfig
-) -> float:
-    """One gradient step on the Huber TD loss; returns the loss before the step."""
-    loss = td_loss(online, target, batch, config)
-    optimizer.zero_grad(set_to_none=True)
-    loss.backward()
-    nn.utils.clip_grad_norm_(online.parameters(), config.max_grad_norm, foreach=True)
-    optimizer.step()
-    return loss.item()
+    def _targets(self, batch: Batch, online_next: torch.Tensor) -> torch.Tensor:
+        next_q = self.target(batch.next_obs)
+        best = (online_next if self.config.double_dqn else next_q).argmax(1, keepdim=True)
+        discount = (1.0 - batch.terminated).mul_(self.config.gamma)
+        return torch.addcmul(batch.reward, discount, next_q.gather(1, best).squeeze_(1))
 
+    def update(self, batch: Batch) -> None:
+        """One gradient step on the mean Huber TD loss, clipped, then one Adam step."""
+        n, config = len(batch.action), self.config
+        acts = self.online.activations(batch.states)  # rows :n are s, rows n: are s'
+        q = acts[-1]
+        y = self._targets(batch, q[n:])
+        action = batch.action.unsqueeze(1)
+        # d(mean Huber)/dq(s, a) = clamp(q − y, ±δ) / n; zero for the other actions and for the s' rows
+        dq = q[:n].gather(1, action).squeeze_(1).sub_(y).clamp_(-config.huber_delta, config.huber_delta)
+        grad_out = torch.zeros(n, q.shape[1]).scatter_(1, action, dq.div_(n).unsqueeze_(1))
+        for i in range(len(self.online.weights) - 1, -1, -1):
+            inputs = acts[i][:n]
+            torch.mm(grad_out.t(), inputs, out=self.grad_weights[i])
+            torch.sum(grad_out, 0, out=self.grad_biases[i])
+            if i > 0:  # through the layer, then through the ReLU that produced its input
+                grad_out = torch.ops.aten.threshold_backward(grad_out @ self.online.weights[i], inputs, 0)
+        norm = torch.linalg.vector_norm(self.grad)
+        self.grad.mul_((config.max_grad_norm / (norm + CLIP_EPS)).clamp_(max=1.0))
+        self._adam_step()
 
-def make_optimizer(net: nn.Module, config: DQNConfig) -> torch.optim.Optimizer:
-    # fused: one kernel over all parameters; about 1.2x more updates/s than foreach for these small MLPs
-    return torch.optim.Adam(net.parameters(), lr=config.lr, fused=True)
-
-
-def greedy_actions(net: nn.Module, obs: np.ndarray) -> np.ndarray:
-    with torch.no_grad():
-        return net(torch.from_numpy(obs)).argmax(1).numpy()
+    def _adam_step(self) -> None:
+        """torch.optim.Adam's update (no weight decay, no amsgrad) on the flat buffers."""
+        beta1, beta2 = ADAM_BETAS
+        self.steps += 1
+        self.exp_avg.lerp_(self.grad, 1 - beta1)
+        self.exp_avg_sq.mul_(beta2).addcmul_(self.grad, self.grad, value=1 - beta2)
+        bias_correction1 = 1 - beta1**self.steps
+        bias_correction2 = 1 - beta2**self.steps
+        torch.sqrt(self.exp_avg_sq, out=self.denom).div_(bias_correction2**0.5).add_(ADAM_EPS)
+        self.online.flat.addcdiv_(self.exp_avg, self.denom, value=-self.config.lr / bias_correction1)
 
 
 def epsilon_greedy(
-    net: nn.Module, obs: np.ndarray, eps: float, num_actions: int, rng: np.random.Generator
+    net: FlatMLP, obs: np.ndarray, eps: float, num_actions: int, rng: np.random.Generator
 ) -> np.ndarray:
     """Greedy actions, each replaced by a uniform one with probability eps (one draw per sub-env)."""
-    actions = greedy_actions(net, obs)
+    actions = net(torch.from_numpy(obs)).argmax(1).numpy()
     explore = rng.random(len(actions)) < eps
     random_actions = rng.integers(0, num_actions, size=len(actions))
     return np.where(explore, random_actions, actions)

@@ -23,14 +23,13 @@ from agcl_dsl.ltlf.dfa import DFA
 from runtime.dqn import (
     DQNConfig,
     ReplayBuffer,
+    TDLearner,
     configure_torch,
     epsilon,
     epsilon_greedy,
-    make_optimizer,
     mlp,
     network_from_state,
     network_state,
-    td_update,
 )
 from runtime.envs import make_vec_env
 from runtime.product import ProductVecEnv
@@ -135,8 +134,7 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
         if job.init is not None
         else mlp(env.observation_size, config.hidden, env.num_actions)
     )
-    target = copy.deepcopy(online)
-    optimizer = make_optimizer(online, config)
+    learner = TDLearner(online, copy.deepcopy(online), config)
     buffer = ReplayBuffer(config.buffer_size, env.observation_size)
     window = job.threshold.window
     successes: deque[float] = deque(maxlen=window)
@@ -149,7 +147,7 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     obs = env.reset()
     while interactions < job.budget and reached_at is None:
         eps = epsilon(config, interactions, transferred)
-        actions = epsilon_greedy(online, obs, eps, env.num_actions, rng)
+        actions = epsilon_greedy(learner.online, obs, eps, env.num_actions, rng)
         step = env.step(actions)
         buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
         interactions += env.num_envs
@@ -161,11 +159,12 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
                 reached_at = interactions
         obs = step.obs
         due = (interactions - config.learning_starts) // config.interactions_per_update
-        while updates < due:
-            td_update(online, target, optimizer, buffer.sample(rng, config.batch_size), config)
-            updates += 1
-            if updates % config.target_update == 0:
-                target.load_state_dict(online.state_dict())
+        if due > updates:  # all of this step's updates sample the same buffer: one gather for all of them
+            for batch in buffer.sample(rng, config.batch_size, due - updates):
+                learner.update(batch)
+                updates += 1
+                if updates % config.target_update == 0:
+                    learner.sync_target()
         if interactions >= next_log or reached_at is not None or interactions >= job.budget:
             curve.append(CurvePoint(interactions, episodes, _mean(successes), _mean(returns), eps))
             next_log = interactions + config.log_every
