@@ -1,12 +1,14 @@
 """Benchmark: the LTLf → minimal DFA compiler side by side with ltlf2dfa + MONA.
 
-Run: `.venv/bin/python bench/ltlf.py [--repeats N] [--quick]`. For each formula the tools run alternately
-(A B A B …) in this process. A is `to_dfa` (formula object → minimal DFA object with guards). B is the oracle:
-ltlf2dfa parses the formula and writes the MONA program, then the MONA process runs (`mona -q -u -w`); its
-output is not parsed inside the timing. Printed: median [min–max] wall times of A, of the MONA process alone
-(the comparison most favourable to the oracle) and of ltlf2dfa + MONA; the medians of the per-pair ratios;
-both state counts (the oracle's from the successor of MONA's dummy state 0); and the language-equivalence
-check (product automaton, non-empty traces) where the DFAs are small enough to parse and compare.
+Run: `.venv/bin/python bench/ltlf.py [--repeats N] [--quick] [--match TEXT]`. For each formula the tools run
+alternately (A B A B …) in this process. A is `to_dfa` (formula object → minimal DFA object with guards; its
+edges are numpy columns). B is the oracle: ltlf2dfa parses the formula and writes the MONA program, then the
+MONA process runs (`mona -q -u -w`); its output is not parsed inside the timing. Printed: median [min–max]
+wall times of A, of the MONA process alone (the comparison most favourable to the oracle) and of ltlf2dfa +
+MONA; the medians of the per-pair ratios; the median time to turn A's edges into Python `Edge` objects
+(`+Edge objs`, paid only by a caller that iterates over every edge, outside A's time); both state counts
+(the oracle's from the successor of MONA's dummy state 0); and the language-equivalence check (product
+automaton, non-empty traces) where the DFAs are small enough to parse and compare.
 """
 
 from __future__ import annotations
@@ -50,6 +52,11 @@ def timed(fn: Callable[[], object]) -> tuple[float, object]:
     return time.perf_counter() - start, value
 
 
+def edge_objects_time(f: F.Formula, atoms: tuple[str, ...]) -> float:
+    """Seconds to build the `Edge` objects of a freshly compiled DFA (the table keeps them once built)."""
+    return timed(to_dfa(f, atoms).edges.materialised)[0]
+
+
 def fmt(xs: list[float]) -> str:
     return f"{statistics.median(xs) * 1000:9.2f} [{min(xs) * 1000:.2f}–{max(xs) * 1000:.2f}]"
 
@@ -73,13 +80,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="small sizes only")
+    parser.add_argument("--match", default="", help="only the formulas whose name contains this text")
     args = parser.parse_args(argv)
     print(f"# bench/ltlf.py — {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC — {machine()}")
     print(f"# command: {' '.join([os.path.basename(sys.executable), *sys.argv])}")
     print("# times in ms: median [min–max] over alternating repeats; ratio = median of per-pair ours/oracle")
     head = (
         f"| {'formula':<20} | {'ours (ms)':>26} | {'MONA process (ms)':>26} | ratio "
-        f"| {'ltlf2dfa+MONA (ms)':>26} | ratio | states ours / oracle | equiv |"
+        f"| {'ltlf2dfa+MONA (ms)':>26} | ratio | +Edge objs (ms) | states ours / oracle | equiv |"
     )
     print(head)
     print("|" + "|".join("-" * len(c) for c in head.split("|")[1:-1]) + "|")
@@ -88,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
     run_mona(mona_program(warm_up, tuple(sorted(F.atoms(warm_up)))))
     to_dfa(warm_up)
     for name, f in cases(args.quick):
+        if args.match not in name:
+            continue
         atoms = tuple(sorted(F.atoms(f)))
         ours_t: list[float] = []
         mona_t: list[float] = []
@@ -101,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             mona_t.append(t)
             full_t.append(t_program + t)
         assert dfa is not None and isinstance(output, str)
+        objects_t = statistics.median(edge_objects_time(f, atoms) for _ in range(3))
         oracle_states = mona_state_count(output)
         if dfa.num_states <= EQUIVALENCE_MAX_STATES:
             same = equivalent(dfa, parse_mona(output, atoms))
@@ -113,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
         r_full = statistics.median(a / b for a, b in zip(ours_t, full_t, strict=True))
         print(
             f"| {name:<20} | {fmt(ours_t):>26} | {fmt(mona_t):>26} | {r_mona:5.2f} | {fmt(full_t):>26} "
-            f"| {r_full:5.2f} | {dfa.num_states:>9} / {oracle_states:<8} | {equiv:>5} |"
+            f"| {r_full:5.2f} | {objects_t * 1000:15.2f} "
+            f"| {dfa.num_states:>9} / {oracle_states:<8} | {equiv:>5} |"
         )
     print(f"# mismatches (state count or language): {mismatches}")
     return 1 if mismatches else 0

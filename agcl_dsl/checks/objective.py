@@ -2,8 +2,8 @@
 
 The objective is compiled to its minimal DFA (bounded by the default state limit) and checked over the letters
 the environment can produce (with at most one event per step: ∅ and singletons). An objective that accepts no
-trace (E050) or every trace (E051) has no curriculum to find; one that exceeds the state limit is reported
-(E052) instead of hanging.
+trace (E050) or every trace (E051) has no curriculum to find; one that exceeds the state limit, or whose
+guards exceed the cube budget that goes with it, is reported (E052) instead of hanging.
 """
 
 from __future__ import annotations
@@ -26,7 +26,12 @@ def check_objective_language(model: Model) -> Iterator[Diagnostic]:
         yield Diagnostic(
             "E052",
             "error",
-            f"the objective's automaton exceeds {e.limit} states",
+            (
+                f"the objective's automaton exceeds {e.limit} states"
+                if e.cubes is None
+                else f"the objective's automaton needs {e.cubes:,} guard cubes, over the budget for"
+                f" {e.limit} states"
+            ),
             span,
             ("simplify the objective, or compile it with `agclc dfa FILE --state-limit N`",),
         )

@@ -13,16 +13,14 @@ on non-empty traces, to an accepting state it was merged with (docs/dfa.md).
 
 from __future__ import annotations
 
-import gc
-from collections.abc import Iterator
-from contextlib import contextmanager
-from operator import itemgetter
 from typing import NoReturn
 
-from agcl_dsl.ltlf.dfa import DFA, Edge
+import numpy as np
+
+from agcl_dsl.ltlf.dfa import DFA, EdgeTable, paused_cycle_collection
 from agcl_dsl.ltlf.formula import Formula
 from agcl_dsl.ltlf.formula import atoms as formula_atoms
-from agcl_dsl.ltlf.guards import edge_guards
+from agcl_dsl.ltlf.guards import diagram_paths, path_counts, simplified_guard, total_paths
 from agcl_dsl.ltlf.minimise import Quotient, minimise
 from agcl_dsl.ltlf.progression import explore
 
@@ -33,21 +31,34 @@ class StateLimitExceeded(Exception):
     """The construction needed more states than allowed (counted before minimisation).
 
     `reached` is the number of states found when it stopped; it is at most `limit` when the decision diagram
-    behind the states outgrew its budget (200 nodes per allowed state) first.
+    behind the states outgrew its budget (200 nodes per allowed state) first, or when the minimal DFA's
+    guards would need more path cubes than `cube_budget(limit)` (`cubes` says how many).
     """
 
-    def __init__(self, limit: int, reached: int) -> None:
+    def __init__(self, limit: int, reached: int, cubes: int | None = None) -> None:
         self.limit = limit
         self.reached = reached
-        where = (
-            f"stopped at {reached}"
-            if reached > limit
-            else f"its transition diagram outgrew the budget for {limit} states after {reached}"
-        )
+        self.cubes = cubes
+        if cubes is not None:
+            message = (
+                f"the LTLf objective's automaton has {reached} states, but its guards need {cubes:,} cubes, "
+                f"over the budget of {cube_budget(limit):,} that goes with the limit of {limit} states"
+            )
+        else:
+            where = (
+                f"stopped at {reached}"
+                if reached > limit
+                else f"its transition diagram outgrew the budget for {limit} states after {reached}"
+            )
+            message = f"the LTLf objective needs more than {limit} automaton states to compile ({where})"
         super().__init__(
-            f"the LTLf objective needs more than {limit} automaton states to compile ({where}); "
-            f"simplify the objective or raise the limit (state_limit=..., or `--state-limit N`)"
+            f"{message}; simplify the objective or raise the limit (state_limit=..., or `--state-limit N`)"
         )
+
+
+def cube_budget(state_limit: int) -> int:
+    """The most guard path cubes (edges of a DNF guard, before simplification) a DFA may have."""
+    return max(200 * state_limit, 1_000_000)
 
 
 def _alphabet(formula: Formula, atoms: tuple[str, ...] | None) -> tuple[str, ...]:
@@ -62,31 +73,81 @@ def _alphabet(formula: Formula, atoms: tuple[str, ...] | None) -> tuple[str, ...
     return tuple(atoms)
 
 
-def _numbered(q: Quotient, atoms: tuple[str, ...]) -> DFA:
-    guards = {}
-    number = {q.initial: 0}
-    order = [q.initial]
-    i = 0
-    while i < len(order):
-        c = order[i]
-        guards[c] = edge_guards(q.diagram, q.roots[c], atoms)
-        for dst, _ in guards[c]:
-            if dst not in number:
-                number[dst] = len(order)
-                order.append(dst)
-        i += 1
-    edges: list[Edge] = []
-    for c in order:
-        src = number[c]
-        pairs = [(number[dst], g) for dst, g in guards[c]]
-        pairs.sort(key=itemgetter(0))
-        edges.extend([Edge(src, d, g) for d, g in pairs])
+def _segments(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """The indices `starts[0]..starts[0]+lengths[0]-1, starts[1].., …` as one array."""
+    offsets = np.cumsum(lengths) - lengths
+    return np.arange(int(lengths.sum())) - np.repeat(offsets - starts, lengths)
+
+
+def _numbers(initial: int, src: np.ndarray, dst: np.ndarray, count: int) -> np.ndarray:
+    """Breadth-first numbers from `initial` over edges grouped by `src`, each group in reach order (-1:
+    unreachable). One level at a time: the next level is the new states in the order they are reached."""
+    ptr = np.searchsorted(src, np.arange(count + 1))
+    number = np.full(count, -1, dtype=np.int64)
+    number[initial] = 0
+    level, numbered = np.asarray([initial]), 1
+    while level.size:
+        reached = dst[_segments(ptr[level], ptr[level + 1] - ptr[level])]
+        reached = reached[number[reached] < 0]
+        fresh, at = np.unique(reached, return_index=True)
+        level = fresh[np.argsort(at)]
+        number[level] = np.arange(numbered, numbered + len(level))
+        numbered += len(level)
+    return number
+
+
+def _numbered(q: Quotient, atoms: tuple[str, ...], state_limit: int) -> DFA:
+    """Canonical numbering and the edge table, from every class's diagram paths at once."""
+    count = len(q.roots)
+    counts = path_counts(q.diagram)
+    cubes_needed = total_paths(counts, list(q.roots))
+    if cubes_needed > cube_budget(state_limit):
+        raise StateLimitExceeded(state_limit, count, cubes_needed)
+    paths = diagram_paths(q.diagram, list(q.roots), len(atoms), counts)
+    key = paths.owner * count + paths.dst
+    # one edge per (owner, dst) key; in path order, a key's first path holds its least letter
+    by_key = np.argsort(key)
+    sorted_key = key[by_key]
+    group = np.flatnonzero(np.concatenate(([True], sorted_key[1:] != sorted_key[:-1])))
+    sizes = np.diff(np.append(group, len(key)))
+    first = np.minimum.reduceat(by_key, group)
+    group_of_first = np.full(len(key), -1, dtype=np.int64)
+    group_of_first[first] = np.arange(len(group))
+    leading = np.flatnonzero(group_of_first >= 0)  # one path per edge: grouped by owner, in reach order
+    pair = group_of_first[leading]
+    number = _numbers(q.initial, paths.owner[leading], paths.dst[leading], count)
+    numbered = int((number >= 0).sum())
+    live = number[paths.owner[leading]] >= 0
+    leading, pair = leading[live], pair[live]
+    src, dst = number[paths.owner[leading]], number[paths.dst[leading]]
+    order = np.argsort(src * numbered + dst)
+    src, dst, leading, pair = src[order], dst[order], leading[order], pair[order]
+    cubes, cube_start = paths.cubes[leading], np.arange(len(src) + 1)
+    several = np.flatnonzero(sizes[pair] > 1)
+    if several.size:  # edges reached by several paths: their guards are simplified one by one
+        guards = [
+            simplified_guard(
+                q.diagram,
+                q.roots[paths.owner[leading[e]]],
+                int(paths.dst[leading[e]]),
+                paths.cubes[np.sort(by_key[group[u] : group[u] + sizes[u]])],
+                atoms,
+            )
+            for e, u in zip(several.tolist(), pair[several].tolist(), strict=True)
+        ]
+        lengths = np.ones(len(src), dtype=np.int64)
+        lengths[several] = [len(g) for g in guards]
+        cube_start = np.concatenate(([0], np.cumsum(lengths)))
+        parts = np.split(cubes, several)  # each part after the first starts with a row that `guards` replace
+        cubes = np.concatenate(
+            [parts[0], *(x for g, p in zip(guards, parts[1:], strict=True) for x in (g, p[1:]))]
+        )
     return DFA(
         atoms=atoms,
-        num_states=len(order),
+        num_states=numbered,
         initial=0,
-        accepting=frozenset(number[c] for c in order if q.accepting[c]),
-        edges=tuple(edges),
+        accepting=frozenset(n for n, acc in zip(number.tolist(), q.accepting, strict=True) if n >= 0 and acc),
+        edges=EdgeTable(atoms, src.astype(np.int32), dst.astype(np.int32), cube_start, cubes),
     )
 
 
@@ -99,21 +160,5 @@ def to_dfa(
     def stop(reached: int) -> NoReturn:
         raise StateLimitExceeded(state_limit, reached)
 
-    with _without_cycle_collection():
-        return _numbered(minimise(explore(formula, alphabet, state_limit, stop)), alphabet)
-
-
-@contextmanager
-def _without_cycle_collection() -> Iterator[None]:
-    """Pause Python's cyclic garbage collector while the (acyclic) tables and edge lists are built.
-
-    The construction allocates hundreds of thousands of small tuples on large DFAs; the collector would
-    rescan them repeatedly for cycles that cannot exist (memory is still freed by reference counting).
-    """
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_enabled:
-            gc.enable()
+    with paused_cycle_collection():
+        return _numbered(minimise(explore(formula, alphabet, state_limit, stop)), alphabet, state_limit)

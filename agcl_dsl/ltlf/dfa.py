@@ -7,13 +7,21 @@ letter of 2^atoms.
 There is at most one edge per (src, dst) pair. States are numbered canonically (0 is the initial state, the
 rest in breadth-first order over edges sorted by destination), so one formula always gives one numbered DFA.
 A non-empty trace σ1…σn is accepted iff the run from `initial` reading σ1…σn ends in `accepting`.
+
+`DFA.edges` is any sequence of `Edge`s: a tuple, or the compiler's `EdgeTable`, which stores the edges as
+numpy columns (a DFA of 2^12 states has 3^12 edges) and creates an `Edge` object only when one is read.
+The two forms compare and hash alike.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
-from typing import Any
+import gc
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any, overload
+
+import numpy as np
 
 Literal = tuple[str, bool]
 Cube = tuple[Literal, ...]
@@ -21,6 +29,22 @@ Guard = tuple[Cube, ...]
 
 TRUE_GUARD: Guard = ((),)
 FALSE_GUARD: Guard = ()
+
+
+@contextmanager
+def paused_cycle_collection() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector while large acyclic tables and edge lists are built.
+
+    Building hundreds of thousands of small tuples would make the collector rescan them repeatedly for
+    cycles that cannot exist (memory is still freed by reference counting).
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def guard_holds(guard: Guard, letter: frozenset[str] | set[str]) -> bool:
@@ -35,13 +59,76 @@ class Edge:
     guard: Guard
 
 
+@dataclass(frozen=True, eq=False)
+class EdgeTable(Sequence[Edge]):
+    """Edges as columns: edge i goes `src[i] -> dst[i]`; its guard's cubes are rows
+    `cube_start[i]:cube_start[i + 1]` of `cubes`, where `cubes[c, v]` is 1 (atoms[v]), 0 (!atoms[v]) or
+    -1 (atoms[v] absent). Literals come out sorted by atom name, cubes in stored order."""
+
+    atoms: tuple[str, ...]
+    src: np.ndarray
+    dst: np.ndarray
+    cube_start: np.ndarray
+    cubes: np.ndarray
+    _made: list[tuple[Edge, ...]] = field(default_factory=list, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.src)
+
+    def _edge(self, i: int) -> Edge:
+        by_name = sorted(range(len(self.atoms)), key=self.atoms.__getitem__)
+        rows = self.cubes[self.cube_start[i] : self.cube_start[i + 1]].tolist()
+        guard = tuple(tuple((self.atoms[v], row[v] == 1) for v in by_name if row[v] >= 0) for row in rows)
+        return Edge(int(self.src[i]), int(self.dst[i]), guard)
+
+    def materialised(self) -> tuple[Edge, ...]:
+        """All edges as `Edge` objects (made once, then kept)."""
+        if not self._made:
+            with paused_cycle_collection():
+                self._made.append(self._all_edges())
+        return self._made[0]
+
+    def _all_edges(self) -> tuple[Edge, ...]:
+        atoms = self.atoms
+        by_name = sorted(range(len(atoms)), key=atoms.__getitem__)
+        literals = [((atoms[v], False), (atoms[v], True)) for v in range(len(atoms))]
+        rows = [tuple(literals[v][r[v]] for v in by_name if r[v] >= 0) for r in self.cubes.tolist()]
+        bounds = self.cube_start.tolist()
+        return tuple(
+            Edge(s, d, tuple(rows[bounds[i] : bounds[i + 1]]))
+            for i, (s, d) in enumerate(zip(self.src.tolist(), self.dst.tolist(), strict=True))
+        )
+
+    @overload
+    def __getitem__(self, i: int) -> Edge: ...
+    @overload
+    def __getitem__(self, i: slice) -> tuple[Edge, ...]: ...
+    def __getitem__(self, i: int | slice) -> Edge | tuple[Edge, ...]:
+        if isinstance(i, slice) or self._made:
+            return self.materialised()[i]
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        return self._edge(i % len(self))
+
+    def __iter__(self) -> Iterator[Edge]:
+        return iter(self.materialised())
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, EdgeTable | tuple):
+            return self.materialised() == tuple(other)
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(self.materialised())
+
+
 @dataclass(frozen=True, slots=True)
 class DFA:
     atoms: tuple[str, ...]
     num_states: int
     initial: int
     accepting: frozenset[int]
-    edges: tuple[Edge, ...]
+    edges: Sequence[Edge]
 
     def out_edges(self, state: int) -> tuple[Edge, ...]:
         return tuple(e for e in self.edges if e.src == state)

@@ -86,11 +86,16 @@ class Diagram:
         if a < 0 and b < 0:
             out = self.leaf(on_leaves(self.leaves[-a - 1], self.leaves[-b - 1]))
         else:
-            va, vb = self.level(a), self.level(b)
-            v = min(va, vb)
-            a_hi, a_lo = (self.hi[a], self.lo[a]) if va == v else (a, a)
-            b_hi, b_lo = (self.hi[b], self.lo[b]) if vb == v else (b, b)
-            out = self.mk(v, rec(a_hi, b_hi), rec(a_lo, b_lo))
+            var = self.var
+            va = var[a] if a >= 0 else LEAF_LEVEL
+            vb = var[b] if b >= 0 else LEAF_LEVEL
+            if va == vb:
+                hi, lo = rec(self.hi[a], self.hi[b]), rec(self.lo[a], self.lo[b])
+            elif va < vb:
+                hi, lo = rec(self.hi[a], b), rec(self.lo[a], b)
+            else:
+                hi, lo = rec(a, self.hi[b]), rec(a, self.lo[b])
+            out = self.mk(min(va, vb), hi, lo)
         memo[key] = out
         return out
 
@@ -101,10 +106,11 @@ class Diagram:
             n = self.hi[n] if letter[self.var[n]] else self.lo[n]
         return n
 
-    def leaves_under(self, root: int) -> list[int]:
-        """The leaves reachable from `root`, in low-first depth-first order (deterministic)."""
+    def new_leaves_under(self, root: int, seen: set[int]) -> list[int]:
+        """The leaves reachable from `root` through nodes outside `seen`, in low-first depth-first order
+        (deterministic); every node visited is added to `seen`, so a walk over many roots that share
+        `seen` visits each node of the diagram once."""
         out: list[int] = []
-        seen: set[int] = set()
         stack = [root]
         hi, lo = self.hi, self.lo
         while stack:

@@ -10,33 +10,15 @@ disjoint path cubes are kept as they are: still exact, not simplified.
 
 from __future__ import annotations
 
-from agcl_dsl.ltlf.dfa import Cube, Guard, Literal
+from dataclasses import dataclass
+
+import numpy as np
+
 from agcl_dsl.ltlf.minimise import ClassDiagram
 
 _Cube = dict[int, bool]
 
 SIMPLIFY_MAX_CUBES = 256
-
-
-def _paths(cd: ClassDiagram, root: int, literals: list[tuple[Literal, Literal]]) -> dict[int, list[Cube]]:
-    """Destination class -> path cubes (literals in variable order), destinations in low-first reach order."""
-    out: dict[int, list[Cube]] = {}
-    path: list[Literal] = []
-    var, hi, lo = cd.var, cd.hi, cd.lo
-
-    def walk(n: int) -> None:
-        if n < 0:
-            out.setdefault(-n - 1, []).append(tuple(path))
-            return
-        neg, pos = literals[var[n]]
-        path.append(neg)
-        walk(lo[n])
-        path[-1] = pos
-        walk(hi[n])
-        path.pop()
-
-    walk(root)
-    return out
 
 
 def _covered(cd: ClassDiagram, node: int, cube: _Cube, leaf: int) -> bool:
@@ -87,20 +69,102 @@ def _simplify(cd: ClassDiagram, root: int, leaf: int, cubes: list[_Cube]) -> lis
     return kept
 
 
-def edge_guards(cd: ClassDiagram, root: int, atoms: tuple[str, ...]) -> list[tuple[int, Guard]]:
-    """`(destination class, guard)` pairs for the transition function `root`, in low-first reach order."""
-    literals = [((a, False), (a, True)) for a in atoms]
-    index = {a: v for v, a in enumerate(atoms)}
-    name_ordered = list(atoms) == sorted(atoms)
-    out: list[tuple[int, Guard]] = []
-    for dst, cubes in _paths(cd, root, literals).items():
-        if len(cubes) == 1:
-            guard: Guard = (cubes[0] if name_ordered else tuple(sorted(cubes[0])),)
-        elif len(cubes) > SIMPLIFY_MAX_CUBES:
-            guard = tuple(sorted(tuple(sorted(c)) for c in cubes))
-        else:
-            as_maps = [{index[a]: p for a, p in c} for c in cubes]
-            simple = _simplify(cd, root, -dst - 1, as_maps)
-            guard = tuple(sorted(tuple(sorted(literals[v][p] for v, p in c.items())) for c in simple))
-        out.append((dst, guard))
-    return out
+@dataclass(frozen=True, slots=True)
+class Paths:
+    """Every root-to-leaf path of a class diagram from each of several roots, in low-first order per root.
+
+    Path i starts at root `owner[i]`, ends at class `dst[i]`, and fixes atom v to `cubes[i, v]` (1 true,
+    0 false, -1 not tested). Paths of one root are contiguous and ordered as a depth-first walk that tries
+    false before true, so for each destination the first path reaching it holds its least letter.
+    """
+
+    owner: np.ndarray
+    dst: np.ndarray
+    cubes: np.ndarray
+
+
+PATH_COUNT_CAP = 1 << 61
+
+
+def path_counts(cd: ClassDiagram) -> np.ndarray:
+    """The number of root-to-leaf paths under each inner node (at most `PATH_COUNT_CAP`), one variable
+    level at a time from the deepest (a node's children test later variables)."""
+    var = np.asarray(cd.var, dtype=np.int64)
+    hi = np.asarray(cd.hi, dtype=np.int64)
+    lo = np.asarray(cd.lo, dtype=np.int64)
+    counts = np.zeros(len(var) + 1, dtype=np.int64)  # one spare slot: `_under` may index 0 of no nodes
+    by_level = np.argsort(var, kind="stable")
+    levels = var[by_level]
+    for v in np.unique(var)[::-1]:
+        at = by_level[np.searchsorted(levels, v, "left") : np.searchsorted(levels, v, "right")]
+        counts[at] = np.minimum(_under(counts, lo[at]), PATH_COUNT_CAP) + np.minimum(
+            _under(counts, hi[at]), PATH_COUNT_CAP
+        )
+        counts[at] = np.minimum(counts[at], PATH_COUNT_CAP)
+    return counts
+
+
+def total_paths(counts: np.ndarray, roots: list[int]) -> int:
+    """The number of paths from all `roots` (Python int: no overflow)."""
+    return sum(int(c) for c in _under(counts, np.asarray(roots, dtype=np.int64)))
+
+
+def _under(counts: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    return np.where(nodes < 0, 1, counts[np.maximum(nodes, 0)])
+
+
+def diagram_paths(cd: ClassDiagram, roots: list[int], num_atoms: int, counts: np.ndarray) -> Paths:
+    """All paths at once (numpy, no per-path Python work). Each path's place in the output is known in
+    advance from `counts` (`path_counts`): the paths through a node testing v at place p fill places
+    [p, p + |false branch|) with v false, then the true branch's. Those ranges are written as +/- marks
+    per atom column and summed once at the end, so only (node, place) pairs travel level by level."""
+    var = np.asarray(cd.var, dtype=np.int64)
+    hi = np.asarray(cd.hi, dtype=np.int64)
+    lo = np.asarray(cd.lo, dtype=np.int64)
+    node = np.asarray(roots, dtype=np.int64)
+    per_root = _under(counts, node)
+    place = np.cumsum(per_root) - per_root
+    total = int(per_root.sum())
+    dst = np.empty(total, dtype=np.int64)
+    splits: list[tuple[np.ndarray, ...]] = []
+    while node.size:
+        done = node < 0
+        dst[place[done]] = -node[done] - 1
+        at, place = node[~done], place[~done]
+        middle = place + _under(counts, lo[at])
+        splits.append((place, middle, place + counts[at], var[at]))
+        node = np.concatenate((lo[at], hi[at]))
+        place = np.concatenate((place, middle))
+    marks = np.zeros((total + 1, num_atoms), dtype=np.int8)  # column sums: 0 untested, 1 false, 2 true
+    flat = marks.reshape(-1)
+    for first, middle, stop, v in splits:
+        flat[first * num_atoms + v] += 1
+        flat[middle * num_atoms + v] += 1
+        flat[stop * num_atoms + v] -= 2
+    cubes = np.cumsum(marks[:total], axis=0, dtype=np.int8) - np.int8(1)
+    return Paths(np.repeat(np.arange(len(roots)), per_root), dst, cubes)
+
+
+def simplified_guard(
+    cd: ClassDiagram, root: int, leaf_class: int, cubes: np.ndarray, atoms: tuple[str, ...]
+) -> np.ndarray:
+    """The guard of the paths `cubes` (all from `root` to `leaf_class`) as simplified cube rows, sorted as
+    the DNF's literal tuples sort; more than `SIMPLIFY_MAX_CUBES` path cubes are kept as they are."""
+    if len(cubes) <= SIMPLIFY_MAX_CUBES:
+        as_maps = [{v: bool(x) for v, x in enumerate(row) if x >= 0} for row in cubes.tolist()]
+        simple = _simplify(cd, root, -leaf_class - 1, as_maps)
+        cubes = np.full((len(simple), cubes.shape[1]), -1, dtype=np.int8)
+        for i, cube in enumerate(simple):
+            cubes[i, list(cube)] = list(cube.values())
+    return cubes[dnf_order(cubes, atoms)]
+
+
+def dnf_order(cubes: np.ndarray, atoms: tuple[str, ...]) -> np.ndarray:
+    """The permutation sorting cube rows as their literal tuples sort (literals by atom name, `False` before
+    `True`, a tuple before its extensions). Per atom in name order the key is 1 / 2 for a false / true
+    literal, 3 for an untested atom with a literal after it, 0 once the cube has no more literals."""
+    by_name = cubes[:, sorted(range(len(atoms)), key=atoms.__getitem__)].astype(np.int64)
+    tested = by_name >= 0
+    later = np.cumsum(tested[:, ::-1], axis=1)[:, ::-1] > 0  # some literal at or after this position
+    key = np.where(tested, by_name + 1, np.where(later, 3, 0))
+    return np.lexsort(key.T[::-1])

@@ -28,41 +28,57 @@ EXPLICIT_LETTERS = 64
 
 
 class ClassDiagram:
-    """A reduced ordered decision diagram whose leaf `-(c + 1)` is class `c`."""
+    """A reduced ordered decision diagram whose leaf `-(c + 1)` is class `c`: the source diagram with every
+    state leaf replaced by its class, re-reduced. Built for all source nodes at once, one variable level
+    at a time from the deepest (numpy): a node whose two branches now agree becomes that branch, and
+    nodes of one level with equal branches become one. `remap(node)` is then a lookup. Leaves that are
+    no state's (intermediate results of the construction) get codes of their own below the classes'."""
 
     def __init__(self, source: Diagram, state_of_leaf: dict[int, int], cls: list[int]) -> None:
-        self.var: list[int] = []
-        self.hi: list[int] = []
-        self.lo: list[int] = []
-        self._unique: dict[tuple[int, int, int], int] = {}
-        self._memo: dict[int, int] = {}
-        self._src = source
-        self._state_of_leaf = state_of_leaf
-        self._cls = cls
+        classes = np.asarray(cls, dtype=np.int64)
+        num_leaves = len(source.leaves)
+        leaf_code = -(max(cls, default=0) + 2) - np.arange(num_leaves, dtype=np.int64)  # no class's
+        if state_of_leaf:
+            leaves = np.fromiter(state_of_leaf.keys(), dtype=np.int64, count=len(state_of_leaf))
+            states = np.fromiter(state_of_leaf.values(), dtype=np.int64, count=len(state_of_leaf))
+            leaf_code[-leaves - 1] = -classes[states] - 1
+        src_var = np.asarray(source.var, dtype=np.int64)
+        src_hi = np.asarray(source.hi, dtype=np.int64)
+        src_lo = np.asarray(source.lo, dtype=np.int64)
+        image = np.zeros(len(src_var), dtype=np.int64)
+        var: list[np.ndarray] = []
+        hi: list[np.ndarray] = []
+        lo: list[np.ndarray] = []
+        made = 0
+        span = len(src_var) + num_leaves + len(cls) + 2  # every id and code lies in (-span, span)
+
+        def mapped(nodes: np.ndarray) -> np.ndarray:
+            inner = image[np.maximum(nodes, 0)]
+            return np.where(nodes >= 0, inner, leaf_code[np.clip(-nodes - 1, 0, num_leaves - 1)])
+
+        by_level = np.argsort(src_var, kind="stable")
+        levels = src_var[by_level]
+        for v in np.unique(src_var)[::-1]:
+            at = by_level[np.searchsorted(levels, v, "left") : np.searchsorted(levels, v, "right")]
+            h, lw = mapped(src_hi[at]), mapped(src_lo[at])
+            same = h == lw
+            image[at[same]] = h[same]
+            keep = ~same
+            fresh, inverse = np.unique((h[keep] + span) * (2 * span) + (lw[keep] + span), return_inverse=True)
+            image[at[keep]] = made + inverse
+            var.append(np.full(len(fresh), v, dtype=np.int64))
+            hi.append(fresh // (2 * span) - span)
+            lo.append(fresh % (2 * span) - span)
+            made += len(fresh)
+        self._image = image
+        self._leaf_code = leaf_code
+        self.var: list[int] = np.concatenate(var).tolist() if var else []
+        self.hi: list[int] = np.concatenate(hi).tolist() if hi else []
+        self.lo: list[int] = np.concatenate(lo).tolist() if lo else []
 
     def remap(self, node: int) -> int:
-        found = self._memo.get(node)
-        if found is not None:
-            return found
-        if node < 0:
-            out = -self._cls[self._state_of_leaf[node]] - 1
-        else:
-            src = self._src
-            hi = self.remap(src.hi[node])
-            lo = self.remap(src.lo[node])
-            if hi == lo:
-                out = hi
-            else:
-                key = (src.var[node], hi, lo)
-                out = self._unique.get(key, -1)
-                if out < 0:
-                    out = len(self.var)
-                    self.var.append(key[0])
-                    self.hi.append(hi)
-                    self.lo.append(lo)
-                    self._unique[key] = out
-        self._memo[node] = out
-        return out
+        """The id, in this diagram, of source node `node` (a state leaf gives its class's leaf)."""
+        return int(self._image[node]) if node >= 0 else int(self._leaf_code[-node - 1])
 
 
 @dataclass(frozen=True, slots=True)

@@ -91,6 +91,7 @@ class FormulaTable:
         self._nodes: list[tuple] = [("next-exists",), ("true",), ("false",)]
         self._ids: dict[tuple, int] = {n: i for i, n in enumerate(self._nodes)}
         self._dnf: dict[int, Dnf] = {}
+        self._converted: dict[tuple[int, bool], tuple[F.Formula, int]] = {}  # by object identity
 
     def node(self, i: int) -> tuple:
         return self._nodes[i]
@@ -135,7 +136,17 @@ class FormulaTable:
         return self._intern((op, left, right))
 
     def from_formula(self, f: F.Formula, negate: bool = False) -> int:
-        """The NNF id of `f` (of `¬f` when `negate`)."""
+        """The NNF id of `f` (of `¬f` when `negate`). Each subformula object is converted once per polarity
+        (`a <-> b` reads both operands twice, so nested `<->` would otherwise take exponential time)."""
+        key = (id(f), negate)
+        found = self._converted.get(key)
+        if found is not None and found[0] is f:
+            return found[1]
+        out = self._convert(f, negate)
+        self._converted[key] = (f, out)  # the reference keeps `f` alive, so its id is not reused
+        return out
+
+    def _convert(self, f: F.Formula, negate: bool) -> int:
         conv = self.from_formula
         match f:
             case F.Atom(name):

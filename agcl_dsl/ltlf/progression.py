@@ -113,11 +113,12 @@ def explore(
     order.append(init_leaf)
     roots: list[int] = []
     initial_free = True
+    seen: set[int] = set()  # diagram nodes already walked: their leaves are known states
     i = 0
     while i < len(order):
         root = prog.state_root(d.leaf_dnf(order[i]))
         roots.append(root)
-        for leaf in d.leaves_under(root):
+        for leaf in d.new_leaves_under(root, seen):
             if leaf == init_leaf:
                 initial_free = False
             elif leaf not in state_of_leaf:

@@ -133,6 +133,32 @@ def test_canonical_numbering(case: tuple[F.Formula, tuple[str, ...]]) -> None:
 
 
 @SETTINGS
+@given(formulas(), st.booleans())
+def test_numbering_is_breadth_first_by_least_letter(
+    case: tuple[F.Formula, tuple[str, ...]], flip: bool
+) -> None:
+    """The documented canonical numbering, recomputed by brute force over explicit letters: breadth first
+    from 0, each state's successors in the order of the least letter reaching them (letters as bit vectors
+    over the atoms, the first atom most significant, false before true); edges sorted by (src, dst)."""
+    f, atoms = case
+    atoms = tuple(reversed(atoms)) if flip else atoms
+    dfa = to_dfa(f, atoms)
+    letters = [
+        frozenset(a for i, a in enumerate(atoms) if bits >> (len(atoms) - 1 - i) & 1)
+        for bits in range(2 ** len(atoms))
+    ]
+    order = [dfa.initial]
+    for s in order:
+        for x in letters:
+            nxt = dfa.step(s, x)
+            if nxt not in order:
+                order.append(nxt)
+    assert order == list(range(dfa.num_states))
+    pairs = [(e.src, e.dst) for e in dfa.edges]
+    assert pairs == sorted(set(pairs))
+
+
+@SETTINGS
 @given(formulas())
 def test_alphabet_order_and_unused_atoms(case: tuple[F.Formula, tuple[str, ...]]) -> None:
     f, atoms = case

@@ -54,3 +54,18 @@ def test_state_limit_is_reported_not_hung(monkeypatch):
     monkeypatch.setattr(objective, "DEFAULT_STATE_LIMIT", 2)
     (d,) = check_objective_language(result.model)
     assert d.code == "E052" and "exceeds 2 states" in d.message
+
+
+def test_guard_cube_budget_is_reported(monkeypatch):
+    import agcl_dsl.checks.objective as objective
+    from agcl_dsl.ltlf.construct import StateLimitExceeded
+
+    result = check_source(BASE, "t.agcl")
+    assert result.model is not None
+
+    def too_many_cubes(formula, atoms, limit):
+        raise StateLimitExceeded(limit, 2, 5_000_000)
+
+    monkeypatch.setattr(objective, "to_dfa", too_many_cubes)
+    (d,) = check_objective_language(result.model)
+    assert d.code == "E052" and "needs 5,000,000 guard cubes" in d.message

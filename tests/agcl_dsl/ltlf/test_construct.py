@@ -127,3 +127,30 @@ def _disjunction(parts: list[F.Formula]) -> F.Formula:
     for p in parts[1:]:
         out = F.Or(out, p)
     return out
+
+
+def _parity(n: int) -> F.Formula:
+    out: F.Formula = F.Atom("a00")
+    for i in range(1, n):
+        out = F.Iff(out, F.Atom(f"a{i:02}"))
+    return out
+
+
+def test_nested_iff_converts_in_linear_time() -> None:
+    # each `<->` reads both operands twice; without per-object memoisation 14 levels took seconds
+    start = time.perf_counter()
+    dfa = to_dfa(F.Eventually(_parity(14)))
+    assert time.perf_counter() - start < 2.0
+    assert dfa.num_states == 2
+    every = frozenset(f"a{i:02}" for i in range(14))
+    assert dfa.accepts([every]) and not dfa.accepts([every - {"a05"}])  # true iff an even number is false
+
+
+def test_guard_cube_budget_stops_an_exponential_guard() -> None:
+    # F(parity of 40 atoms): 2 states, but the initial state's two guards need 2^39 cubes each
+    start = time.perf_counter()
+    with pytest.raises(StateLimitExceeded, match="guards need 1,099,511,627,777 cubes") as info:
+        to_dfa(F.Eventually(_parity(40)))
+    assert time.perf_counter() - start < 2.0
+    assert info.value.cubes == 2**40 + 1 and info.value.reached == 2
+    assert len(to_dfa(F.Eventually(_parity(12)), state_limit=10).edges) == 3
