@@ -122,7 +122,7 @@ def _numbered(q: Quotient, atoms: tuple[str, ...], state_limit: int) -> DFA:
     src, dst = number[paths.owner[leading]], number[paths.dst[leading]]
     order = np.argsort(src * numbered + dst)
     src, dst, leading, pair = src[order], dst[order], leading[order], pair[order]
-    cubes, cube_start = paths.cubes[leading], np.arange(len(src) + 1)
+    cubes, cube_start = np.take(paths.cubes, leading, axis=0), np.arange(len(src) + 1)
     several = np.flatnonzero(sizes[pair] > 1)
     if several.size:  # edges reached by several paths: their guards are simplified one by one
         guards = [

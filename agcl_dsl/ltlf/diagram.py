@@ -24,12 +24,12 @@ class Diagram:
         self._unique: dict[tuple[int, int, int], int] = {}
         self.leaves: list[Dnf] = []
         self._leaf_ids: dict[Dnf, int] = {}
-        self._and: dict[tuple[int, int], int] = {}
-        self._or: dict[tuple[int, int], int] = {}
         self._budget = node_budget
         self._on_budget = on_budget
         self.false = self.leaf(frozenset())
         self.true = self.leaf(frozenset((frozenset(),)))
+        self.conj: Callable[[int, int], int] = self._operation(self.true, self.false, dnf_and)
+        self.disj: Callable[[int, int], int] = self._operation(self.false, self.true, dnf_or)
 
     def leaf(self, dnf: Dnf) -> int:
         found = self._leaf_ids.get(dnf)
@@ -57,47 +57,40 @@ class Diagram:
             self._unique[key] = found
         return found
 
-    def level(self, node: int) -> int:
-        return self.var[node] if node >= 0 else LEAF_LEVEL
+    def _operation(
+        self, unit: int, zero: int, on_leaves: Callable[[Dnf, Dnf], Dnf]
+    ) -> Callable[[int, int], int]:
+        """The memoised apply of a commutative operation with neutral leaf `unit` and absorbing leaf `zero`
+        (and: true, false; or: false, true); two leaves combine by `on_leaves` on their DNFs."""
+        memo: dict[tuple[int, int], int] = {}
+        var, hi, lo, leaves, mk, leaf = self.var, self.hi, self.lo, self.leaves, self.mk, self.leaf
 
-    def conj(self, a: int, b: int) -> int:
-        if a == b or b == self.true:
-            return a
-        if a == self.true:
-            return b
-        if a == self.false or b == self.false:
-            return self.false
-        return self._apply(a, b, self._and, dnf_and, self.conj)
-
-    def disj(self, a: int, b: int) -> int:
-        if a == b or b == self.false:
-            return a
-        if a == self.false:
-            return b
-        if a == self.true or b == self.true:
-            return self.true
-        return self._apply(a, b, self._or, dnf_or, self.disj)
-
-    def _apply(self, a: int, b: int, memo: dict, on_leaves: Callable[[Dnf, Dnf], Dnf], rec: Callable) -> int:
-        key = (a, b) if a < b else (b, a)
-        found = memo.get(key)
-        if found is not None:
-            return found
-        if a < 0 and b < 0:
-            out = self.leaf(on_leaves(self.leaves[-a - 1], self.leaves[-b - 1]))
-        else:
-            var = self.var
-            va = var[a] if a >= 0 else LEAF_LEVEL
-            vb = var[b] if b >= 0 else LEAF_LEVEL
-            if va == vb:
-                hi, lo = rec(self.hi[a], self.hi[b]), rec(self.lo[a], self.lo[b])
-            elif va < vb:
-                hi, lo = rec(self.hi[a], b), rec(self.lo[a], b)
+        def apply(a: int, b: int) -> int:
+            if a == b or b == unit:
+                return a
+            if a == unit:
+                return b
+            if a == zero or b == zero:
+                return zero
+            key = (a, b) if a < b else (b, a)
+            found = memo.get(key)
+            if found is not None:
+                return found
+            if a < 0 and b < 0:
+                out = leaf(on_leaves(leaves[-a - 1], leaves[-b - 1]))
             else:
-                hi, lo = rec(a, self.hi[b]), rec(a, self.lo[b])
-            out = self.mk(min(va, vb), hi, lo)
-        memo[key] = out
-        return out
+                va = var[a] if a >= 0 else LEAF_LEVEL
+                vb = var[b] if b >= 0 else LEAF_LEVEL
+                if va == vb:
+                    out = mk(va, apply(hi[a], hi[b]), apply(lo[a], lo[b]))
+                elif va < vb:
+                    out = mk(va, apply(hi[a], b), apply(lo[a], b))
+                else:
+                    out = mk(vb, apply(a, hi[b]), apply(a, lo[b]))
+            memo[key] = out
+            return out
+
+        return apply
 
     def evaluate(self, root: int, letter: list[bool]) -> int:
         """The leaf reached from `root` when variable i has value `letter[i]`."""
