@@ -27,58 +27,88 @@ EXPLICIT_CELLS = 1 << 21
 EXPLICIT_LETTERS = 64
 
 
+LEVELWISE_NODES = 4096  # from this many source nodes on, re-reduce level by level with numpy
+
+
 class ClassDiagram:
     """A reduced ordered decision diagram whose leaf `-(c + 1)` is class `c`: the source diagram with every
-    state leaf replaced by its class, re-reduced. Built for all source nodes at once, one variable level
-    at a time from the deepest (numpy): a node whose two branches now agree becomes that branch, and
-    nodes of one level with equal branches become one. `remap(node)` is then a lookup. Leaves that are
-    no state's (intermediate results of the construction) get codes of their own below the classes'."""
+    state leaf replaced by its class, re-reduced, for all source nodes at once: a node whose two branches
+    now agree becomes that branch, and nodes with equal (variable, branches) become one. `remap(node)` is
+    then a lookup. Leaves that are no state's (intermediate results of the construction) get codes of their
+    own below the classes'. Small diagrams are reduced in node order (children have smaller ids than their
+    parents); from `LEVELWISE_NODES` nodes on, one variable level at a time from the deepest, with numpy."""
 
-    def __init__(self, source: Diagram, state_of_leaf: dict[int, int], cls: list[int]) -> None:
-        classes = np.asarray(cls, dtype=np.int64)
-        num_leaves = len(source.leaves)
-        leaf_code = -(max(cls, default=0) + 2) - np.arange(num_leaves, dtype=np.int64)  # no class's
-        if state_of_leaf:
-            leaves = np.fromiter(state_of_leaf.keys(), dtype=np.int64, count=len(state_of_leaf))
-            states = np.fromiter(state_of_leaf.values(), dtype=np.int64, count=len(state_of_leaf))
-            leaf_code[-leaves - 1] = -classes[states] - 1
-        src_var = np.asarray(source.var, dtype=np.int64)
-        src_hi = np.asarray(source.hi, dtype=np.int64)
-        src_lo = np.asarray(source.lo, dtype=np.int64)
-        image = np.zeros(len(src_var), dtype=np.int64)
-        var: list[np.ndarray] = []
-        hi: list[np.ndarray] = []
-        lo: list[np.ndarray] = []
-        made = 0
-        span = len(src_var) + num_leaves + len(cls) + 2  # every id and code lies in (-span, span)
-
-        def mapped(nodes: np.ndarray) -> np.ndarray:
-            inner = image[np.maximum(nodes, 0)]
-            return np.where(nodes >= 0, inner, leaf_code[np.clip(-nodes - 1, 0, num_leaves - 1)])
-
-        by_level = np.argsort(src_var, kind="stable")
-        levels = src_var[by_level]
-        for v in np.unique(src_var)[::-1]:
-            at = by_level[np.searchsorted(levels, v, "left") : np.searchsorted(levels, v, "right")]
-            h, lw = mapped(src_hi[at]), mapped(src_lo[at])
-            same = h == lw
-            image[at[same]] = h[same]
-            keep = ~same
-            fresh, inverse = np.unique((h[keep] + span) * (2 * span) + (lw[keep] + span), return_inverse=True)
-            image[at[keep]] = made + inverse
-            var.append(np.full(len(fresh), v, dtype=np.int64))
-            hi.append(fresh // (2 * span) - span)
-            lo.append(fresh % (2 * span) - span)
-            made += len(fresh)
-        self._image = image
+    def __init__(
+        self, source: Diagram, state_of_leaf: dict[int, int], cls: list[int], levelwise: bool | None = None
+    ) -> None:
+        below = -(max(cls, default=0) + 2)
+        leaf_code = [below - i for i in range(len(source.leaves))]  # no class's
+        for leaf, state in state_of_leaf.items():
+            leaf_code[-leaf - 1] = -cls[state] - 1
+        if levelwise is None:
+            levelwise = len(source.var) >= LEVELWISE_NODES
+        reduce = _reduce_levelwise if levelwise else _reduce_in_order
+        self._image, self.var, self.hi, self.lo = reduce(source, leaf_code)
         self._leaf_code = leaf_code
-        self.var: list[int] = np.concatenate(var).tolist() if var else []
-        self.hi: list[int] = np.concatenate(hi).tolist() if hi else []
-        self.lo: list[int] = np.concatenate(lo).tolist() if lo else []
 
     def remap(self, node: int) -> int:
         """The id, in this diagram, of source node `node` (a state leaf gives its class's leaf)."""
-        return int(self._image[node]) if node >= 0 else int(self._leaf_code[-node - 1])
+        return int(self._image[node]) if node >= 0 else self._leaf_code[-node - 1]
+
+
+Reduced = tuple[list[int], list[int], list[int], list[int]]  # image of each source node; var, hi, lo
+
+
+def _reduce_in_order(source: Diagram, leaf_code: list[int]) -> Reduced:
+    image: list[int] = []
+    var: list[int] = []
+    hi: list[int] = []
+    lo: list[int] = []
+    unique: dict[tuple[int, int, int], int] = {}
+    for v, h, lw in zip(source.var, source.hi, source.lo, strict=True):
+        h = image[h] if h >= 0 else leaf_code[-h - 1]
+        lw = image[lw] if lw >= 0 else leaf_code[-lw - 1]
+        if h == lw:
+            image.append(h)
+            continue
+        found = unique.setdefault((v, h, lw), len(var))
+        if found == len(var):
+            var.append(v)
+            hi.append(h)
+            lo.append(lw)
+        image.append(found)
+    return image, var, hi, lo
+
+
+def _reduce_levelwise(source: Diagram, leaf_code: list[int]) -> Reduced:
+    num_leaves = len(leaf_code)
+    src_var = np.asarray(source.var, dtype=np.int64)
+    src_hi = np.asarray(source.hi, dtype=np.int64) + num_leaves
+    src_lo = np.asarray(source.lo, dtype=np.int64) + num_leaves
+    # image of every node and leaf x at index x + num_leaves (leaf -1 just below node 0)
+    table = np.concatenate(
+        (np.asarray(leaf_code[::-1], dtype=np.int64), np.zeros(len(src_var), dtype=np.int64))
+    )
+    var: list[np.ndarray] = []
+    hi: list[np.ndarray] = []
+    lo: list[np.ndarray] = []
+    made = 0
+    span = len(src_var) + 2 * num_leaves + 2  # every id and code lies in (-span, span)
+    by_level = np.argsort(src_var, kind="stable")
+    bounds = np.flatnonzero(np.diff(src_var[by_level])) + 1
+    for at in reversed(np.split(by_level, bounds) if len(by_level) else []):
+        h, lw = table[src_hi[at]], table[src_lo[at]]
+        same = h == lw
+        table[at[same] + num_leaves] = h[same]
+        keep = ~same
+        fresh, inverse = np.unique((h[keep] + span) * (2 * span) + (lw[keep] + span), return_inverse=True)
+        table[at[keep] + num_leaves] = made + inverse
+        var.append(np.full(len(fresh), src_var[at[0]], dtype=np.int64))
+        hi.append(fresh // (2 * span) - span)
+        lo.append(fresh % (2 * span) - span)
+        made += len(fresh)
+    listed = [np.concatenate(part).tolist() if part else [] for part in (var, hi, lo)]
+    return table[num_leaves:].tolist(), listed[0], listed[1], listed[2]
 
 
 @dataclass(frozen=True, slots=True)

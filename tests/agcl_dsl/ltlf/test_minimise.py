@@ -1,5 +1,5 @@
-"""The class diagram built level by level: reduced, and the same function as the source diagram with every
-state leaf replaced by its class."""
+"""The class diagram, reduced in node order and level by level: reduced, the same in both ways, and the same
+function as the source diagram with every state leaf replaced by its class."""
 
 from __future__ import annotations
 
@@ -35,7 +35,8 @@ def test_class_diagram_is_reduced_and_equal_to_the_relabelled_source(
     ex = explore(f, ATOMS, 10_000, _never)
     rng = random.Random(seed)
     cls = [rng.randrange(classes) for _ in ex.roots]  # any partition, not only the final one
-    cd = ClassDiagram(ex.diagram, ex.state_of_leaf, cls)
+    cd = ClassDiagram(ex.diagram, ex.state_of_leaf, cls, levelwise=False)
+    other = ClassDiagram(ex.diagram, ex.state_of_leaf, cls, levelwise=True)
     triples = list(zip(cd.var, cd.hi, cd.lo, strict=True))
     assert len(set(triples)) == len(triples)
     assert all(h != lo for _, h, lo in triples)
@@ -46,3 +47,5 @@ def test_class_diagram_is_reduced_and_equal_to_the_relabelled_source(
             leaf = _evaluate(d.var, d.hi, d.lo, root, letter)
             want = -cls[ex.state_of_leaf[leaf]] - 1
             assert _evaluate(cd.var, cd.hi, cd.lo, cd.remap(root), letter) == want
+            assert _evaluate(other.var, other.hi, other.lo, other.remap(root), letter) == want
+    assert len(other.var) == len(cd.var)  # both reduced: one node per distinct function
