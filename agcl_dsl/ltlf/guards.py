@@ -121,27 +121,33 @@ def diagram_paths(cd: ClassDiagram, roots: list[int], num_atoms: int, counts: np
     var = np.asarray(cd.var, dtype=np.int64)
     hi = np.asarray(cd.hi, dtype=np.int64)
     lo = np.asarray(cd.lo, dtype=np.int64)
+    lo_paths = _under(counts, lo)
     node = np.asarray(roots, dtype=np.int64)
     per_root = _under(counts, node)
     place = np.cumsum(per_root) - per_root
     total = int(per_root.sum())
     dst = np.empty(total, dtype=np.int64)
-    splits: list[tuple[np.ndarray, ...]] = []
+    first, middle, stop = [], [], []  # per round: flat (place, atom) indices where marks change
     while node.size:
         done = node < 0
-        dst[place[done]] = -node[done] - 1
-        at, place = node[~done], place[~done]
-        middle = place + _under(counts, lo[at])
-        splits.append((place, middle, place + counts[at], var[at]))
+        dst[np.compress(done, place)] = -np.compress(done, node) - 1
+        inner = ~done
+        at, place = np.compress(inner, node), np.compress(inner, place)
+        v = var[at]
+        split = place + lo_paths[at]
+        first.append(place * num_atoms + v)
+        middle.append(split * num_atoms + v)
+        stop.append((place + counts[at]) * num_atoms + v)
         node = np.concatenate((lo[at], hi[at]))
-        place = np.concatenate((place, middle))
-    marks = np.zeros((total + 1, num_atoms), dtype=np.int8)  # column sums: 0 untested, 1 false, 2 true
-    flat = marks.reshape(-1)
-    for first, middle, stop, v in splits:
-        flat[first * num_atoms + v] += 1
-        flat[middle * num_atoms + v] += 1
-        flat[stop * num_atoms + v] -= 2
-    cubes = np.cumsum(marks[:total], axis=0, dtype=np.int8) - np.int8(1)
+        place = np.concatenate((place, split))
+    marks = np.zeros((total + 1) * num_atoms, dtype=np.int8)  # column sums: 0 untested, 1 false, 2 true
+    if first:
+        # A path tests an atom at most once, so ranges of one atom are disjoint: no two range starts or
+        # middles share an index, and only a range's end can fall on the next one's start.
+        marks[np.concatenate(first)] = 1
+        marks[np.concatenate(middle)] = 1
+        marks[np.concatenate(stop)] -= 2
+    cubes = np.cumsum(marks.reshape(total + 1, num_atoms)[:total], axis=0, dtype=np.int8) - np.int8(1)
     return Paths(np.repeat(np.arange(len(roots)), per_root), dst, cubes)
 
 
