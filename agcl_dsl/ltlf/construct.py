@@ -96,6 +96,24 @@ def _numbers(initial: int, src: np.ndarray, dst: np.ndarray, count: int) -> np.n
     return number
 
 
+def _first_paths(key: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+    """The first path of every key, in path order, and for each key with several paths all of them (in
+    path order) by its first path."""
+    by_key = np.argsort(key)
+    sorted_key = key[by_key]
+    group = np.flatnonzero(np.concatenate(([True], sorted_key[1:] != sorted_key[:-1])))
+    if len(group) == len(key):
+        return np.arange(len(key)), {}
+    sizes = np.diff(np.append(group, len(key)))
+    first = np.minimum.reduceat(by_key, group)
+    is_first = np.zeros(len(key), dtype=bool)
+    is_first[first] = True
+    several = {
+        int(first[g]): np.sort(by_key[group[g] : group[g] + sizes[g]]) for g in np.flatnonzero(sizes > 1)
+    }
+    return np.flatnonzero(is_first), several
+
+
 def _numbered(q: Quotient, atoms: tuple[str, ...], state_limit: int) -> DFA:
     """Canonical numbering and the edge table, from every class's diagram paths at once."""
     count = len(q.roots)
@@ -104,41 +122,27 @@ def _numbered(q: Quotient, atoms: tuple[str, ...], state_limit: int) -> DFA:
     if cubes_needed > cube_budget(state_limit):
         raise StateLimitExceeded(state_limit, count, cubes_needed)
     paths = diagram_paths(q.diagram, list(q.roots), len(atoms), counts)
-    key = paths.owner * count + paths.dst
-    # one edge per (owner, dst) key; in path order, a key's first path holds its least letter
-    by_key = np.argsort(key)
-    sorted_key = key[by_key]
-    group = np.flatnonzero(np.concatenate(([True], sorted_key[1:] != sorted_key[:-1])))
-    sizes = np.diff(np.append(group, len(key)))
-    first = np.minimum.reduceat(by_key, group)
-    group_of_first = np.full(len(key), -1, dtype=np.int64)
-    group_of_first[first] = np.arange(len(group))
-    leading = np.flatnonzero(group_of_first >= 0)  # one path per edge: grouped by owner, in reach order
-    pair = group_of_first[leading]
+    # one edge per (owner, dst); in path order, its first path holds its least letter
+    leading, several = _first_paths(paths.owner * count + paths.dst)
     number = _numbers(q.initial, paths.owner[leading], paths.dst[leading], count)
     numbered = int((number >= 0).sum())
-    live = number[paths.owner[leading]] >= 0
-    leading, pair = leading[live], pair[live]
+    leading = leading[number[paths.owner[leading]] >= 0]
     src, dst = number[paths.owner[leading]], number[paths.dst[leading]]
     order = np.argsort(src * numbered + dst)
-    src, dst, leading, pair = src[order], dst[order], leading[order], pair[order]
+    src, dst, leading = src[order], dst[order], leading[order]
     cubes, cube_start = np.take(paths.cubes, leading, axis=0), np.arange(len(src) + 1)
-    several = np.flatnonzero(sizes[pair] > 1)
-    if several.size:  # edges reached by several paths: their guards are simplified one by one
+    if several:  # edges reached by several paths: their guards are simplified one by one
+        multi = np.flatnonzero(np.isin(leading, np.fromiter(several, dtype=np.int64)))
         guards = [
             simplified_guard(
-                q.diagram,
-                q.roots[paths.owner[leading[e]]],
-                int(paths.dst[leading[e]]),
-                paths.cubes[np.sort(by_key[group[u] : group[u] + sizes[u]])],
-                atoms,
+                q.diagram, q.roots[paths.owner[p]], int(paths.dst[p]), paths.cubes[several[p]], atoms
             )
-            for e, u in zip(several.tolist(), pair[several].tolist(), strict=True)
+            for p in leading[multi].tolist()
         ]
         lengths = np.ones(len(src), dtype=np.int64)
-        lengths[several] = [len(g) for g in guards]
+        lengths[multi] = [len(g) for g in guards]
         cube_start = np.concatenate(([0], np.cumsum(lengths)))
-        parts = np.split(cubes, several)  # each part after the first starts with a row that `guards` replace
+        parts = np.split(cubes, multi)  # each part after the first starts with a row that `guards` replace
         cubes = np.concatenate(
             [parts[0], *(x for g, p in zip(guards, parts[1:], strict=True) for x in (g, p[1:]))]
         )
