@@ -129,7 +129,7 @@ class ReplayBuffer:
     def __init__(self, capacity: int, obs_size: int):
         self.capacity = capacity
         self.obs_size = obs_size
-        self.rows = torch.zeros(capacity, 2 * obs_size + 3)
+        self.rows = torch.zeros(capacity, 2 * obs_size + 3, dtype=torch.float32)
         self._rows = self.rows.numpy()  # the same memory, for numpy writes
         self.size = 0
         self.pos = 0
