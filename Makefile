@@ -11,7 +11,7 @@ DEMO    ?= runs/demo
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,ray]'
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,ray,tensorboard]'
 	touch $(STAMP)
 
 setup: $(STAMP)

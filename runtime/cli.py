@@ -43,6 +43,11 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--workers", type=int, default=2, help="parallel tasks per stage (default 2)")
     run.add_argument("--resume", type=Path, metavar="DIR", help="continue the run in DIR")
     run.add_argument("--scratch", action="store_true", help="learn the target alone (the baseline)")
+    run.add_argument(
+        "--tensorboard",
+        action="store_true",
+        help="also write TensorBoard event files to DIR/tensorboard (needs the tensorboard package)",
+    )
     return parser
 
 
@@ -89,6 +94,11 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
         raise UsageError("--workers must be at least 1")
     if args.ray_address and args.executor != "ray":
         raise UsageError("--ray-address needs --executor ray")
+    if args.tensorboard:
+        from runtime import tensorboard
+
+        if not tensorboard.available():
+            raise UsageError(f"--tensorboard needs the tensorboard package; {tensorboard.INSTALL_HINT}")
     try:
         raw = args.plan.read_bytes()
     except OSError as exc:
@@ -178,6 +188,10 @@ def _run(args: argparse.Namespace) -> int:
             time.perf_counter() - start,
         )
         write_all(out_dir, doc, outcome.order, outcome.outcomes)
+        if args.tensorboard:
+            from runtime.tensorboard import write_tensorboard
+
+            write_tensorboard(out_dir, doc, outcome.outcomes)
     except RunInterrupted as exc:
         return _fail(
             EXIT_INTERRUPTED, f"run stopped: {exc}; continue with `agcl run {args.plan} --resume {out_dir}`"
@@ -192,6 +206,8 @@ def _run(args: argparse.Namespace) -> int:
         )
     Console().print(summary_table(doc))
     print(f"results: {out_dir / 'results.json'}  plot: {out_dir / 'learning_curve.png'}")
+    if args.tensorboard:
+        print(f"tensorboard: tensorboard --logdir {out_dir / 'tensorboard'}")
     return 0
 
 
