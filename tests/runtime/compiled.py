@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 from solver.plan import Plan
 
@@ -21,4 +23,13 @@ def write_plan(name: str, path: Path) -> Path:
     from solver.plan import dump_plan
 
     dump_plan(compiled_plan(name), path)
+    return path
+
+
+def write_plan_with_options(name: str, path: Path, options: dict[str, Any]) -> Path:
+    """The compiled plan with small training options in place of the compiler's (fast end-to-end runs)."""
+    write_plan(name, path)
+    data = json.loads(path.read_text())
+    data["training"]["options"] = options
+    path.write_text(json.dumps(data))
     return path

@@ -17,7 +17,7 @@ import pytest
 import runtime.executor
 from runtime.cli import EXIT_INTERRUPTED, EXIT_USAGE, main
 from runtime.results import results_schema
-from tests.runtime.compiled import write_plan
+from tests.runtime.compiled import write_plan_with_options
 
 BUDGET = "6000"
 OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_envs": 8}
@@ -26,11 +26,7 @@ OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_env
 @pytest.fixture(scope="module")
 def plan_file(tmp_path_factory) -> Path:
     """tree_and_rock compiled, with small training options written into the plan the compiler produced."""
-    path = write_plan("tree_and_rock", tmp_path_factory.mktemp("plan") / "plan.json")
-    data = json.loads(path.read_text())
-    data["training"]["options"] = OPTIONS
-    path.write_text(json.dumps(data))
-    return path
+    return write_plan_with_options("tree_and_rock", tmp_path_factory.mktemp("plan") / "plan.json", OPTIONS)
 
 
 def _run(plan: Path, out: Path, *extra: str, workers: str = "1") -> int:

@@ -4,7 +4,6 @@ curves.csv; without the tensorboard package the option is a usage error before a
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import pytest
@@ -12,18 +11,14 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 import runtime.tensorboard
 from runtime.cli import EXIT_USAGE, main
-from tests.runtime.compiled import write_plan
+from tests.runtime.compiled import write_plan_with_options
 
 OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_envs": 8, "log_every": 256}
 
 
 @pytest.fixture(scope="module")
 def plan_file(tmp_path_factory) -> Path:
-    path = write_plan("tree_and_rock", tmp_path_factory.mktemp("plan") / "plan.json")
-    data = json.loads(path.read_text())
-    data["training"]["options"] = OPTIONS
-    path.write_text(json.dumps(data))
-    return path
+    return write_plan_with_options("tree_and_rock", tmp_path_factory.mktemp("plan") / "plan.json", OPTIONS)
 
 
 def _run(plan: Path, out: Path) -> int:
