@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from agcl_dsl.ltlf.dfa import DFA, Guard, guard_holds
+from agcl_dsl.ltlf.dfa import DFA, Edge, Guard, guard_holds
 
 Letters = Sequence[frozenset[str]] | None
 
@@ -53,19 +53,25 @@ def restrict(dfa: DFA, accepting: frozenset[int]) -> DFA:
     return DFA(dfa.atoms, dfa.num_states, dfa.initial, frozenset(accepting), dfa.edges)
 
 
+def _out_edges(dfa: DFA) -> list[list[Edge]]:
+    """The edges leaving each state, grouped in one pass over the edges."""
+    out: list[list[Edge]] = [[] for _ in range(dfa.num_states)]
+    for e in dfa.edges:
+        out[e.src].append(e)
+    return out
+
+
+def _step(out_edges: list[list[Edge]], s: int, letter: frozenset[str]) -> int:
+    for e in out_edges[s]:
+        if guard_holds(e.guard, letter):
+            return e.dst
+    raise ValueError(f"DFA is incomplete: no edge from state {s} on {sorted(letter)}")
+
+
 def transition_table(dfa: DFA, letters: Sequence[frozenset[str]]) -> tuple[tuple[int, ...], ...]:
     """`table[state][i]`: the successor of `state` on `letters[i]`."""
-    out_edges: dict[int, list] = {s: [] for s in range(dfa.num_states)}
-    for e in dfa.edges:
-        out_edges[e.src].append(e)
-
-    def step(s: int, letter: frozenset[str]) -> int:
-        for e in out_edges[s]:
-            if guard_holds(e.guard, letter):
-                return e.dst
-        raise ValueError(f"DFA is incomplete: no edge from state {s} on {sorted(letter)}")
-
-    return tuple(tuple(step(s, x) for x in letters) for s in range(dfa.num_states))
+    out_edges = _out_edges(dfa)
+    return tuple(tuple(_step(out_edges, s, x) for x in letters) for s in range(dfa.num_states))
 
 
 def _overlap(a: Guard, b: Guard) -> bool:
@@ -80,12 +86,11 @@ def _overlap(a: Guard, b: Guard) -> bool:
 
 def equivalent(d1: DFA, d2: DFA, letters: Letters = None) -> bool:
     """Whether the DFAs accept the same non-empty traces over `letters` (product reachability)."""
-    outs1 = {s: [e for e in d1.edges if e.src == s] for s in range(d1.num_states)}
-    outs2 = {s: [e for e in d2.edges if e.src == s] for s in range(d2.num_states)}
+    outs1, outs2 = _out_edges(d1), _out_edges(d2)
 
     def successors(p: tuple[int, int]) -> set[tuple[int, int]]:
         if letters is not None:
-            return {(d1.step(p[0], x), d2.step(p[1], x)) for x in letters}
+            return {(_step(outs1, p[0], x), _step(outs2, p[1], x)) for x in letters}
         return {(e1.dst, e2.dst) for e1 in outs1[p[0]] for e2 in outs2[p[1]] if _overlap(e1.guard, e2.guard)}
 
     start = (d1.initial, d2.initial)
