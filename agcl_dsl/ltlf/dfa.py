@@ -113,6 +113,10 @@ class EdgeTable(Sequence[Edge]):
     def __iter__(self) -> Iterator[Edge]:
         return iter(self.materialised())
 
+    def leaving(self, state: int) -> tuple[Edge, ...]:
+        """The edges from `state` (found with numpy; only those are built)."""
+        return tuple(self[int(i)] for i in np.flatnonzero(self.src == state))
+
     def __eq__(self, other: object) -> bool:
         if isinstance(other, EdgeTable | tuple):
             return self.materialised() == tuple(other)
@@ -131,13 +135,15 @@ class DFA:
     edges: Sequence[Edge]
 
     def out_edges(self, state: int) -> tuple[Edge, ...]:
+        if isinstance(self.edges, EdgeTable):
+            return self.edges.leaving(state)
         return tuple(e for e in self.edges if e.src == state)
 
     def step(self, state: int, letter: Iterable[str]) -> int:
         """The successor of `state` on `letter`; atoms outside the DFA's alphabet are ignored."""
         letter = frozenset(letter)
-        for e in self.edges:
-            if e.src == state and guard_holds(e.guard, letter):
+        for e in self.out_edges(state):
+            if guard_holds(e.guard, letter):
                 return e.dst
         raise ValueError(f"DFA is incomplete: no edge from state {state} on {sorted(letter)}")
 

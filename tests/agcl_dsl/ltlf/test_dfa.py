@@ -55,3 +55,15 @@ def test_single_edges_read_without_building_all() -> None:
     assert not edges._made  # read one by one, nothing materialised yet
     assert (first, last) == (tuple(edges)[0], tuple(edges)[-1])
     assert len(edges) == 3**8
+
+
+def test_out_edges_and_step_agree_with_the_tuple_form() -> None:
+    dfa = to_dfa(families.eventualities(5))
+    plain = DFA(
+        dfa.atoms, dfa.num_states, dfa.initial, dfa.accepting, tuple(to_dfa(families.eventualities(5)).edges)
+    )
+    for s in range(dfa.num_states):
+        assert dfa.out_edges(s) == plain.out_edges(s) and len(dfa.out_edges(s)) >= 1
+    word = [frozenset({"p2"}), frozenset(), frozenset({"p1", "p5"}), frozenset({"p3", "p4"})]
+    assert dfa.run(word) == plain.run(word) and dfa.accepts(word)
+    assert not dfa.accepts(word[:3])
