@@ -7,8 +7,8 @@ MONA process runs (`mona -q -u -w`); its output is not parsed inside the timing.
 wall times of A, of the MONA process alone (the comparison most favourable to the oracle) and of ltlf2dfa +
 MONA; the medians of the per-pair ratios; the median time to turn A's edges into Python `Edge` objects
 (`+Edge objs`, paid only by a caller that iterates over every edge, outside A's time); both state counts
-(the oracle's from the successor of MONA's dummy state 0); and the language-equivalence check (product
-automaton, non-empty traces) where the DFAs are small enough to parse and compare.
+(the oracle's from the successor of MONA's dummy state 0); and the language-equivalence check on every row
+(product automaton over explicit states × letters tables, non-empty traces; outside the timings).
 """
 
 from __future__ import annotations
@@ -25,11 +25,9 @@ from collections.abc import Callable
 
 from agcl_dsl.ltlf import families
 from agcl_dsl.ltlf import formula as F
-from agcl_dsl.ltlf.analysis import equivalent
+from agcl_dsl.ltlf.analysis import equivalent_by_tables
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.mona import mona_program, mona_state_count, parse_mona, run_mona
-
-EQUIVALENCE_MAX_STATES = 600
 
 
 def cases(quick: bool) -> list[tuple[str, F.Formula]]:
@@ -113,11 +111,8 @@ def main(argv: list[str] | None = None) -> int:
         assert dfa is not None and isinstance(output, str)
         objects_t = statistics.median(edge_objects_time(f, atoms) for _ in range(3))
         oracle_states = mona_state_count(output)
-        if dfa.num_states <= EQUIVALENCE_MAX_STATES:
-            same = equivalent(dfa, parse_mona(output, atoms))
-            equiv = "yes" if same else "NO"
-        else:
-            same, equiv = True, "—"
+        same = equivalent_by_tables(dfa, parse_mona(output, atoms))
+        equiv = "yes" if same else "NO"
         if not same or dfa.num_states != oracle_states:
             mismatches += 1
         r_mona = statistics.median(a / b for a, b in zip(ours_t, mona_t, strict=True))

@@ -1,14 +1,18 @@
 """Language questions on a DFA over non-empty traces: emptiness, universality, equivalence, explicit tables.
 
 `letters=None` means every letter of 2^atoms and is answered symbolically (a guard is usable iff it is not the
-false guard; two guards overlap iff two of their cubes agree), so no 2^|AP| enumeration happens.
+false guard; two guards overlap iff two of their cubes agree), so no 2^|AP| enumeration happens. For DFAs
+with many edges, `equivalent_by_tables` answers the same question on explicit states × letters tables with
+numpy (up to `EXPLICIT_MAX_CELLS` cells).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from agcl_dsl.ltlf.dfa import DFA, Edge, Guard, guard_holds
+import numpy as np
+
+from agcl_dsl.ltlf.dfa import DFA, Edge, EdgeTable, Guard, guard_holds
 
 Letters = Sequence[frozenset[str]] | None
 
@@ -105,4 +109,77 @@ def equivalent(d1: DFA, d2: DFA, letters: Letters = None) -> bool:
             if nxt not in seen:
                 seen.add(nxt)
                 stack.append(nxt)
+    return True
+
+
+EXPLICIT_MAX_CELLS = 1 << 26
+
+
+def letter_table(dfa: DFA) -> np.ndarray:
+    """`table[state, letter]`: the successor on every letter of 2^atoms, the letter as a bit vector (bit i
+    for `atoms[i]`), built with numpy from the guards' cubes. Raises ValueError above `EXPLICIT_MAX_CELLS`
+    cells, or when the guards of a state overlap or leave a letter out."""
+    n, states = len(dfa.atoms), dfa.num_states
+    if states << n > EXPLICIT_MAX_CELLS:
+        raise ValueError(f"{states} states × 2^{n} letters is more than {EXPLICIT_MAX_CELLS} cells")
+    edge, src, dst, pos, neg = _cube_columns(dfa)
+    free = (((1 << n) - 1) & ~(pos | neg))[:, None] >> np.arange(n) & 1
+    width = free.sum(axis=1)
+    owner = np.full((states, 1 << n), -1, dtype=np.int64)  # the edge that takes each letter
+    cells = []
+    for k in np.unique(width).tolist():
+        at = np.flatnonzero(width == k)
+        places = np.argsort(1 - free[at], axis=1, kind="stable")[:, :k]  # the free bits of each cube
+        counter = (np.arange(1 << k)[:, None] >> np.arange(k)) & 1  # every assignment of k free bits
+        letters = pos[at, None] + (counter[None, :, :] << places[:, None, :]).sum(axis=2)
+        owner[src[at, None], letters] = edge[at, None]
+        cells.append((at, letters))
+    # cubes of one guard may overlap; cubes of two edges of one state must not
+    if (owner < 0).any() or any(
+        (owner[src[at, None], letters] != edge[at, None]).any() for at, letters in cells
+    ):
+        raise ValueError("the guards of some state overlap or do not cover every letter")
+    edge_dst = np.zeros(int(edge.max(initial=-1)) + 1, dtype=np.int64)
+    edge_dst[edge] = dst
+    return edge_dst[owner]
+
+
+def _cube_columns(dfa: DFA) -> tuple[np.ndarray, ...]:
+    """(edge index, src, dst, positive-literal bits, negative-literal bits) per cube of every guard."""
+    if isinstance(dfa.edges, EdgeTable):
+        t = dfa.edges
+        edge = np.repeat(np.arange(len(t)), np.diff(t.cube_start))
+        weights = np.int64(1) << np.arange(len(dfa.atoms), dtype=np.int64)
+        pos = ((t.cubes == 1) * weights).sum(axis=1)
+        neg = ((t.cubes == 0) * weights).sum(axis=1)
+        return edge, t.src[edge].astype(np.int64), t.dst[edge].astype(np.int64), pos, neg
+    bit = {a: 1 << i for i, a in enumerate(dfa.atoms)}
+    rows = [
+        (i, e.src, e.dst, sum(bit[a] for a, p in cube if p), sum(bit[a] for a, p in cube if not p))
+        for i, e in enumerate(dfa.edges)
+        for cube in e.guard
+    ]
+    return tuple(np.asarray(c, dtype=np.int64) for c in zip(*rows, strict=True))
+
+
+def equivalent_by_tables(d1: DFA, d2: DFA) -> bool:
+    """`equivalent(d1, d2)` over all of 2^atoms (the same atoms, in the same order), by a breadth-first
+    product walk on explicit `letter_table`s with numpy; for DFAs too large for the symbolic walk."""
+    if d1.atoms != d2.atoms:
+        raise ValueError(f"different alphabets: {d1.atoms} and {d2.atoms}")
+    t1, t2 = letter_table(d1), letter_table(d2)
+    acc1 = np.isin(np.arange(d1.num_states), sorted(d1.accepting))
+    acc2 = np.isin(np.arange(d2.num_states), sorted(d2.accepting))
+    if d1.num_states * d2.num_states > EXPLICIT_MAX_CELLS:
+        raise ValueError("the product has too many state pairs for the explicit walk")
+    seen = np.zeros(d1.num_states * d2.num_states, dtype=bool)
+    frontier = np.unique(t1[d1.initial] * d2.num_states + t2[d2.initial])  # after one letter: non-empty
+    seen[frontier] = True
+    while frontier.size:
+        left, right = frontier // d2.num_states, frontier % d2.num_states
+        if (acc1[left] != acc2[right]).any():
+            return False
+        pairs = np.unique((t1[left] * d2.num_states + t2[right]).ravel())
+        frontier = pairs[~seen[pairs]]
+        seen[frontier] = True
     return True

@@ -2,7 +2,8 @@
 
 Trace paths equal a brute-force enumeration of simple paths (self-loops ignored, stop at the first accepting
 node); emptiness and universality equal a search over all traces up to the number of states; equivalence
-agrees with comparing acceptance of all traces up to the product size.
+agrees with comparing acceptance of all traces up to the product size; the explicit numpy tables and their
+equivalence walk agree with the symbolic answers.
 """
 
 from __future__ import annotations
@@ -14,7 +15,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agcl_dsl.ltlf import formula as F
-from agcl_dsl.ltlf.analysis import equivalent, is_empty, is_universal, transition_table
+from agcl_dsl.ltlf.analysis import (
+    equivalent,
+    equivalent_by_tables,
+    is_empty,
+    is_universal,
+    letter_table,
+    transition_table,
+)
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.families import random_formula
@@ -101,3 +109,19 @@ def test_equivalence_matches_brute_force(one: tuple[F.Formula, DFA], two: tuple[
     elif differs:
         assert not equivalent(d1, d2)
     assert equivalent(d1, d1)
+
+
+@SETTINGS
+@given(small_dfas(), small_dfas(), st.booleans())
+def test_explicit_tables_agree_with_the_symbolic_answers(
+    one: tuple[F.Formula, DFA], two: tuple[F.Formula, DFA], as_tuples: bool
+) -> None:
+    atoms = ("a", "b", "c")
+    d1, d2 = to_dfa(one[0], atoms), to_dfa(two[0], atoms)
+    if as_tuples:  # the tuple form, as parsed from JSON or from MONA
+        d2 = DFA(d2.atoms, d2.num_states, d2.initial, d2.accepting, tuple(d2.edges))
+    letters = [frozenset(a for i, a in enumerate(atoms) if x >> i & 1) for x in range(8)]
+    table = letter_table(d1)
+    assert [list(row) for row in table] == [list(row) for row in transition_table(d1, letters)]
+    assert equivalent_by_tables(d1, d2) == equivalent(d1, d2)
+    assert equivalent_by_tables(d1, d1)

@@ -6,8 +6,16 @@ import pytest
 
 from agcl_dsl.ltlf import families
 from agcl_dsl.ltlf import formula as F
-from agcl_dsl.ltlf.analysis import equivalent, is_empty, is_universal, restrict, transition_table
+from agcl_dsl.ltlf.analysis import (
+    equivalent,
+    is_empty,
+    is_universal,
+    letter_table,
+    restrict,
+    transition_table,
+)
 from agcl_dsl.ltlf.construct import to_dfa
+from agcl_dsl.ltlf.dfa import DFA, Edge
 from agcl_dsl.ltlf.letters import possible_letters
 
 a, b = F.Atom("a"), F.Atom("b")
@@ -59,3 +67,16 @@ def test_equivalence() -> None:
         possible_letters(("a", "b"), 1),
     )
     assert not equivalent(to_dfa(F.Eventually(F.And(a, b))), to_dfa(F.And(F.Const(False), F.Or(a, b))))
+
+
+def test_letter_table_refuses_overlapping_or_missing_guards() -> None:
+    a_true, a_false = ((("a", True),),), ((("a", False),),)
+    fine = DFA(("a",), 2, 0, frozenset({1}), (Edge(0, 1, a_true), Edge(0, 0, a_false), Edge(1, 1, ((),))))
+    assert letter_table(fine).tolist() == [[0, 1], [1, 1]]
+    overlapping = DFA(
+        ("a",), 2, 0, frozenset({1}), (Edge(0, 1, ((),)), Edge(0, 0, a_false), Edge(1, 1, ((),)))
+    )
+    missing = DFA(("a",), 2, 0, frozenset({1}), (Edge(0, 1, a_true), Edge(1, 1, ((),))))
+    for bad in (overlapping, missing):
+        with pytest.raises(ValueError, match="overlap or do not cover"):
+            letter_table(bad)

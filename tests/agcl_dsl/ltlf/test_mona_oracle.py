@@ -9,7 +9,7 @@ import pytest
 
 from agcl_dsl.ltlf import families
 from agcl_dsl.ltlf import formula as F
-from agcl_dsl.ltlf.analysis import equivalent
+from agcl_dsl.ltlf.analysis import equivalent, equivalent_by_tables
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.mona import ltlf2dfa_syntax, mona_dfa
 
@@ -34,6 +34,23 @@ def test_families_match_oracle(name: str, formula: F.Formula, states: int) -> No
     ours, oracle = to_dfa(formula), mona_dfa(formula)
     assert ours.num_states == oracle.num_states == states
     assert equivalent(ours, oracle)
+
+
+LARGE_CASES = [
+    ("F p1..F p10", families.eventualities(10), 1024),
+    ("sequence 12", families.sequence(12), 13),
+    ("nested until 32", families.nested_until(32), 34),
+    ("G(a -> X^8 b)", families.response(8), 257),
+]
+
+
+@pytest.mark.parametrize(("name", "formula", "states"), LARGE_CASES, ids=[c[0] for c in LARGE_CASES])
+def test_larger_family_members_match_oracle_on_explicit_tables(
+    name: str, formula: F.Formula, states: int
+) -> None:
+    ours, oracle = to_dfa(formula), mona_dfa(formula)
+    assert ours.num_states == oracle.num_states == states
+    assert equivalent_by_tables(ours, oracle)
 
 
 @pytest.mark.parametrize("seed", range(16))
