@@ -72,6 +72,10 @@ class EdgeTable(Sequence[Edge]):
     cubes: np.ndarray
     _made: list[tuple[Edge, ...]] = field(default_factory=list, repr=False)
 
+    def __post_init__(self) -> None:
+        for column in (self.src, self.dst, self.cube_start, self.cubes):
+            column.flags.writeable = False  # frozen like the rest of the DFA
+
     def __len__(self) -> int:
         return len(self.src)
 

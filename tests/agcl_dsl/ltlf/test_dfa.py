@@ -36,6 +36,8 @@ def test_reads_like_the_tuple_of_edges() -> None:
     assert hash(table) == hash(EXPECTED)
     with pytest.raises(IndexError):
         table[3]
+    with pytest.raises(ValueError, match="read-only"):
+        table.cubes[0, 0] = 0
 
 
 def test_dfa_with_a_table_equals_the_dfa_with_tuples() -> None:
