@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import operator
+import pickle
 
 import numpy as np
 import pytest
@@ -46,6 +47,7 @@ def test_dfa_with_a_table_equals_the_dfa_with_tuples() -> None:
     plain = DFA(dfa.atoms, dfa.num_states, dfa.initial, dfa.accepting, tuple(dfa.edges))
     assert dfa == plain and hash(dfa) == hash(plain)
     assert DFA.from_json(dfa.to_json()) == dfa
+    assert pickle.loads(pickle.dumps(dfa)) == dfa  # as sent to worker processes
     assert dfa != DFA(dfa.atoms, dfa.num_states, dfa.initial, dfa.accepting, tuple(dfa.edges)[1:])
 
 
