@@ -1,11 +1,12 @@
 """Edge guards from a class decision diagram: one simplified DNF guard per destination.
 
-The paths of a reduced ordered diagram give disjoint cubes; for a destination reached by several paths
-the cubes are expanded (a literal is dropped while the larger cube still leads only to that destination)
-and made irredundant (a cube covered by the others is removed), so `tree | rock` is printed rather than
-`tree | !tree & rock`. Every step is a fixed-order function of the diagram, so guards are deterministic.
-Above `SIMPLIFY_MAX_CUBES` path cubes for one destination (a large propositional part in the formula) the
-disjoint path cubes are kept as they are: still exact, not simplified.
+Every path of every state's diagram is enumerated at once with numpy (`diagram_paths`, after `path_counts`
+fixes each path's place). The paths of a reduced ordered diagram give disjoint cubes; for a destination
+reached by several paths the cubes are expanded (a literal is dropped while the larger cube still leads only
+to that destination) and made irredundant (a cube covered by the others is removed), so `tree | rock` is
+printed rather than `tree | !tree & rock`. Every step is a fixed-order function of the diagram, so guards
+are deterministic. Above `SIMPLIFY_MAX_CUBES` path cubes for one destination (a large propositional part in
+the formula) the disjoint path cubes are kept as they are: still exact, not simplified.
 """
 
 from __future__ import annotations
@@ -97,10 +98,8 @@ def path_counts(cd: ClassDiagram) -> np.ndarray:
     levels = var[by_level]
     for v in np.unique(var)[::-1]:
         at = by_level[np.searchsorted(levels, v, "left") : np.searchsorted(levels, v, "right")]
-        counts[at] = np.minimum(_under(counts, lo[at]), PATH_COUNT_CAP) + np.minimum(
-            _under(counts, hi[at]), PATH_COUNT_CAP
-        )
-        counts[at] = np.minimum(counts[at], PATH_COUNT_CAP)
+        # children hold at most the cap, so their sum (at most 2^62) cannot overflow before capping
+        counts[at] = np.minimum(_under(counts, lo[at]) + _under(counts, hi[at]), PATH_COUNT_CAP)
     return counts
 
 
