@@ -146,20 +146,13 @@ def letter_table(dfa: DFA) -> np.ndarray:
 
 def _cube_columns(dfa: DFA) -> tuple[np.ndarray, ...]:
     """(edge index, src, dst, positive-literal bits, negative-literal bits) per cube of every guard."""
-    if isinstance(dfa.edges, EdgeTable):
-        t = dfa.edges
-        edge = np.repeat(np.arange(len(t)), np.diff(t.cube_start))
-        weights = np.int64(1) << np.arange(len(dfa.atoms), dtype=np.int64)
-        pos = ((t.cubes == 1) * weights).sum(axis=1)
-        neg = ((t.cubes == 0) * weights).sum(axis=1)
-        return edge, t.src[edge].astype(np.int64), t.dst[edge].astype(np.int64), pos, neg
-    bit = {a: 1 << i for i, a in enumerate(dfa.atoms)}
-    rows = [
-        (i, e.src, e.dst, sum(bit[a] for a, p in cube if p), sum(bit[a] for a, p in cube if not p))
-        for i, e in enumerate(dfa.edges)
-        for cube in e.guard
-    ]
-    return tuple(np.asarray(c, dtype=np.int64) for c in zip(*rows, strict=True))
+    t = dfa.edges
+    assert isinstance(t, EdgeTable)
+    edge = np.repeat(np.arange(len(t)), np.diff(t.cube_start))
+    weights = np.int64(1) << np.arange(len(dfa.atoms), dtype=np.int64)
+    pos = ((t.cubes == 1) * weights).sum(axis=1)
+    neg = ((t.cubes == 0) * weights).sum(axis=1)
+    return edge, t.src[edge].astype(np.int64), t.dst[edge].astype(np.int64), pos, neg
 
 
 def equivalent_by_tables(d1: DFA, d2: DFA) -> bool:
@@ -167,11 +160,11 @@ def equivalent_by_tables(d1: DFA, d2: DFA) -> bool:
     product walk on explicit `letter_table`s with numpy; for DFAs too large for the symbolic walk."""
     if d1.atoms != d2.atoms:
         raise ValueError(f"different alphabets: {d1.atoms} and {d2.atoms}")
+    if d1.num_states * d2.num_states > EXPLICIT_MAX_CELLS:
+        raise ValueError("the product has too many state pairs for the explicit walk")
     t1, t2 = letter_table(d1), letter_table(d2)
     acc1 = np.isin(np.arange(d1.num_states), sorted(d1.accepting))
     acc2 = np.isin(np.arange(d2.num_states), sorted(d2.accepting))
-    if d1.num_states * d2.num_states > EXPLICIT_MAX_CELLS:
-        raise ValueError("the product has too many state pairs for the explicit walk")
     seen = np.zeros(d1.num_states * d2.num_states, dtype=bool)
     frontier = np.unique(t1[d1.initial] * d2.num_states + t2[d2.initial])  # after one letter: non-empty
     seen[frontier] = True

@@ -124,10 +124,11 @@ def _numbered(q: Quotient, atoms: tuple[str, ...], state_limit: int) -> DFA:
     paths = diagram_paths(q.diagram, list(q.roots), len(atoms), counts)
     # one edge per (owner, dst); in path order, its first path holds its least letter
     leading, several = _first_paths(paths.owner * count + paths.dst)
-    number = _numbers(q.initial, paths.owner[leading], paths.dst[leading], count)
+    owner, target = paths.owner[leading], paths.dst[leading]
+    number = _numbers(q.initial, owner, target, count)
     numbered = int((number >= 0).sum())
-    leading = leading[number[paths.owner[leading]] >= 0]
-    src, dst = number[paths.owner[leading]], number[paths.dst[leading]]
+    live = number[owner] >= 0
+    leading, src, dst = leading[live], number[owner[live]], number[target[live]]
     order = np.argsort(src * numbered + dst)
     src, dst, leading = src[order], dst[order], leading[order]
     cubes, cube_start = np.take(paths.cubes, leading, axis=0), np.arange(len(src) + 1)

@@ -8,9 +8,10 @@ There is at most one edge per (src, dst) pair. States are numbered canonically (
 rest in breadth-first order over edges sorted by destination), so one formula always gives one numbered DFA.
 A non-empty trace σ1…σn is accepted iff the run from `initial` reading σ1…σn ends in `accepting`.
 
-`DFA.edges` is any sequence of `Edge`s: a tuple, or the compiler's `EdgeTable`, which stores the edges as
-numpy columns (a DFA of 2^12 states has 3^12 edges) and creates an `Edge` object only when one is read.
-The two forms compare and hash alike.
+`DFA.edges` is given as any sequence of `Edge`s and kept as an `EdgeTable`, which stores the edges as numpy
+columns (a DFA of 2^12 states has 3^12 edges). The compiler's tables create an `Edge` object only when one is
+read; a table made from given edges reads them back as given. A table compares and hashes like the tuple of
+its edges.
 """
 
 from __future__ import annotations
@@ -79,29 +80,55 @@ class EdgeTable(Sequence[Edge]):
     def __len__(self) -> int:
         return len(self.src)
 
+    @classmethod
+    def from_edges(cls, atoms: tuple[str, ...], edges: Iterable[Edge]) -> EdgeTable:
+        """The table of `edges`, which it then reads back exactly as given."""
+        edges = tuple(edges)
+        column = {a: v for v, a in enumerate(atoms)}
+        rows: list[list[int]] = []
+        for e in edges:
+            for cube in e.guard:
+                row = [-1] * len(atoms)
+                for atom, positive in cube:
+                    if atom not in column:
+                        raise ValueError(
+                            f"the guard of edge {e.src} -> {e.dst} uses {atom!r}, not one of {atoms}"
+                        )
+                    row[column[atom]] = int(positive)
+                rows.append(row)
+        table = cls(
+            atoms,
+            np.asarray([e.src for e in edges], dtype=np.int32),
+            np.asarray([e.dst for e in edges], dtype=np.int32),
+            np.cumsum([0, *(len(e.guard) for e in edges)]),
+            np.asarray(rows, dtype=np.int8).reshape(len(rows), len(atoms)),
+        )
+        table._made.append(edges)
+        return table
+
+    def _guard_cubes(self, rows: list[list[int]]) -> list[Cube]:
+        """Cube rows as literal tuples, literals sorted by atom name."""
+        atoms = self.atoms
+        by_name = sorted(range(len(atoms)), key=atoms.__getitem__)
+        literals = [((atoms[v], False), (atoms[v], True)) for v in range(len(atoms))]
+        return [tuple(literals[v][r[v]] for v in by_name if r[v] >= 0) for r in rows]
+
     def _edge(self, i: int) -> Edge:
-        by_name = sorted(range(len(self.atoms)), key=self.atoms.__getitem__)
-        rows = self.cubes[self.cube_start[i] : self.cube_start[i + 1]].tolist()
-        guard = tuple(tuple((self.atoms[v], row[v] == 1) for v in by_name if row[v] >= 0) for row in rows)
-        return Edge(int(self.src[i]), int(self.dst[i]), guard)
+        guard = self._guard_cubes(self.cubes[self.cube_start[i] : self.cube_start[i + 1]].tolist())
+        return Edge(int(self.src[i]), int(self.dst[i]), tuple(guard))
 
     def materialised(self) -> tuple[Edge, ...]:
         """All edges as `Edge` objects (made once, then kept)."""
         if not self._made:
             with paused_cycle_collection():
-                self._made.append(self._all_edges())
+                cubes, bounds = self._guard_cubes(self.cubes.tolist()), self.cube_start.tolist()
+                self._made.append(
+                    tuple(
+                        Edge(s, d, tuple(cubes[bounds[i] : bounds[i + 1]]))
+                        for i, (s, d) in enumerate(zip(self.src.tolist(), self.dst.tolist(), strict=True))
+                    )
+                )
         return self._made[0]
-
-    def _all_edges(self) -> tuple[Edge, ...]:
-        atoms = self.atoms
-        by_name = sorted(range(len(atoms)), key=atoms.__getitem__)
-        literals = [((atoms[v], False), (atoms[v], True)) for v in range(len(atoms))]
-        rows = [tuple(literals[v][r[v]] for v in by_name if r[v] >= 0) for r in self.cubes.tolist()]
-        bounds = self.cube_start.tolist()
-        return tuple(
-            Edge(s, d, tuple(rows[bounds[i] : bounds[i + 1]]))
-            for i, (s, d) in enumerate(zip(self.src.tolist(), self.dst.tolist(), strict=True))
-        )
 
     @overload
     def __getitem__(self, i: int) -> Edge: ...
@@ -136,12 +163,14 @@ class DFA:
     num_states: int
     initial: int
     accepting: frozenset[int]
-    edges: Sequence[Edge]
+    edges: Sequence[Edge]  # given as any sequence of `Edge`s, kept as an `EdgeTable`
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.edges, EdgeTable):
+            object.__setattr__(self, "edges", EdgeTable.from_edges(self.atoms, self.edges))
 
     def out_edges(self, state: int) -> tuple[Edge, ...]:
-        if isinstance(self.edges, EdgeTable):
-            return self.edges.leaving(state)
-        return tuple(e for e in self.edges if e.src == state)
+        return self.edges.leaving(state)  # type: ignore[attr-defined]
 
     def step(self, state: int, letter: Iterable[str]) -> int:
         """The successor of `state` on `letter`; atoms outside the DFA's alphabet are ignored."""

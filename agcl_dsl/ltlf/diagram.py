@@ -11,9 +11,19 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
+
 from agcl_dsl.ltlf.normal import Dnf, dnf_and, dnf_or
 
 LEAF_LEVEL = 1 << 30
+
+
+def levels_deepest_first(var: np.ndarray) -> list[np.ndarray]:
+    """The ids of a diagram's nodes grouped by the variable they test, the deepest variable's group first
+    (in an ordered diagram a node's children test later variables, so each group only needs later ones)."""
+    by_level = np.argsort(var, kind="stable")
+    bounds = np.flatnonzero(np.diff(var[by_level])) + 1
+    return list(reversed(np.split(by_level, bounds))) if len(by_level) else []
 
 
 class Diagram:

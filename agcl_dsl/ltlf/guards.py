@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agcl_dsl.ltlf.diagram import levels_deepest_first
 from agcl_dsl.ltlf.minimise import ClassDiagram
 
 _Cube = dict[int, bool]
@@ -94,10 +95,7 @@ def path_counts(cd: ClassDiagram) -> np.ndarray:
     hi = np.asarray(cd.hi, dtype=np.int64)
     lo = np.asarray(cd.lo, dtype=np.int64)
     counts = np.zeros(len(var) + 1, dtype=np.int64)  # one spare slot: `_under` may index 0 of no nodes
-    by_level = np.argsort(var, kind="stable")
-    levels = var[by_level]
-    for v in np.unique(var)[::-1]:
-        at = by_level[np.searchsorted(levels, v, "left") : np.searchsorted(levels, v, "right")]
+    for at in levels_deepest_first(var):
         # children hold at most the cap, so their sum (at most 2^62) cannot overflow before capping
         counts[at] = np.minimum(_under(counts, lo[at]) + _under(counts, hi[at]), PATH_COUNT_CAP)
     return counts

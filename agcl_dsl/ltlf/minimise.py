@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from agcl_dsl.ltlf.diagram import Diagram
+from agcl_dsl.ltlf.diagram import Diagram, levels_deepest_first
 from agcl_dsl.ltlf.progression import Explored
 
 EXPLICIT_CELLS = 1 << 21
@@ -94,9 +94,7 @@ def _reduce_levelwise(source: Diagram, leaf_code: list[int]) -> Reduced:
     lo: list[np.ndarray] = []
     made = 0
     span = len(src_var) + 2 * num_leaves + 2  # every id and code lies in (-span, span)
-    by_level = np.argsort(src_var, kind="stable")
-    bounds = np.flatnonzero(np.diff(src_var[by_level])) + 1
-    for at in reversed(np.split(by_level, bounds) if len(by_level) else []):
+    for at in levels_deepest_first(src_var):
         h, lw = table[src_hi[at]], table[src_lo[at]]
         same = h == lw
         table[at[same] + num_leaves] = h[same]
