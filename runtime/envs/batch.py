@@ -1,8 +1,14 @@
-"""Argument checks shared by the vectorised environments: reset masks and action batches."""
+"""Argument checks shared by the vectorised environments: sub-env count, reset masks, action batches."""
 
 from __future__ import annotations
 
 import numpy as np
+
+
+def checked_num_envs(num_envs: int) -> int:
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+    return int(num_envs)
 
 
 def checked_mask(mask: np.ndarray, num_envs: int) -> np.ndarray:

@@ -26,7 +26,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from runtime.envs.batch import checked_actions, checked_mask
+from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
 from runtime.envs.continuous import (
     FACING,
     OBJECT_RADIUS,
@@ -62,11 +62,9 @@ class TurtlebotVecEnv:
         step_reward: float = -1.0,
         first_stream: int = 0,
     ):
-        if num_envs < 1:
-            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        self.num_envs = checked_num_envs(num_envs)
         self.layout = layout
         self.spec = SceneSpec.from_config(layout, config)
-        self.num_envs = int(num_envs)
         self.max_steps = int(max_steps)
         self.step_reward = float(step_reward)
         self.event_names = layout.event_names

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from runtime.envs.batch import checked_actions, checked_mask
+from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
 from runtime.envs.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.world import (
     BEAM_DX,
@@ -55,11 +55,9 @@ class CraftingVecEnv:
         max_steps: int = 150,
         step_reward: float = -1.0,
     ):
-        if num_envs < 1:
-            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        self.num_envs = checked_num_envs(num_envs)
         self.layout = layout
         self.spec = WorldSpec.from_config(layout, config)
-        self.num_envs = int(num_envs)
         self.max_steps = int(max_steps)
         self.step_reward = float(step_reward)
         self.event_names = layout.event_names
