@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 EXAMPLE ?= examples/pogo_stick.agcl
 DEMO    ?= runs/demo
 
-.PHONY: setup demo test test-all lint wheel-check bench bench-gridworld clean
+.PHONY: setup demo test test-all lint schema wheel-check bench bench-gridworld clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -30,6 +30,10 @@ test-all: setup
 lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+
+# plan.json's JSON Schema, generated from the typed models (tests/agcl_dsl/plan/test_schema.py checks it is current)
+schema: setup
+	$(BIN)/python -m agcl_dsl.plan.schema > agcl_dsl/plan/plan.schema.json
 
 # the package as a user gets it: a wheel in a fresh venv, compiling and running outside the source tree
 wheel-check:

@@ -41,10 +41,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from agcl_dsl.plan import dump_plan, load_plan  # noqa: E402
 from runtime.dqn import DQNConfig  # noqa: E402
 from runtime.executor import RunSettings, execute  # noqa: E402
 from runtime.results import build_results, write_all  # noqa: E402
-from solver.plan import dump_plan, load_plan  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS: dict[str, dict[str, object]] = {

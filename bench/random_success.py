@@ -24,9 +24,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from agcl_dsl.plan import load_plan  # noqa: E402
 from runtime.executor import task_specs  # noqa: E402
 from runtime.train import make_product_env  # noqa: E402
-from solver.plan import load_plan  # noqa: E402
 
 NUM_ENVS = 16
 

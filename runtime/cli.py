@@ -113,10 +113,10 @@ def _how_to_continue(args: argparse.Namespace) -> str:
 
 def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
     """Loads and checks everything; raises UsageError before anything is written."""
+    from agcl_dsl.plan import PlanError, load_plan
     from runtime.dqn import DQNConfig
     from runtime.executor import RunSettings, stages, task_specs
     from runtime.train import make_product_env
-    from solver.plan import PlanError, load_plan
 
     if args.out is None and args.resume is None:
         raise UsageError("give --out DIR (or --resume DIR)", path="--out")

@@ -46,10 +46,10 @@ import torch
 
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.files import write_atomic
+from agcl_dsl.plan import Plan
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
-from solver.plan import Plan
 
 CHECKPOINT_DIR = "checkpoints"
 

@@ -19,8 +19,8 @@ import numpy as np
 
 from agcl_dsl.ltlf.analysis import transition_table
 from agcl_dsl.ltlf.dfa import DFA
+from agcl_dsl.plan import PlanProposition
 from runtime.envs.errors import EnvironmentConfigError
-from solver.plan import PlanProposition
 
 
 class ProductError(EnvironmentConfigError):

@@ -22,9 +22,9 @@ import jsonschema
 from rich.table import Table
 
 from agcl_dsl.files import write_atomic
+from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.dqn import DQNConfig
 from runtime.train import TaskOutcome
-from solver.plan import Plan, PlanThreshold
 
 RESULTS_VERSION = "agcl-results/1"
 

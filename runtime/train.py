@@ -28,6 +28,7 @@ import numpy as np
 from torch import nn
 
 from agcl_dsl.ltlf.dfa import DFA
+from agcl_dsl.plan import PlanClass, PlanProposition, PlanThreshold
 from runtime.dqn import (
     DQNConfig,
     ReplayBuffer,
@@ -44,7 +45,6 @@ from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
 from runtime.transfer import distill, needs_distillation
-from solver.plan import PlanClass, PlanProposition, PlanThreshold
 
 DEFAULT_GOAL_REWARD = 1000.0
 ProgressFn = Callable[[str, int, float], None]  # (vertex id, interactions so far, rolling success)

@@ -54,8 +54,8 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from agcl_dsl.frontend import load_model
+    from agcl_dsl.plan import dump_plan, plan_text
     from solver.compile import compile_model
-    from solver.plan import dump_plan, plan_text
     from solver.render import graphviz_program, plan_dot, plan_svg
 
     if args.emit == "svg" and args.output is None:

@@ -22,10 +22,7 @@ from pathlib import Path
 from agcl_dsl.diagnostics import AgclError, Diagnostic
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.model import Model
-from solver import search
-from solver.instance import Config, Instance, Pattern
-from solver.linear import DEFAULT_BACKEND
-from solver.plan import (
+from agcl_dsl.plan import (
     PLAN_VERSION,
     Plan,
     PlanClass,
@@ -38,6 +35,9 @@ from solver.plan import (
     SolverInfo,
     Vertex,
 )
+from solver import search
+from solver.instance import Config, Instance, Pattern
+from solver.linear import DEFAULT_BACKEND
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
 

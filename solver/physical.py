@@ -26,8 +26,8 @@ _PROBE_LIMIT = 1_000  # the largest side tried when asking for the smallest worl
 
 
 def _layout(model: Model):
+    from agcl_dsl.plan import PlanClass
     from runtime.envs.layout import CraftingLayout
-    from solver.plan import PlanClass
 
     classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
     return CraftingLayout.from_classes(classes, model.environment.settings_dict())

@@ -9,7 +9,7 @@ import subprocess
 
 from agcl_dsl.clitools import MissingDependency
 from agcl_dsl.ltlf.render import dot_quote, dot_states
-from solver.plan import Plan
+from agcl_dsl.plan import Plan
 
 
 def plan_dot(plan: Plan) -> str:

@@ -20,13 +20,16 @@ import gc
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, overload
+from typing import Annotated, Any, overload
 
 import numpy as np
+
+from agcl_dsl.typedjson import Range
 
 Literal = tuple[str, bool]
 Cube = tuple[Literal, ...]
 Guard = tuple[Cube, ...]
+State = Annotated[int, Range(minimum=0)]  # a state number (its JSON form's bound, see agcl_dsl.typedjson)
 
 TRUE_GUARD: Guard = ((),)
 FALSE_GUARD: Guard = ()
@@ -55,8 +58,8 @@ def guard_holds(guard: Guard, letter: frozenset[str] | set[str]) -> bool:
 
 @dataclass(frozen=True, slots=True)
 class Edge:
-    src: int
-    dst: int
+    src: State
+    dst: State
     guard: Guard
 
 
@@ -160,9 +163,9 @@ class EdgeTable(Sequence[Edge]):
 @dataclass(frozen=True, slots=True)
 class DFA:
     atoms: tuple[str, ...]
-    num_states: int
-    initial: int
-    accepting: frozenset[int]
+    num_states: Annotated[int, Range(1, 1_000_000)]
+    initial: State
+    accepting: frozenset[State]
     edges: Sequence[Edge]  # given as any sequence of `Edge`s, kept as an `EdgeTable`
 
     def __post_init__(self) -> None:

@@ -20,9 +20,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from agcl_dsl.plan import Plan
     from runtime.dqn import DQNConfig
     from runtime.executor import RunSettings
-    from solver.plan import Plan
 
 Progress = Callable[[str, int, float], None]  # (task id, interactions so far, rolling success)
 

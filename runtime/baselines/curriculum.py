@@ -12,10 +12,10 @@ import dataclasses
 import time
 from pathlib import Path
 
+from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.dqn import DQNConfig
 from runtime.executor import RunOutcome, RunSettings, execute
-from solver.plan import Plan
 
 
 def result_of(name: str, outcome: RunOutcome, settings: RunSettings, wall_time_s: float) -> MethodResult:

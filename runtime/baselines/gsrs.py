@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.curriculum import result_of
 from runtime.baselines.target import finished, target_job
@@ -26,7 +27,6 @@ from runtime.dqn import DQNConfig
 from runtime.executor import RunSettings
 from runtime.shaping import DistanceShaping
 from runtime.train import train_task
-from solver.plan import Plan
 
 
 def run(

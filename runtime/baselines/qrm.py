@@ -46,6 +46,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_job
 from runtime.dqn import (
@@ -61,7 +62,6 @@ from runtime.dqn import (
 from runtime.executor import RunSettings
 from runtime.product import ProductVecEnv
 from runtime.train import CurvePoint, make_product_env, rolling_mean, threshold_holds
-from solver.plan import Plan
 
 
 class QRMLearner(TDLearner):

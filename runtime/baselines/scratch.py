@@ -11,11 +11,11 @@ import dataclasses
 import time
 from pathlib import Path
 
+from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.curriculum import result_of
 from runtime.dqn import DQNConfig
 from runtime.executor import RunOutcome, RunSettings, execute
-from solver.plan import Plan
 
 
 def run_scratch(

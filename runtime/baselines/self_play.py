@@ -70,6 +70,7 @@ from typing import Any
 
 import numpy as np
 
+from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_spec
 from runtime.dqn import (
@@ -86,7 +87,6 @@ from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
 from runtime.product import ProductVecEnv
 from runtime.train import TaskSpec, make_product_env, rolling_mean, threshold_holds
-from solver.plan import Plan, PlanThreshold
 
 METHOD = "self-play"
 SELF_PLAY_SHARE = Fraction(1, 10)  # of all episodes (a game counts as one)

@@ -12,11 +12,11 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from agcl_dsl.plan import Plan
 from runtime.dqn import DQNConfig
 from runtime.executor import RunOutcome, RunSettings, save_checkpoint, stages, task_seed, task_specs
 from runtime.shaping import DistanceShaping
 from runtime.train import TaskJob, TaskOutcome, TaskSpec
-from solver.plan import Plan
 
 
 def target_spec(plan: Plan) -> TaskSpec:

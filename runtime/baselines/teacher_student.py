@@ -38,12 +38,12 @@ from pathlib import Path
 
 import numpy as np
 
+from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
 from runtime.dqn import DQNConfig, ReplayBuffer, TDLearner, configure_torch, epsilon, epsilon_greedy, mlp
 from runtime.executor import RunSettings, stages, task_seed, task_specs
 from runtime.product import ProductStep, ProductVecEnv
 from runtime.train import make_product_env, threshold_holds
-from solver.plan import Plan, PlanThreshold
 
 NAME = "teacher-student"
 

@@ -115,8 +115,8 @@ def build_jobs(
 
 def _compile(task: BenchTask, model: Model, noise_seed: int | None) -> CompiledPlan:
     from agcl_dsl.diagnostics import AgclError
+    from agcl_dsl.plan import plan_text
     from solver.compile import compile_model
-    from solver.plan import plan_text
 
     try:
         plan = compile_model(model, seed=0).plan

@@ -184,11 +184,11 @@ class _Forward:
 
 def run_job(job: tuple[Job, Path], sink: Any) -> dict[str, Any]:
     """One job, in a worker: the method on its plan, then DIR/runs/.../result.json."""
+    from agcl_dsl.plan import load_plan
     from runtime.baselines import run_method
     from runtime.dqn import DQNConfig
     from runtime.executor import RunSettings
     from runtime.results import atomic_write_text
-    from solver.plan import load_plan
 
     spec, out_dir = job
     plan = load_plan(out_dir / spec.plan.path)
@@ -205,8 +205,8 @@ def run_job(job: tuple[Job, Path], sink: Any) -> dict[str, Any]:
 
 def settings_document(prep: Prepared) -> dict[str, Any]:
     """The experiment's settings for results.json: per task the env and the DQN every method shared."""
+    from agcl_dsl.plan import load_plan
     from runtime.dqn import DQNConfig
-    from solver.plan import load_plan
 
     exp = prep.experiment
     tasks, seen = [], set()

@@ -22,12 +22,12 @@ from typing import Any
 import gymnasium as gym
 
 from agcl_dsl.environments import ENVIRONMENTS, unknown_settings
+from agcl_dsl.plan import PlanClass
 from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment
 from runtime.envs.panda import PandaLayout, PandaPickPlaceEnv, PandaPickPlaceVecEnv
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
-from solver.plan import PlanClass
 
 CRAFTING_ID = "agcl/Crafting-v0"
 TURTLEBOT_ID = "agcl/Turtlebot-v0"

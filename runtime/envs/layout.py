@@ -24,8 +24,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from agcl_dsl.plan import PlanClass
 from runtime.envs.errors import EnvironmentConfigError
-from solver.plan import PlanClass
 
 SIZE_CLASS = "world_size"
 MAX_WORLD_SIDE = 1_024  # cells; a 1e5-wide world would need ~150 GiB across the sub-envs

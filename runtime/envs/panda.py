@@ -45,6 +45,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from agcl_dsl.plan import PlanClass
 from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
 from runtime.envs.bullet import Client
 from runtime.envs.errors import EnvironmentConfigError
@@ -53,7 +54,6 @@ from runtime.envs.layout import SIZE_CLASS, whole_count
 from runtime.envs.snapshot import restore_arrays, take_snapshot
 from runtime.envs.vector import EnvStep
 from runtime.envs.world import episode_rng
-from solver.plan import PlanClass
 
 OBJECT_CLASS = "objects"
 SIZE_PARAMS = ("length", "width", "height")

@@ -36,6 +36,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from agcl_dsl.plan import PlanClass
 from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
 from runtime.envs.continuous import FACING, ROBOT_RADIUS, STEP, TURN, Scene, SceneSpec, sample_scene
 from runtime.envs.gym_form import OneEnv
@@ -43,7 +44,6 @@ from runtime.envs.layout import NUM_BEAMS, CraftingLayout
 from runtime.envs.snapshot import InventoryGoal, restore_arrays, take_snapshot
 from runtime.envs.vector import EnvStep
 from runtime.envs.world import Rules, episode_rng
-from solver.plan import PlanClass
 
 FORWARD, BACKWARD, LEFT, RIGHT, BREAK, CRAFT = range(6)
 NUM_ACTIONS = 6

@@ -17,12 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from agcl_dsl.plan import PlanClass
 from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
 from runtime.envs.panda import TARGET_CONFIG as PANDA_TARGET
 from runtime.envs.panda import PandaLayout, PandaPickPlaceEnv, PandaPickPlaceVecEnv
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
-from solver.plan import PlanClass
 
 CLASSES = (
     PlanClass("world_size", False, ("width", "height")),

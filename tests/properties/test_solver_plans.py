@@ -1,6 +1,6 @@
-"""Plans compiled from random small models: they validate against the schema, pass the integrity checks (β
-sums
-to 1 per vertex with in-edges, stages topological), load back equal, and compile to the same bytes twice."""
+"""Plans compiled from random small models: they validate against the generated schema, pass the integrity
+checks (β sums to 1 per vertex with in-edges, stages topological), load back equal, and compile to the same
+bytes twice."""
 
 from __future__ import annotations
 
@@ -11,8 +11,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from agcl_dsl.frontend import load_model
+from agcl_dsl.plan import check_integrity, plan_from_json, plan_text, plan_to_json
+from agcl_dsl.plan.schema import validate_schema
 from solver.compile import compile_model
-from solver.plan import check_integrity, plan_from_json, plan_text, plan_to_json, validate_schema
 
 BASE = load_model(Path(__file__).resolve().parents[2] / "examples" / "tree_and_rock.agcl")
 
@@ -58,7 +59,7 @@ def test_random_plans_are_valid_and_deterministic(model, seed):
         return
     data = plan_to_json(compiled.plan)
     validate_schema(data)
-    check_integrity(data)
+    check_integrity(compiled.plan)
     assert plan_from_json(data) == compiled.plan
     for v in compiled.plan.curriculum.vertices:
         ins = compiled.plan.curriculum.in_edges(v.id)

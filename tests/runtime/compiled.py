@@ -7,7 +7,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from solver.plan import Plan
+from agcl_dsl.plan import Plan
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -20,7 +20,7 @@ def compiled_plan(name: str) -> Plan:
 
 
 def write_plan(name: str, path: Path) -> Path:
-    from solver.plan import dump_plan
+    from agcl_dsl.plan import dump_plan
 
     dump_plan(compiled_plan(name), path)
     return path

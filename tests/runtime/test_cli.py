@@ -144,11 +144,11 @@ def test_bad_plans_exit_2_and_write_nothing(corrupt, plan_file, tmp_path, capsys
 
 
 def test_every_user_error_is_a_user_error_root_subclass():
+    from agcl_dsl.plan import PlanError
     from runtime.bench.runner import BenchError
     from runtime.dqn import TrainingOptionError
     from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment
     from runtime.executor import CurriculumError
-    from solver.plan import PlanError
 
     for cls in (
         AgclError,

@@ -13,6 +13,7 @@ import pytest
 import torch
 
 import runtime.executor
+from agcl_dsl.plan import PlanEdge, PlanThreshold
 from runtime.dqn import DQNConfig, network_from_state
 from runtime.executor import (
     CurriculumError,
@@ -28,7 +29,6 @@ from runtime.executor import (
 )
 from runtime.results import build_results
 from runtime.train import TaskJob, train_task
-from solver.plan import PlanEdge, PlanThreshold
 from tests.runtime.compiled import compiled_plan
 
 TINY = DQNConfig(learning_starts=200, batch_size=32, hidden=(16, 16), num_envs=8)

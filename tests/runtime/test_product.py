@@ -15,11 +15,11 @@ from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.formula import Always, And, Atom, Eventually, Formula, Implies, Next, Not, Until
+from agcl_dsl.plan import PlanClass, PlanProposition
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
 from runtime.envs.planner import pogo_stick_actions
 from runtime.envs.world import LEFT
 from runtime.product import ProductError, ProductVecEnv
-from solver.plan import PlanClass, PlanProposition
 
 CLASSES = (
     PlanClass("world_size", False, ("width", "height")),

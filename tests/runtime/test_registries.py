@@ -5,7 +5,6 @@ accepts, and every key the runtime reads the check accepts. Both sides are deriv
 from __future__ import annotations
 
 import dataclasses
-import json
 import subprocess
 import sys
 from collections.abc import Iterator, Mapping
@@ -17,10 +16,10 @@ from agcl_dsl.checks.settings import TRAINING_FIELDS, training_block
 from agcl_dsl.environments import ENVIRONMENTS
 from agcl_dsl.frontend import check_source
 from agcl_dsl.learners import KNOWN_ALGORITHMS, LEARNERS, Option
+from agcl_dsl.plan.schema import plan_schema
 from runtime.dqn import DQNConfig
 from runtime.envs import CRAFTING_ID, PANDA_ID, make_vec_env
 from runtime.envs.panda import TARGET_CLASSES as PANDA_CLASSES
-from solver.plan import SCHEMA_FILE
 from tests.agcl_dsl.test_golden_diagnostics import BASE
 from tests.runtime.envs.worlds import POGO_CLASSES, TARGET
 
@@ -56,8 +55,8 @@ def _with_training(settings: str) -> str:
 
 def test_every_learner_has_a_runtime_and_the_plan_schema_allows_exactly_them():
     assert set(RUNTIMES) == set(LEARNERS) == set(KNOWN_ALGORITHMS)
-    schema = json.loads(SCHEMA_FILE.read_text(encoding="utf-8"))
-    assert schema["properties"]["training"]["properties"]["algorithm"]["enum"] == list(KNOWN_ALGORITHMS)
+    training = plan_schema()["$defs"]["PlanTraining"]
+    assert training["properties"]["algorithm"]["enum"] == list(KNOWN_ALGORITHMS)
 
 
 @pytest.mark.parametrize("algorithm", sorted(LEARNERS))

@@ -8,12 +8,12 @@ import dataclasses
 import numpy as np
 import torch
 
+from agcl_dsl.plan import PlanThreshold
 from runtime.dqn import DQNConfig, mlp, network_from_state, network_state
 from runtime.executor import task_specs
 from runtime.stopping import PlateauRule, plateaued
 from runtime.train import TaskJob, make_product_env, train_task
 from runtime.transfer import combine
-from solver.plan import PlanThreshold
 from tests.runtime.compiled import compiled_plan
 
 TINY = DQNConfig(learning_starts=200, batch_size=32, hidden=(16, 16), num_envs=8, target_update=50)

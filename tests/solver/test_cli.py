@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from agcl_dsl.plan import load_plan
 from solver.cli import main
-from solver.plan import load_plan
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "pogo_stick.agcl"
 

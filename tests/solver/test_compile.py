@@ -239,6 +239,7 @@ def test_exact_continuous_optimum_is_at_most_the_sampled_one(kind):
     for v in exact.plan.curriculum.vertices:
         w = v.initial_dict()["world_size.width"]
         assert 2.0 <= w <= 4.0
-    from solver.plan import plan_to_json, validate_schema
+    from agcl_dsl.plan import plan_to_json
+    from agcl_dsl.plan.schema import validate_schema
 
     validate_schema(plan_to_json(exact.plan))

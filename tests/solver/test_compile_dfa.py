@@ -7,8 +7,8 @@ import pytest
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
+from agcl_dsl.plan import plan_to_json
 from solver.compile import compile_path
-from solver.plan import plan_to_json
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from agcl_dsl.plan import PlanThreshold
 from runtime.baselines import METHODS, MethodResult, method_function
 from runtime.baselines.teacher_student import (
     Student,
@@ -22,7 +23,6 @@ from runtime.baselines.teacher_student import (
 )
 from runtime.dqn import DQNConfig
 from runtime.executor import RunSettings
-from solver.plan import PlanThreshold
 from tests.runtime.compiled import compiled_plan
 
 GREEDY = TeacherSettings(epsilon=0.0)

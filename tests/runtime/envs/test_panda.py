@@ -13,6 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
+from agcl_dsl.plan import PlanClass, PlanProposition
 from runtime.envs import PANDA_ID, EnvironmentConfigError, make_vec_env
 from runtime.envs.panda import (
     BOX_X,
@@ -30,7 +31,6 @@ from runtime.envs.panda import (
     PandaScene,
 )
 from runtime.product import ProductVecEnv
-from solver.plan import PlanClass, PlanProposition
 
 from .controllers import panda_action
 

@@ -15,6 +15,7 @@ from gymnasium.utils.env_checker import check_env
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
+from agcl_dsl.plan import PlanClass, PlanProposition
 from runtime.envs import SURROGATE_ID, TURTLEBOT_ID, make_vec_env
 from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.continuous import OBJECT_RADIUS, ROBOT_RADIUS, SEPARATION, WALL_MARGIN, Scene, SceneSpec
@@ -24,7 +25,6 @@ from runtime.envs.robot import BREAK, CRAFT, FORWARD, LEFT, RIGHT, TARGET_CONFIG
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
 from runtime.envs.world import episode_rng
 from runtime.product import ProductVecEnv
-from solver.plan import PlanClass, PlanProposition
 
 from .controllers import TurtlebotController
 from .worlds import LAYOUT, POGO_CLASSES

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from agcl_dsl.plan import PlanClass
 from runtime.envs.layout import CraftingLayout
 from runtime.envs.world import World, wall_code
-from solver.plan import PlanClass
 
 POGO_CLASSES = (
     PlanClass("world_size", False, ("width", "height")),

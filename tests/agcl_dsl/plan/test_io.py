@@ -1,4 +1,5 @@
-"""plan.json: canonical bytes, atomic writes, schema and integrity checks that name the failing JSON path."""
+"""plan.json: canonical bytes, atomic writes, strict typed reading and integrity checks that name the failing
+JSON path; what the loader refuses for its shape the generated schema refuses too."""
 
 from __future__ import annotations
 
@@ -8,10 +9,11 @@ from pathlib import Path
 
 import pytest
 
+from agcl_dsl.plan import PLAN_VERSION, PlanError, dump_plan, load_plan, plan_text, plan_to_json
+from agcl_dsl.plan.schema import validate_schema
 from solver.compile import compile_path
-from solver.plan import PlanError, dump_plan, load_plan, plan_text, plan_to_json, validate_schema
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 
 @pytest.fixture(scope="module")
@@ -57,14 +59,48 @@ def _write(tmp_path, data) -> Path:
         (lambda d: d["dfa"].__setitem__("num_states", 0), "$.dfa.num_states"),
         (lambda d: d["solver"].__setitem__("candidates", "many"), "$.solver.candidates"),
         (lambda d: d.__setitem__("extra", 1), "$"),
+        (lambda d: d.__setitem__("observe_dfa_state", "false"), "$.observe_dfa_state"),
+        (lambda d: d["training"].__setitem__("seeds", 2.7), "$.training.seeds"),
+        (lambda d: d["training"].__setitem__("seeds", 2.0), "$.training.seeds"),
+        (lambda d: d["training"].__setitem__("seeds", True), "$.training.seeds"),
+        (lambda d: d["training"].__setitem__("algorithm", "ppo"), "$.training.algorithm"),
+        (lambda d: d["curriculum"].__setitem__("kind", "tree"), "$.curriculum.kind"),
+        (
+            lambda d: d["curriculum"]["vertices"][0]["initial"].__setitem__("bad key", 1.0),
+            "$.curriculum.vertices[0].initial.bad key",
+        ),
+        (lambda d: d["curriculum"]["vertices"][0].__setitem__("path", []), "$.curriculum.vertices[0].path"),
+        (lambda d: d["dfa"]["edges"][0]["guard"].append([["x", 1]]), "$.dfa.edges[0].guard[1][0][1]"),
+        (lambda d: d["dfa"].__setitem__("accepting", [-1]), "$.dfa.accepting[0]"),
+        (lambda d: d["environment"]["settings"].__setitem__("size", [3]), "$.environment.settings.size"),
+        (lambda d: d["solver"].__setitem__("time_s", -1.0), "$.solver.time_s"),
     ],
 )
-def test_schema_errors_name_the_path(plan, tmp_path, corrupt, where):
+def test_shape_errors_name_the_path_and_the_schema_agrees(plan, tmp_path, corrupt, where):
     data = copy.deepcopy(plan_to_json(plan))
     corrupt(data)
     with pytest.raises(PlanError) as err:
         load_plan(_write(tmp_path, data))
+    assert err.value.code == "E203"
     assert err.value.path == where
+    with pytest.raises(PlanError):
+        validate_schema(data)
+
+
+def test_an_integer_beyond_floats_is_refused(plan, tmp_path):
+    """JSON Schema's numbers are unbounded, so only the loader can refuse this one."""
+    data = copy.deepcopy(plan_to_json(plan))
+    data["curriculum"]["vertices"][0]["sim_g"] = 10**400
+    with pytest.raises(PlanError, match="not a finite number") as err:
+        load_plan(_write(tmp_path, data))
+    assert err.value.path == "$.curriculum.vertices[0].sim_g"
+
+
+def test_another_version_is_refused_as_such(plan, tmp_path):
+    data = plan_to_json(plan) | {"version": "agcl-plan/0"}
+    with pytest.raises(PlanError, match=PLAN_VERSION) as err:
+        load_plan(_write(tmp_path, data))
+    assert (err.value.code, err.value.path) == ("E204", "$.version")
 
 
 @pytest.mark.parametrize(
@@ -94,6 +130,14 @@ def test_integrity_errors(plan, tmp_path, corrupt, where, words):
     assert err.value.path.startswith(where)
 
 
+def test_one_target_vertex_named_target(plan, tmp_path):
+    data = copy.deepcopy(plan_to_json(plan))
+    data["curriculum"]["vertices"][0]["is_target"] = True
+    with pytest.raises(PlanError, match="is_target") as err:
+        load_plan(_write(tmp_path, data))
+    assert err.value.path == "$.curriculum.vertices[0].is_target"
+
+
 def test_cycle_is_rejected(plan, tmp_path):
     data = copy.deepcopy(plan_to_json(plan))
     cur = data["curriculum"]
@@ -108,6 +152,14 @@ def test_not_json_and_unreadable(tmp_path):
     bad.write_text("{ nope", encoding="utf-8")
     with pytest.raises(PlanError, match="not JSON"):
         load_plan(bad)
+    bad.write_text("[" + "1" * 5000 + "]", encoding="utf-8")  # more digits than Python converts
+    with pytest.raises(PlanError) as err:
+        load_plan(bad)
+    assert err.value.code == "E202"
+    bad.write_text("[]", encoding="utf-8")
+    with pytest.raises(PlanError, match="expected object") as err:
+        load_plan(bad)
+    assert err.value.path == "$"
     with pytest.raises(PlanError, match="cannot read"):
         load_plan(tmp_path / "missing.json")
 
