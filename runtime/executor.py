@@ -1,15 +1,16 @@
 """Running a plan's curriculum: topological stages, parallel tasks (process pool or Ray), checkpoints, resume.
 
-Order: the vertices are grouped into topological generations of the curriculum's edges (a cycle is a
-`CurriculumError`); the tasks of one stage are independent and run in parallel. A task's Q-network starts as Σ
-β Q* of its sources (`transfer.combine`; one source with β = 1 is a copy) or from scratch when it has none. A
-source that missed its threshold (budget spent, or its curve plateaued) with a final rolling success below
-`DQNConfig.failed_source_floor` learned nothing worth handing on: it is left out of that sum and the β of the
-others are rescaled to the same total (`DQNConfig.drop_failed_sources`); a task whose sources all failed so
-starts from scratch. A source that missed its threshold but reached the floor is handed on. A Σβ·Q wider than
-the base width is distilled to it before the task trains, on the replay states its sources kept
-(`DQNConfig.distill_before_training`, `distill_states`), so every task trains a base-width network. Source
-tasks also stop when their curve plateaus (`runtime.stopping`).
+Order: the plan's stages, a topological order of the curriculum's edges ending with the target alone (as
+`agcl_dsl.plan.check_integrity` checks on load); the tasks of one stage are independent and run in
+parallel. A task's Q-network starts as Σ β Q* of its sources (`transfer.combine`; one source with β = 1 is
+a copy) or from scratch when it has none. A source that missed its threshold (budget spent, or its curve
+plateaued) with a final rolling success below `DQNConfig.failed_source_floor` learned nothing worth
+handing on: it is left out of that sum and the β of the others are rescaled to the same total
+(`DQNConfig.drop_failed_sources`); a task whose sources all failed so starts from scratch. A source that
+missed its threshold but reached the floor is handed on. A Σβ·Q wider than the base width is distilled to it
+before the task trains, on the replay states its sources kept (`DQNConfig.distill_before_training`,
+`distill_states`), so every task trains a base-width network. Source tasks also stop when their curve
+plateaus (`runtime.stopping`).
 
 Budgets, with N the run's total budget in interactions (sources included): each source task gets
 min(plan.training.source_budget, N / (2·#sources)) — together the sources never take more than half of N —
@@ -40,7 +41,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import networkx as nx
 import numpy as np
 import torch
 
@@ -55,7 +55,7 @@ CHECKPOINT_DIR = "checkpoints"
 
 
 class CurriculumError(UserError):
-    """A plan whose curriculum cannot be run (a cycle, an edge to an unknown vertex, no target)."""
+    """A run whose curriculum cannot go on (checkpoints that do not fit it)."""
 
     default_code = "E212"
     default_path = "$.curriculum"
@@ -104,27 +104,9 @@ def task_specs(plan: Plan) -> dict[str, TaskSpec]:
 
 
 def stages(plan: Plan, scratch: bool = False) -> tuple[tuple[str, ...], ...]:
-    """Topological generations of the curriculum (vertex ids sorted within a stage); the target is last."""
-    cur = plan.curriculum
-    ids = [v.id for v in cur.vertices]
-    targets = [v.id for v in cur.vertices if v.is_target]
-    if len(targets) != 1:
-        raise CurriculumError(f"the curriculum must have exactly one target vertex, found {len(targets)}")
-    if scratch:
-        return ((targets[0],),)
-    graph = nx.DiGraph()
-    graph.add_nodes_from(ids)
-    for e in cur.edges:
-        if e.src not in graph or e.dst not in graph:
-            raise CurriculumError(f"edge {e.src} -> {e.dst} names a vertex that is not in the curriculum")
-        graph.add_edge(e.src, e.dst)
-    if not nx.is_directed_acyclic_graph(graph):
-        cycle = " -> ".join(src for src, _ in nx.find_cycle(graph))
-        raise CurriculumError(f"the curriculum has a cycle ({cycle}); it must be a DAG")
-    generations = tuple(tuple(sorted(g)) for g in nx.topological_generations(graph))
-    if generations[-1] != (targets[0],):
-        raise CurriculumError("every curriculum vertex must lead to the target, which must come last")
-    return generations
+    """The plan's stages, as `agclc compile` wrote them (vertex ids sorted within a stage; the last stage is
+    the target alone: `agcl_dsl.plan.check_integrity` guarantees a topological order); scratch: the target."""
+    return (plan.curriculum.stages[-1],) if scratch else plan.curriculum.stages
 
 
 def task_budgets(plan: Plan, settings: RunSettings, sources: Sequence[str]) -> int:

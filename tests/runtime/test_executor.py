@@ -1,4 +1,4 @@
-"""The executor: stages from the edges, seeds independent of order, budgets, resume from checkpoints, failed
+"""The executor: the plan's stages, seeds independent of order, budgets, resume from checkpoints, failed
 sources dropped from their successors' Σβ·Q, every task on a base-width network."""
 
 from __future__ import annotations
@@ -13,10 +13,9 @@ import pytest
 import torch
 
 import runtime.executor
-from agcl_dsl.plan import PlanEdge, PlanThreshold
+from agcl_dsl.plan import PlanEdge, PlanThreshold, check_integrity
 from runtime.dqn import DQNConfig, network_from_state
 from runtime.executor import (
-    CurriculumError,
     LocalBackend,
     RunInterrupted,
     RunSettings,
@@ -34,9 +33,10 @@ from tests.runtime.compiled import compiled_plan
 TINY = DQNConfig(learning_starts=200, batch_size=32, hidden=(16, 16), num_envs=8)
 
 
-def test_stages_are_topological_and_end_with_the_target():
+def test_the_stages_are_the_plans_and_end_with_the_target():
     plan = compiled_plan("pogo_stick")
     order = stages(plan)
+    assert order == plan.curriculum.stages and len(order) > 1
     position = {vid: i for i, stage in enumerate(order) for vid in stage}
     assert order[-1] == ("target",)
     assert set(position) == {v.id for v in plan.curriculum.vertices}
@@ -45,14 +45,17 @@ def test_stages_are_topological_and_end_with_the_target():
     assert stages(plan, scratch=True) == (("target",),)
 
 
-def test_a_cycle_is_a_curriculum_error():
+def test_the_stages_are_read_not_recomputed():
+    """Stages as written are what runs (the plan's integrity check, not the executor, guards their order)."""
     plan = compiled_plan("pogo_stick")
-    first = plan.curriculum.edges[0].src
-    cyclic = dataclasses.replace(
-        plan.curriculum, edges=plan.curriculum.edges + (PlanEdge("target", first, 0.0, 1.0),)
+    merged = (tuple(sorted(v for s in plan.curriculum.stages[:-1] for v in s)), ("target",))
+    edges = tuple(e for e in plan.curriculum.edges if e.dst == "target")
+    edges = tuple(PlanEdge(e.src, e.dst, e.jump, 1.0 / len(edges)) for e in edges)
+    flat = dataclasses.replace(
+        plan, curriculum=dataclasses.replace(plan.curriculum, edges=edges, stages=merged)
     )
-    with pytest.raises(CurriculumError, match="cycle"):
-        stages(dataclasses.replace(plan, curriculum=cyclic))
+    check_integrity(flat)
+    assert stages(flat) == merged
 
 
 def test_task_seeds_depend_on_seed_and_vertex_only():
