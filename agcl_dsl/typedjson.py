@@ -2,7 +2,8 @@
 
 One walker over the type hints gives the three things a file format needs, so they cannot disagree:
 `encode(value)` (JSON data, ready for `json.dumps`), `decode(cls, data)` (strict: the instance, or a
-`ShapeError` naming the JSON path of the first wrong value) and `json_schema(cls)` (JSON Schema 2020-12).
+`ShapeError` naming the JSON path of the first wrong value) and `json_schema(cls)` (JSON Schema 2020-12;
+`strict_validator` checks data against it with jsonschema under the same JSON types decode uses).
 
 Types, and their JSON:
 - `str`, `bool`, `None`: string, boolean, null. `int`: a JSON integer (never a boolean, 2.0 or 1e30);
@@ -469,3 +470,19 @@ def json_schema(cls: type, **top: Any) -> dict[str, Any]:
     if defs:
         out["$defs"] = dict(sorted(defs.items()))
     return out
+
+
+def strict_validator(schema: dict[str, Any]) -> Any:
+    """A jsonschema Draft 2020-12 validator of `schema` with decode's JSON types: an "integer" is a JSON
+    integer (never 2.0 or a boolean), a "number" is finite (Python's json reads NaN and Infinity)."""
+    import jsonschema
+
+    def integer(_: Any, x: Any) -> bool:
+        return isinstance(x, int) and not isinstance(x, bool)
+
+    def number(_: Any, x: Any) -> bool:
+        return integer(_, x) or (isinstance(x, float) and math.isfinite(x))
+
+    base = jsonschema.Draft202012Validator
+    checker = base.TYPE_CHECKER.redefine_many({"integer": integer, "number": number})
+    return jsonschema.validators.extend(base, type_checker=checker)(schema)

@@ -3,14 +3,13 @@
 `python -m agcl_dsl.plan.schema` prints it; the shipped copy `agcl_dsl/plan/plan.schema.json` (for users and
 tools) is that output, regenerated with `make schema` (a test asserts the file is current). `agcl run` does
 not need it: `agcl_dsl.plan.io` checks plans with the same walker that makes this schema. `validate_schema`
-checks JSON data against it with jsonschema (strict JSON types: an "integer" is a JSON integer, never 2.0 or a
-boolean; a "number" is finite), for tools and for the tests that hold the schema and the loader together.
+checks JSON data against it with jsonschema (`typedjson.strict_validator`), for tools and for the tests that
+hold the schema and the loader together.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -36,26 +35,11 @@ def schema_text() -> str:
     return json.dumps(plan_schema(), indent=2, ensure_ascii=False) + "\n"
 
 
-def _strict_validator() -> Any:
-    import jsonschema
-
-    def integer(_: Any, x: Any) -> bool:
-        return isinstance(x, int) and not isinstance(x, bool)
-
-    def number(_: Any, x: Any) -> bool:
-        return integer(_, x) or (isinstance(x, float) and math.isfinite(x))
-
-    checker = jsonschema.Draft202012Validator.TYPE_CHECKER.redefine_many(
-        {"integer": integer, "number": number}
-    )
-    return jsonschema.validators.extend(jsonschema.Draft202012Validator, type_checker=checker)
-
-
 def validate_schema(data: Any) -> None:
     """Raise PlanError at the failing JSON path when `data` does not match the generated plan schema."""
     import jsonschema
 
-    validator = _strict_validator()(plan_schema())
+    validator = typedjson.strict_validator(plan_schema())
     errors = sorted(validator.iter_errors(data), key=lambda e: (list(map(str, e.absolute_path)), e.message))
     if errors:
         best = jsonschema.exceptions.best_match(errors) or errors[0]
