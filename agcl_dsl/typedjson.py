@@ -349,8 +349,10 @@ class _Constrained(_Node):
 
     def decode(self, x: Any) -> Any:
         value = self.inner.decode(x)
+        if value is None:  # as in JSON Schema, the keywords constrain the other types only
+            return value
         for m in self.meta:
-            if isinstance(m, Range) and value is not None:
+            if isinstance(m, Range):
                 if m.minimum is not None and value < m.minimum:
                     raise ShapeError(f"{_short(value)} is less than the minimum {_number(m.minimum)}")
                 if m.maximum is not None and value > m.maximum:

@@ -96,6 +96,14 @@ def test_an_integer_beyond_floats_is_refused(plan, tmp_path):
     assert err.value.path == "$.curriculum.vertices[0].sim_g"
 
 
+def test_a_guard_outside_the_alphabet_is_refused_by_the_dfa(plan, tmp_path):
+    data = copy.deepcopy(plan_to_json(plan))
+    data["dfa"]["edges"][0]["guard"].append([["zz", True]])
+    with pytest.raises(PlanError, match="'zz'") as err:
+        load_plan(_write(tmp_path, data))
+    assert err.value.path == "$.dfa"
+
+
 def test_another_version_is_refused_as_such(plan, tmp_path):
     data = plan_to_json(plan) | {"version": "agcl-plan/0"}
     with pytest.raises(PlanError, match=PLAN_VERSION) as err:
