@@ -34,7 +34,7 @@ VARIANTS: dict[str, dict[str, str]] = {  # method → the curriculum fields it r
 @dataclass(frozen=True, slots=True)
 class CompiledPlan:
     path: Path  # relative to the benchmark directory
-    text: str  # canonical plan JSON (solver.plan.plan_text)
+    text: str  # canonical plan JSON (agcl_dsl.plan.plan_text)
     sha256: str
 
 
