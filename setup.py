@@ -1,9 +1,10 @@
-"""One build step pyproject.toml cannot state: the grammars are copied into the built package.
+"""One build step pyproject.toml cannot state: the grammars and the examples are copied into the package.
 
-`grammars/*.lark` (top level) stay the only source of the grammars; the build puts a copy in
-`agcl_dsl/grammars/`, so a wheel or a non-editable install can parse (`agcl_dsl.parser` finds them there with
-importlib.resources, and in a source checkout or an editable install at the top level). Everything else
-about the package is in pyproject.toml.
+`grammars/*.lark` and `examples/*.agcl` (top level) stay their only source; the build puts a copy in
+`agcl_dsl/grammars/` and `agcl_dsl/examples/`, so a wheel or a non-editable install can parse
+(`agcl_dsl.parser` finds the grammars there with importlib.resources, and in a source checkout or an editable
+install at the top level) and `gym.make(id)` finds the example whose target it builds
+(`agcl_dsl.environments.example_path`). Everything else about the package is in pyproject.toml.
 """
 
 from pathlib import Path
@@ -19,10 +20,11 @@ class BuildWithGrammars(build_py):
         super().run()
         if getattr(self, "editable_mode", False):
             return  # an editable install reads the top-level grammars/
-        target = Path(self.build_lib) / "agcl_dsl" / "grammars"
-        self.mkpath(str(target))
-        for grammar in sorted((ROOT / "grammars").glob("*.lark")):
-            self.copy_file(str(grammar), str(target / grammar.name))
+        for source, pattern in (("grammars", "*.lark"), ("examples", "*.agcl")):
+            target = Path(self.build_lib) / "agcl_dsl" / source
+            self.mkpath(str(target))
+            for path in sorted((ROOT / source).glob(pattern)):
+                self.copy_file(str(path), str(target / path.name))
 
 
 setup(cmdclass={"build_py": BuildWithGrammars})

@@ -1,11 +1,18 @@
 """Environments the runtime ships, built from a plan's classes, task config and settings by `make_vec_env`.
 
-Ids (each also registered with gymnasium; `gym.make(id)` without arguments gives the paper's target task
-for the robot envs):
+Ids (each also registered with gymnasium):
 - "agcl/Crafting-v0": the crafting gridworld (`runtime.envs.single`, `runtime.envs.vector`);
 - "agcl/Turtlebot-v0": the same task for a wheeled robot in PyBullet (`runtime.envs.bullet_turtlebot`);
 - "agcl/TurtlebotSurrogate-v0": its kinematic surrogate without a physics engine (`runtime.envs.turtlebot`);
 - "agcl/PandaPickPlace-v0": a Panda arm reaching, picking and placing in PyBullet (`runtime.envs.panda`).
+
+`gym.make(id)` builds the single (gymnasium) env through `make_env`: without arguments, for the paper's target
+task of the id's domain (the `target` of the shipped example the catalogue names, read by the front end when
+first asked for: `runtime.envs.tasks`); `gym.make(id, plan="plan.json", task="n3")` for any task (vertex) of
+a compiled plan (`task` defaults to "target"); `gym.make(id, layout=..., config=...)` from its parts. Keyword
+arguments of the env class (`max_steps`, `step_reward`, `seed`, `stream`, ...) override what the task says.
+The env is the environment alone: the objective's DFA, the goal reward and the termination on success belong
+to the env × DFA product (`runtime.product`), which `agcl run` builds around it.
 
 The settings each accepts are declared in `agcl_dsl.environments` (what `agclc check` reads); an undeclared
 one is refused here too. Read here: `max_steps` (default 150 on the grid, 300 for the Turtlebot, 100 for the
@@ -17,6 +24,8 @@ belongs to the env × DFA product and is accepted here unread.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -25,8 +34,9 @@ from agcl_dsl.environments import ENVIRONMENTS, unknown_settings
 from agcl_dsl.plan import PlanClass
 from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
-from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment
+from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
 from runtime.envs.panda import PandaLayout, PandaPickPlaceEnv, PandaPickPlaceVecEnv
+from runtime.envs.tasks import EnvTask, example_task, plan_task
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
 
 CRAFTING_ID = "agcl/Crafting-v0"
@@ -34,47 +44,54 @@ TURTLEBOT_ID = "agcl/Turtlebot-v0"
 SURROGATE_ID = "agcl/TurtlebotSurrogate-v0"
 PANDA_ID = "agcl/PandaPickPlace-v0"
 VecEnv = CraftingVecEnv | TurtlebotVecEnv | SurrogateTurtlebotVecEnv | PandaPickPlaceVecEnv
-Builder = Callable[
-    [tuple[PlanClass, ...], Mapping[str, float], int, int, Mapping[str, Any], int, float], VecEnv
-]
+Layout = CraftingLayout | PandaLayout
+SingleEnv = CraftingEnv | TurtlebotEnv | SurrogateTurtlebotEnv | PandaPickPlaceEnv
 
 
-def _crafting(env_class: type) -> Builder:
-    def build(classes, config, num_envs, seed, settings, max_steps, step_reward):
-        layout = CraftingLayout.from_classes(classes, settings)
-        return env_class(layout, config, num_envs, seed, max_steps, step_reward)
+@dataclass(frozen=True, slots=True)
+class EnvKind:
+    """How one id is built: its layout from the plan's classes, its vectorised and its single form."""
 
-    return build
-
-
-def _panda(classes, config, num_envs, seed, settings, max_steps, step_reward):
-    layout = PandaLayout.from_classes(classes, settings)
-    return PandaPickPlaceVecEnv(layout, config, num_envs, seed, max_steps, step_reward)
+    layout: Callable[[tuple[PlanClass, ...], Mapping[str, Any]], Layout]
+    vec: Callable[..., VecEnv]  # (layout, config, num_envs, seed, max_steps, step_reward)
+    single: Callable[..., SingleEnv]  # (layout=, config=, max_steps=, step_reward=, seed=, stream=, ...)
+    default_steps: int  # max_steps when the settings do not say
 
 
-VECTOR_ENVS: dict[str, tuple[Builder, int]] = {  # the builder and the default max_steps
-    CRAFTING_ID: (_crafting(CraftingVecEnv), 150),
-    TURTLEBOT_ID: (_crafting(TurtlebotVecEnv), 300),
-    SURROGATE_ID: (_crafting(SurrogateTurtlebotVecEnv), 300),
-    PANDA_ID: (_panda, 100),
+ENVS: dict[str, EnvKind] = {
+    CRAFTING_ID: EnvKind(CraftingLayout.from_classes, CraftingVecEnv, CraftingEnv, 150),
+    TURTLEBOT_ID: EnvKind(CraftingLayout.from_classes, TurtlebotVecEnv, TurtlebotEnv, 300),
+    SURROGATE_ID: EnvKind(CraftingLayout.from_classes, SurrogateTurtlebotVecEnv, SurrogateTurtlebotEnv, 300),
+    PANDA_ID: EnvKind(PandaLayout.from_classes, PandaPickPlaceVecEnv, PandaPickPlaceEnv, 100),
 }
-KNOWN_ENVIRONMENTS = tuple(VECTOR_ENVS)  # the language's catalogue lists the same ids (a test checks)
-
-GYM_ENTRY_POINTS = {
-    CRAFTING_ID: "runtime.envs.single:CraftingEnv",
-    TURTLEBOT_ID: "runtime.envs.bullet_turtlebot:TurtlebotEnv",
-    SURROGATE_ID: "runtime.envs.turtlebot:SurrogateTurtlebotEnv",
-    PANDA_ID: "runtime.envs.panda:PandaPickPlaceEnv",
-}
+KNOWN_ENVIRONMENTS = tuple(ENVS)  # the language's catalogue lists the same ids (a test checks)
+GYM_ENTRY_POINT = "runtime.envs:make_env"  # every id, told apart by its `env_id` keyword
 
 
 def _register_with_gymnasium() -> None:
-    for env_id, entry_point in GYM_ENTRY_POINTS.items():
+    for env_id in ENVS:
         if env_id not in gym.registry:
-            gym.register(env_id, entry_point=entry_point)
+            gym.register(env_id, entry_point=GYM_ENTRY_POINT, kwargs={"env_id": env_id})
 
 
-_register_with_gymnasium()
+def _kind(env_id: str) -> EnvKind:
+    if env_id not in ENVS:
+        raise UnknownEnvironment(env_id, KNOWN_ENVIRONMENTS)
+    return ENVS[env_id]
+
+
+def _steps_and_reward(env_id: str, settings: Mapping[str, Any], default_steps: int) -> tuple[int, float]:
+    """`max_steps` and `step_reward` of `settings`, after refusing the settings `env_id` does not declare."""
+    unknown = unknown_settings(env_id, settings)
+    if unknown:
+        raise EnvironmentConfigError(
+            f"{env_id} has no setting {', '.join(map(repr, unknown))} "
+            f"(settings: {ENVIRONMENTS[env_id].describe_settings()})"
+        )
+    max_steps = _number(settings, "max_steps", default_steps)
+    if max_steps < 1 or max_steps != int(max_steps):
+        raise EnvironmentConfigError(f"max_steps must be a positive integer, got {settings['max_steps']!r}")
+    return int(max_steps), _number(settings, "step_reward", -1.0)
 
 
 def make_vec_env(
@@ -86,20 +103,33 @@ def make_vec_env(
     settings: Mapping[str, Any],
 ) -> VecEnv:
     """The vectorised env `env_id` for one task (config = its OOMDP initial state)."""
-    if env_id not in VECTOR_ENVS:
-        raise UnknownEnvironment(env_id, KNOWN_ENVIRONMENTS)
-    build, default_steps = VECTOR_ENVS[env_id]
-    unknown = unknown_settings(env_id, settings)
-    if unknown:
-        raise EnvironmentConfigError(
-            f"{env_id} has no setting {', '.join(map(repr, unknown))} "
-            f"(settings: {ENVIRONMENTS[env_id].describe_settings()})"
-        )
-    max_steps = _number(settings, "max_steps", default_steps)
-    if max_steps < 1 or max_steps != int(max_steps):
-        raise EnvironmentConfigError(f"max_steps must be a positive integer, got {settings['max_steps']!r}")
-    step_reward = _number(settings, "step_reward", -1.0)
-    return build(classes, config, num_envs, seed, settings, int(max_steps), step_reward)
+    kind = _kind(env_id)
+    max_steps, step_reward = _steps_and_reward(env_id, settings, kind.default_steps)
+    return kind.vec(kind.layout(classes, settings), config, num_envs, seed, max_steps, step_reward)
+
+
+def make_env(
+    env_id: str, plan: str | Path | None = None, task: str | None = None, **kwargs: Any
+) -> SingleEnv:
+    """The single env `env_id` (what `gym.make` calls; the module docstring says which task it is for)."""
+    kind = _kind(env_id)
+    if plan is None and task is not None:
+        raise UnknownTask(f"task={task!r} names a task of a plan: give plan='plan.json' too")
+    if plan is None and ("layout" in kwargs or "config" in kwargs):
+        return kind.single(**kwargs)
+    spec: EnvTask = example_task(env_id) if plan is None else plan_task(plan, task or "target")
+    settings = dict(spec.settings)
+    max_steps, step_reward = _steps_and_reward(env_id, settings, kind.default_steps)
+    built = {
+        "layout": kind.layout(spec.classes, settings),
+        "config": dict(spec.initial),
+        "max_steps": max_steps,
+        "step_reward": step_reward,
+    }
+    return kind.single(**{**built, **kwargs})
+
+
+_register_with_gymnasium()
 
 
 def _number(settings: Mapping[str, Any], key: str, default: float) -> float:
@@ -119,6 +149,7 @@ __all__ = [
     "CraftingVecEnv",
     "EnvStep",
     "EnvironmentConfigError",
+    "EnvTask",
     "PandaPickPlaceEnv",
     "PandaPickPlaceVecEnv",
     "SurrogateTurtlebotEnv",
@@ -126,5 +157,7 @@ __all__ = [
     "TurtlebotEnv",
     "TurtlebotVecEnv",
     "UnknownEnvironment",
+    "UnknownTask",
+    "make_env",
     "make_vec_env",
 ]

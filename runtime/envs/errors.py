@@ -1,6 +1,6 @@
 """Errors for environments a plan cannot be run on: an unknown id, a bad setting, an impossible world.
 
-Both are user errors (`agcl_dsl.diagnostics.UserError`, exit 2 in `agcl`) located by the plan's JSON path;
+All are user errors (`agcl_dsl.diagnostics.UserError`, exit 2 in `agcl`) located by the plan's JSON path;
 they stay `ValueError`s for callers that catch those.
 """
 
@@ -27,3 +27,10 @@ class UnknownEnvironment(EnvironmentConfigError):
         self.known = known
         hint = f" (known: {', '.join(known)})" if known else ""
         super().__init__(f"unknown environment {env_id!r}{hint}")
+
+
+class UnknownTask(EnvironmentConfigError):
+    """`gym.make(id, plan=..., task=...)` names a task the plan does not have (or a task without a plan)."""
+
+    default_code = "E214"
+    default_path = "$.curriculum.vertices"

@@ -44,7 +44,7 @@ from runtime.envs.world import (
 
 
 class CraftingEnv(gym.Env[np.ndarray, np.int64]):
-    metadata = {"render_modes": ["ansi"]}
+    metadata = {"render_modes": ["ansi"], "render_fps": 4}
 
     def __init__(
         self,

@@ -9,7 +9,7 @@ import pytest
 from agcl_dsl.environments import ENVIRONMENTS
 from runtime.envs import (
     CRAFTING_ID,
-    GYM_ENTRY_POINTS,
+    ENVS,
     KNOWN_ENVIRONMENTS,
     EnvironmentConfigError,
     UnknownEnvironment,
@@ -60,7 +60,7 @@ def test_bad_settings(settings, message):
 
 
 def test_the_runtime_ships_what_the_language_catalogue_declares():
-    assert set(KNOWN_ENVIRONMENTS) == set(ENVIRONMENTS) == set(GYM_ENTRY_POINTS)
+    assert set(KNOWN_ENVIRONMENTS) == set(ENVIRONMENTS) == set(ENVS)
     assert all(env_id in gym.registry for env_id in KNOWN_ENVIRONMENTS)
 
 
