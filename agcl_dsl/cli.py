@@ -23,7 +23,7 @@ from agcl_dsl.clitools import (
     add_common_arguments,
     run_command,
 )
-from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
+from agcl_dsl.diagnostics import AgclError, Diagnostic, UserError, render_all
 from agcl_dsl.files import write_atomic
 from agcl_dsl.frontend import check_file, load_model, read_source
 from agcl_dsl.ltlf.construct import DEFAULT_STATE_LIMIT
@@ -80,42 +80,52 @@ def _check(args: argparse.Namespace) -> int:
 
 # ---- fmt ------------------------------------------------------------------------------------------------
 def _fmt_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", type=Path, help="the .agcl file")
+    p.add_argument("files", nargs="+", type=Path, metavar="FILE", help="the .agcl files")
     how = p.add_mutually_exclusive_group()
     how.add_argument(
-        "--check", action="store_true", help="print nothing; exit 1 if the file is not canonical"
+        "--check", action="store_true", help="print nothing; exit 1 if a file is not canonical (each named)"
     )
     how.add_argument(
-        "--in-place", action="store_true", help="rewrite the file in canonical form (atomically, mode kept)"
+        "-i",
+        "--in-place",
+        "--write",
+        dest="in_place",
+        action="store_true",
+        help="rewrite each file in canonical form (atomically, mode kept)",
     )
+
+
+def _canonical(path: Path) -> tuple[str, str]:
+    """The text of `path` and its canonical form (comments kept); AgclError when it does not parse."""
+    text = read_source(path)
+    doc, diagnostics = parse_document(text, str(path))
+    if doc is None or diagnostics:
+        raise AgclError(diagnostics)
+    return text, format_document(doc, scan_comments(text, str(path)))
 
 
 def _fmt(args: argparse.Namespace) -> int:
-    text = read_source(args.file)
-    doc, diagnostics = parse_document(text, str(args.file))
-    if doc is None or diagnostics:
-        raise AgclError(diagnostics)
-    canonical = format_document(doc, scan_comments(text, str(args.file)))
-    if args.check:
-        if canonical != text:
-            print(
-                f"{args.file}: not in canonical form (run `agclc fmt --in-place {args.file}`)",
-                file=sys.stderr,
-            )
-            return EXIT_DIFFERS
-        return EXIT_OK
-    if args.in_place:
-        if canonical != text:
-            try:
-                write_atomic(args.file, canonical)
-            except OSError as e:
-                raise AgclError(
-                    [Diagnostic("E008", "error", f"cannot write {args.file}: {e.strerror}", None)]
-                ) from None
-            print(f"{args.file}: reformatted", file=sys.stderr)
-        return EXIT_OK
-    sys.stdout.write(canonical)
-    return EXIT_OK
+    if not (args.check or args.in_place) and len(args.files) > 1:
+        raise UserError("prints one file; give --check or --in-place for several", code="E301", path="FILE")
+    differs = False
+    for path in args.files:
+        text, canonical = _canonical(path)
+        if args.check:
+            if canonical != text:
+                print(f"{path}: not in canonical form (run `agclc fmt -i {path}`)", file=sys.stderr)
+                differs = True
+        elif args.in_place:
+            if canonical != text:
+                try:
+                    write_atomic(path, canonical)
+                except OSError as e:
+                    raise AgclError(
+                        [Diagnostic("E008", "error", f"cannot write {path}: {e.strerror}", None)]
+                    ) from None
+                print(f"{path}: reformatted", file=sys.stderr)
+        else:
+            sys.stdout.write(canonical)
+    return EXIT_DIFFERS if differs else EXIT_OK
 
 
 # ---- dfa --------------------------------------------------------------------------------------------------

@@ -1,7 +1,8 @@
 """AST → canonical `.agcl` text, and span-free LTLf formulas → text with minimal parentheses.
 
 `format_document` prints one layout (two-space indents, one section per paragraph, one class, proposition,
-assignment or setting per line); parsing its output gives back the same tree (spans aside), so printing is
+assignment or setting per line; a class's parameters on its line while it fits in `MAX_LINE` characters, else
+one per line); parsing its output gives back the same tree (spans aside), so printing is
 idempotent. Comments are not part of the tree; given separately, they are printed next to the item they were
 written at. `format_formula` follows the precedence
 ladder of grammars/ltlf.lark: a child is parenthesised only where the ladder would otherwise regroup it.
@@ -133,9 +134,10 @@ def _section(s: ast.Section, c: _Comments) -> str:
 
 
 def _objective(formula: f.Formula) -> str:
-    """One line when it fits; otherwise one top-level conjunct per line, `&` leading."""
+    """One line when it fits; otherwise one top-level conjunct per line, `&` leading, and a conjunct that is
+    still too long broken after the opening parenthesis of its outermost `X(`, `F(`, ... (`_lines`)."""
     text = f"objective {format_formula(formula)};"
-    if len(text) <= MAX_LINE or not isinstance(formula, f.And):
+    if len(text) <= MAX_LINE:
         return text
     conjuncts: list[f.Formula] = []
     node: f.Formula = formula
@@ -143,8 +145,46 @@ def _objective(formula: f.Formula) -> str:
         conjuncts.append(node.right)
         node = node.left
     conjuncts.append(node)
-    first, *rest = [_grouped(c, _BINARY[f.And][1] + 1) for c in reversed(conjuncts)]
-    return "\n".join([f"objective\n    {first}"] + [f"  & {c}" for c in rest]) + ";"
+    min_prec = _BINARY[f.And][1] + 1 if len(conjuncts) > 1 else 0
+    out = ["objective"]
+    for k, conjunct in enumerate(reversed(conjuncts)):
+        first, *rest = _lines(conjunct, min_prec, MAX_LINE - len(_BODY))
+        out += [("  & " if k else _BODY) + first, *(_BODY + line for line in rest)]
+    return "\n".join(out) + ";"
+
+
+_BODY = "    "  # the indent of an objective's lines
+
+
+def _lines(node: f.Formula, min_prec: int, width: int, lead: int = 0, tail: int = 0) -> list[str]:
+    """`_grouped(node, min_prec)` as lines of at most `width` characters where it can (`lead`, `tail`: how
+    many characters precede its first line and follow its last): a unary operator over a parenthesised
+    argument ends its line with `X(`, the argument follows on the next lines at the same indent and the
+    parenthesis closes at its end, so a chain of nested eventualities reads top to bottom."""
+    text = _grouped(node, min_prec)
+    if lead + len(text) + tail <= width or isinstance(node, f.Atom | f.Const | f.Last):
+        return [text]
+    if _precedence(node) < min_prec:
+        return _join("(", _lines(node, 0, width, lead + 1, tail + 1), ")")
+    if type(node) in _UNARY:
+        arg, op = node.arg, _UNARY[type(node)]  # type: ignore[attr-defined]
+        if _precedence(arg) < _UNARY_PREC:
+            return [f"{op}(", *_join("", _lines(arg, 0, width, 0, tail + 1), ")")]
+        op = op if isinstance(node, f.Not) else f"{op} "
+        return _join(op, _lines(arg, _UNARY_PREC, width, lead + len(op), tail), "")
+    symbol, prec, assoc = _BINARY[type(node)]
+    left = _lines(node.left, prec + (assoc == "right"), width, lead)  # type: ignore[attr-defined]
+    before = (lead if len(left) == 1 else 0) + len(left[-1]) + len(symbol) + 2
+    right = _lines(node.right, prec + (assoc == "left"), width, before, tail)  # type: ignore[attr-defined]
+    return [*left[:-1], f"{left[-1]} {symbol} {right[0]}", *right[1:]]
+
+
+def _join(before: str, lines: list[str], after: str) -> list[str]:
+    """`lines` with `before` glued to the start of the first and `after` to the end of the last."""
+    lines = list(lines)
+    lines[0] = before + lines[0]
+    lines[-1] += after
+    return lines
 
 
 def _block(head: str, items: list[Item], c: _Comments, whole: Span | None) -> str:
@@ -158,7 +198,13 @@ def _block(head: str, items: list[Item], c: _Comments, whole: Span | None) -> st
 
 
 def _inline(head: str, items: list[str]) -> str:
-    return f"{head} {{ {' '.join(items)} }}" if items else f"{head} {{ }}"
+    """`head { a; b; }` on one line when it fits (inside its section's indent), else one item per line."""
+    if not items:
+        return f"{head} {{ }}"
+    line = f"{head} {{ {' '.join(items)} }}"
+    if len(INDENT) + len(line) <= MAX_LINE:
+        return line
+    return f"{head} {{\n" + "".join(f"{INDENT}{item}\n" for item in items) + "}"
 
 
 def _class(c: ast.ClassDecl) -> str:

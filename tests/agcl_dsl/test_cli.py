@@ -52,10 +52,10 @@ def test_fmt_prints_canonical_text_and_check_compares(tmp_path, capsys):
     canonical = capsys.readouterr().out
     assert canonical.startswith("// The paper's gridworld")  # comments are kept
     assert '\ntask pogo_stick "Collect 2 trees' in canonical
-    assert main(["fmt", "--check", str(POGO)]) == 1  # the example keeps its comments and layout
-    path = tmp_path / "canonical.agcl"
-    path.write_text(canonical)
-    assert main(["fmt", "--check", str(path)]) == 0
+    assert main(["fmt", "--check", str(POGO)]) == 0  # the shipped example is canonical
+    path = tmp_path / "messy.agcl"
+    path.write_text(canonical.replace("; ", ";\n  "))
+    assert main(["fmt", "--check", str(path)]) == 1
     assert capsys.readouterr().out == ""
 
 
@@ -151,6 +151,25 @@ def test_fmt_in_place_rewrites_the_file_and_keeps_its_mode(tmp_path, capsys):
     assert main(["fmt", "--in-place", str(path)]) == 0  # canonical already: not rewritten
     assert path.stat().st_mtime_ns == before and capsys.readouterr().err == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["messy.agcl"]  # no temporary file left
+
+
+def test_fmt_checks_and_rewrites_several_files(tmp_path, capsys):
+    canonical = POGO.read_text()
+    paths = [tmp_path / name for name in ("a.agcl", "b.agcl", "c.agcl")]
+    paths[0].write_text(canonical)
+    for path in paths[1:]:
+        path.write_text(canonical.replace("\n", "  \n"))
+    assert main(["fmt", "--check", *map(str, paths)]) == 1
+    err = capsys.readouterr().err
+    assert f"{paths[1]}: not in canonical form" in err and f"{paths[2]}: not in canonical form" in err
+    assert str(paths[0]) not in err
+    assert main(["fmt", "-i", *map(str, paths)]) == 0
+    assert [p.read_text() for p in paths] == [canonical] * 3
+
+
+def test_fmt_prints_one_file_at_a_time(capsys):
+    assert main(["fmt", str(POGO), str(POGO)]) == 2
+    assert "error[E301]" in capsys.readouterr().err
 
 
 def test_fmt_check_and_in_place_exclude_each_other(tmp_path, capsys):
