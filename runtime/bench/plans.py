@@ -9,6 +9,10 @@ options before compiling, so every plan of a task carries the same env id, env s
 the plan file under DIR/plans/ is exactly what ran. With `noise_seed = "per-run"` run seed s compiles the
 model with `noise.seed = s`, so each seed sees another noise draw (one plan per variant and seed).
 
+A plan records its source file relative to the experiment file (`source_path`, POSIX form, e.g.
+"../pogo_stick.agcl"), never the absolute path the checkout happens to sit at: a plan's sha256 is the resume
+key of its runs, so the same experiment in a checkout moved or cloned elsewhere resumes the same runs.
+
 Jobs are listed seed-major (every task and method of seed 0 first), so a benchmark stopped part-way has the
 same seeds for all methods.
 """
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,6 +76,12 @@ def variant_model(model: Model, method: str, dqn: tuple[tuple[str, object], ...]
     return dataclasses.replace(model, curriculum=curriculum, training=training)
 
 
+def source_path(task: BenchTask, experiment: Experiment) -> str:
+    """The task file as its plans record it: relative to the experiment file's folder, in POSIX form."""
+    base = Path(experiment.path).resolve().parent
+    return Path(os.path.relpath(Path(task.file).resolve(), base)).as_posix()
+
+
 def with_noise_seed(model: Model, seed: int) -> Model:
     if model.noise is None:
         raise PlanCheckError(f'{model.source_file}: `noise_seed = "per-run"` needs a `noise` declaration')
@@ -92,9 +103,10 @@ def build_jobs(
     models: dict[str, Model] = {}
     for task in tasks:
         try:
-            models[task.name] = load_model(task.file)
+            model = load_model(task.file)
         except AgclError as exc:
             raise PlanCheckError(f"{task.file}: {exc}") from exc
+        models[task.name] = dataclasses.replace(model, source_file=source_path(task, experiment))
     jobs = []
     for seed in range(seeds):
         for task in tasks:

@@ -123,6 +123,25 @@ def test_job_list_per_task_budgets_and_per_run_noise_seeds(tmp_path):
     assert {j.budget for j in build_jobs(exp, exp.tasks, exp.methods, 1, 777)} == {777}
 
 
+def test_plans_are_the_same_bytes_wherever_the_checkout_lies(tmp_path):
+    shas = []
+    for where in (tmp_path / "a", tmp_path / "b" / "moved" / "elsewhere"):
+        examples = where / "examples"
+        (examples / "experiments").mkdir(parents=True)
+        for path in EXAMPLES.glob("*.agcl"):
+            (examples / path.name).write_text(path.read_text())
+        toml = examples / "experiments" / "exp.toml"
+        toml.write_text(
+            'task = "../tree_and_rock.agcl"\nmethods = ["agcl-graph", "agcl-sequence"]\nbudget = 1000\n'
+        )
+        exp = load_experiment(str(toml))
+        jobs = build_jobs(exp, exp.tasks, exp.methods, 1, None)
+        assert all(json.loads(j.plan.text)["source_file"] == "../tree_and_rock.agcl" for j in jobs)
+        assert str(where) not in "".join(j.plan.text for j in jobs)
+        shas.append([(j.key, j.plan.path, j.plan.sha256) for j in jobs])
+    assert shas[0] == shas[1]  # the resume key does not depend on where the checkout is
+
+
 # --- resume ------------------------------------------------------------------------------------------------
 
 
