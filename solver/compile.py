@@ -62,7 +62,16 @@ class Compiled:
 
 
 def _error(model: Model, code: str, message: str, key: str, *hints: str) -> AgclError:
-    return AgclError([Diagnostic(code, "error", message, model.span(key), tuple(hints))])
+    """A diagnostic at the part of the file `key` names; a setting of a section the file leaves out (a
+    default: no `curriculum` section) is reported at the task's header, with a hint to declare it."""
+    span = model.span(key)
+    if span is None:
+        section, _, setting = key.partition(".")
+        span = model.span("task")
+        head = f"curriculum {model.curriculum.kind}" if section == "curriculum" else section
+        declare = f"{head} {{ {setting} = ...; }}" if setting else f"{head} {{ ... }}"
+        hints += (f"the file has no `{section}` section, so its defaults apply; add `{declare}`",)
+    return AgclError([Diagnostic(code, "error", message, span, tuple(hints))])
 
 
 def build_dfa(model: Model) -> DFA:

@@ -168,6 +168,24 @@ def test_max_tasks_below_every_path_is_contradictory(model):
     assert err.value.diagnostics[0].code == "E105"
 
 
+def test_a_default_setting_at_fault_is_reported_at_the_task_header(tmp_path):
+    """No `curriculum` section: the default max_tasks is too small for the chain, and the error still has a
+    position (the header) and says which section to add."""
+    from agcl_dsl.frontend import check_source
+
+    text = (EXAMPLES / "ladder" / "pogo_chain.agcl").read_text()
+    start = text.index("curriculum graph {")
+    text = text[:start] + text[text.index("}\n", start) + 2 :]
+    checked = check_source(text, "chain.agcl")
+    assert checked.ok and checked.model.span("curriculum") is None
+    with pytest.raises(AgclError) as err:
+        compile_model(checked.model)
+    (d,) = err.value.diagnostics
+    assert d.code == "E105" and "max_tasks = 6" in d.message
+    assert d.span == checked.model.span("task") and str(d.span).startswith("chain.agcl:")
+    assert any("add `curriculum graph { max_tasks = ...; }`" in h for h in d.hints)
+
+
 def test_max_tasks_keeps_the_paths_that_fit(model):
     # each order needs 4 source tasks; two orders share 3 of them (5 in all); all three need 6
     for k, kept in ((4, 1), (5, 2), (6, 3)):
