@@ -101,16 +101,18 @@ def test_seed_changes_nothing_without_sampling(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("old", "new", "code", "line"),
+    ("old", "new", "code", "at"),  # at: the text on the line the diagnostic must name
     [
-        ("trees.inv >= 2,", "trees.inv >= 2, rocks.inv >= 3,", "E103", 4),
-        ("eta = 0.3;", "eta = 0.01;", "E104", 28),
-        ("trees.env = 4;", "trees.env = 1;", "E103", 21),
-        ("eta = 0.3;", "eta = 0.3; max_tasks = 2;", "E105", 28),
+        ("trees.inv >= 2,", "trees.inv >= 2, rocks.inv >= 3,", "E103", "oomdp {"),
+        ("eta = 0.3;", "eta = 0.01;", "E104", "eta = 0.01;"),
+        ("trees.env = 4;", "trees.env = 1;", "E103", "target {"),
+        ("eta = 0.3;", "eta = 0.3; max_tasks = 2;", "E105", "max_tasks = 2;"),
     ],
 )
-def test_user_mistakes_exit_2_and_write_nothing(tmp_path, capsys, old, new, code, line):
+def test_user_mistakes_exit_2_and_write_nothing(tmp_path, capsys, old, new, code, at):
     src = _variant(tmp_path, old, new)
+    text = src.read_text(encoding="utf-8")
+    line = text[: text.index(at)].count("\n") + 1
     out = tmp_path / "plan.json"
     assert main(["compile", str(src), "-o", str(out)]) == 2
     err = capsys.readouterr().err
