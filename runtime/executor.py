@@ -195,12 +195,17 @@ class _QueueProgress:
 PARENT_POLL_S = 0.5
 
 
-def _worker_init() -> None:
+def _worker_init(parent: int | None = None) -> None:
     """In each pool worker and the manager: ignore SIGINT (the parent handles Ctrl-C and ends the workers,
     so the user sees one line, not a traceback per worker), and exit when the parent dies (a watchdog thread
-    polls os.getppid(): after a kill -9 of `agcl run` the process is re-parented, and it ends itself)."""
+    polls os.getppid(): after a kill -9 of `agcl run` the process is re-parented, and it ends itself).
+    `parent` is the pid of the process that started the pool: a process whose parent died while it was still
+    starting (importing torch takes seconds) is re-parented already when this runs, and ends at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    parent = os.getppid()
+    if parent is None:
+        parent = os.getppid()
+    elif os.getppid() != parent:
+        os._exit(1)
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -249,10 +254,10 @@ class LocalBackend:
         if self._pool is None:
             ctx = multiprocessing.get_context("spawn")
             self._manager = multiprocessing.managers.SyncManager(ctx=ctx)
-            self._manager.start(_worker_init)
+            self._manager.start(_worker_init, (os.getpid(),))
             self._queue = self._manager.Queue()
             self._pool = cf.ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=ctx, initializer=_worker_init
+                max_workers=self.workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
             )
 
     def run(self, jobs: Sequence[TaskJob], progress: Progress) -> Iterator[TaskOutcome]:

@@ -98,6 +98,19 @@ def test_a_killed_run_leaves_no_child_processes(plan_file, tmp_path):
     assert not left, f"{len(left)} of {len(children)} child processes outlived the killed run"
 
 
+def test_a_worker_whose_parent_died_while_it_started_ends_at_once():
+    """The pool passes its own pid: a worker re-parented before its initializer ran (the parent was killed
+    while the worker imported torch) exits there instead of watching its new parent."""
+    code = "import time; from runtime.executor import _worker_init; _worker_init({}); time.sleep(1); print(1)"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for parent, alive in ((os.getpid(), True), (os.getpid() + 1_000_000, False)):  # the true parent, another
+        done = subprocess.run(
+            [sys.executable, "-c", code.format(parent)], env=env, capture_output=True, text=True, timeout=120
+        )
+        assert "Traceback" not in done.stderr, done.stderr
+        assert (done.returncode, done.stdout.strip()) == ((0, "1") if alive else (1, ""))
+
+
 def test_ctrl_c_prints_one_line_and_ends_the_workers(plan_file, tmp_path):
     proc, children = _start_pool_run(plan_file, tmp_path / "out")
     stage0 = [tmp_path / "out" / "checkpoints" / f"{v}.pt" for v in ("n1", "n2")]
