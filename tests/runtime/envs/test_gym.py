@@ -15,7 +15,7 @@ from agcl_dsl.environments import ENVIRONMENTS, example_path
 from agcl_dsl.frontend import load_model
 from runtime.envs import CRAFTING_ID, ENVS, UnknownTask, make_env
 from runtime.envs.layout import CraftingLayout, WorldSpec
-from solver.plan import PlanError
+from solver.plan import PlanClass, PlanError
 from tests.runtime.compiled import EXAMPLES, compiled_plan, write_plan
 
 REGISTERED = sorted(env_id for env_id in gym.registry if env_id.startswith("agcl/"))  # all of ours
@@ -29,10 +29,11 @@ def test_every_id_of_the_catalogue_is_registered():
     assert REGISTERED == sorted(ENVIRONMENTS) == sorted(ENVS)
 
 
+@pytest.mark.filterwarnings("error")  # the checker's warnings too
 @pytest.mark.parametrize("env_id", REGISTERED)
 def test_check_env_passes_with_default_arguments(env_id):
     env = gym.make(env_id)
-    check_env(env.unwrapped, skip_render_check=True)
+    check_env(env.unwrapped)
     env.close()
 
 
@@ -40,9 +41,7 @@ def test_check_env_passes_with_default_arguments(env_id):
 def test_no_arguments_give_the_target_of_the_shipped_example(env_id):
     model = load_model(EXAMPLES / ENVIRONMENTS[env_id].example)
     kind = ENVS[env_id]
-    from runtime.envs.tasks import example_task
-
-    classes = example_task(env_id).classes
+    classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
     settings = model.environment.settings_dict()
     by_hand = kind.single(
         layout=kind.layout(classes, settings),
