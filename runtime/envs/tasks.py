@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from agcl_dsl.environments import example_path
+from agcl_dsl.plan import PlanClass, load_plan
 from runtime.envs.errors import UnknownTask
-from solver.plan import PlanClass, load_plan
 
 
 @dataclass(frozen=True, slots=True)
