@@ -104,3 +104,14 @@ def test_an_installed_copy_of_the_examples_comes_first(tmp_path, monkeypatch):
     monkeypatch.setattr(resources, "files", lambda package: installed)
     assert environments.examples_dir() == installed / "examples"  # a wheel's copy
     assert example_path(CRAFTING_ID) == installed / "examples" / "pogo_stick.agcl"
+
+
+@pytest.mark.parametrize("env_id", [i for i in REGISTERED if i != CRAFTING_ID])
+def test_the_robot_classes_own_defaults_agree_with_the_example(env_id):
+    """TurtlebotEnv() and PandaPickPlaceEnv() keep hand-written target defaults (runtime/envs/robot.py,
+    panda.py); they must build the same task as the example gym.make reads."""
+    own, made = ENVS[env_id].single(), gym.make(env_id).unwrapped
+    np.testing.assert_array_equal(_first_obs(own), _first_obs(made))
+    assert own.observation_space == made.observation_space
+    own.close()
+    made.close()
