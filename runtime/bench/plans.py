@@ -11,7 +11,9 @@ model with `noise.seed = s`, so each seed sees another noise draw (one plan per 
 
 A plan records its source file relative to the experiment file (`source_path`, POSIX form, e.g.
 "../pogo_stick.agcl"), never the absolute path the checkout happens to sit at: a plan's sha256 is the resume
-key of its runs, so the same experiment in a checkout moved or cloned elsewhere resumes the same runs.
+key of its runs, so the same experiment in a checkout moved or cloned elsewhere resumes the same runs. The
+key leaves out the plan's `solver` report (which backend proved the optimum, how long it took): a compiler
+that finds the same curriculum another way keeps the runs made on it (`training_key`).
 
 Jobs are listed seed-major (every task and method of seed 0 first), so a benchmark stopped part-way has the
 same seeds for all methods.
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,7 +43,7 @@ VARIANTS: dict[str, dict[str, str]] = {  # method → the curriculum fields it r
 class CompiledPlan:
     path: Path  # relative to the benchmark directory
     text: str  # canonical plan JSON (agcl_dsl.plan.plan_text)
-    sha256: str
+    sha256: str  # the resume key: `training_key(text)`
 
 
 @dataclass(frozen=True, slots=True)
@@ -139,9 +142,15 @@ def _compile(task: BenchTask, model: Model, noise_seed: int | None) -> CompiledP
     if noise_seed is not None:
         name += f"-noise-{noise_seed}"
     text = plan_text(plan)
-    return CompiledPlan(
-        Path("plans") / task.name / f"{name}.json", text, hashlib.sha256(text.encode()).hexdigest()
-    )
+    return CompiledPlan(Path("plans") / task.name / f"{name}.json", text, training_key(text))
+
+
+def training_key(text: str) -> str:
+    """sha256 of a plan's canonical JSON without its `solver` report: everything a run reads, and nothing
+    about how the curriculum was found."""
+    data = json.loads(text)
+    data.pop("solver", None)
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def check_runnable(plan, source: Path) -> None:

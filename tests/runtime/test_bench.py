@@ -13,7 +13,7 @@ import runtime.baselines
 from agcl_dsl.clitools import EXIT_USER
 from runtime.baselines import METHODS, MethodResult
 from runtime.bench.experiment import known_experiments, load_experiment
-from runtime.bench.plans import build_jobs
+from runtime.bench.plans import build_jobs, training_key
 from runtime.bench.report import (
     Run,
     compare,
@@ -140,6 +140,16 @@ def test_plans_are_the_same_bytes_wherever_the_checkout_lies(tmp_path):
         assert str(where) not in "".join(j.plan.text for j in jobs)
         shas.append([(j.key, j.plan.path, j.plan.sha256) for j in jobs])
     assert shas[0] == shas[1]  # the resume key does not depend on where the checkout is
+
+
+def test_the_resume_key_ignores_how_the_curriculum_was_found_and_nothing_else():
+    exp = load_experiment("gridworld")
+    text = build_jobs(exp, exp.tasks[:1], ("agcl-graph",), 1, None)[0].plan.text
+    plan = json.loads(text)
+    other_backend = dict(plan, solver={**plan["solver"], "backend": "another/solver", "time_s": 9.5})
+    assert training_key(json.dumps(other_backend)) == training_key(text)
+    other_budget = dict(plan, training={**plan["training"], "budget": plan["training"]["budget"] + 1})
+    assert training_key(json.dumps(other_budget)) != training_key(text)
 
 
 # --- resume ------------------------------------------------------------------------------------------------
