@@ -6,7 +6,8 @@ parallel stages and `--resume` reproducible. The loop: act ε-greedily in all su
 transitions, take one gradient step per `interactions_per_update` interactions (after `learning_starts`),
 sync the target network every `target_update` steps, and stop as soon as the rolling success rate (or mean
 return) over the last `window` episodes reaches the threshold, or (with `job.stop_on_plateau`, which the
-executor sets for source tasks) when the learning curve has plateaued below it (`runtime.stopping`).
+executor sets for source tasks) when the learning curve has plateaued below it (`runtime.stopping`). The
+update ratio and the books (episodes, threshold, curve) are `runtime.loop`'s, shared with the baselines.
 
 A job whose initial network is wider than the base width (`config.hidden`: a Σβ·Q of several sources) and
 that carries `init_states` starts by distilling that network into a base-width one on those states
@@ -19,8 +20,6 @@ from __future__ import annotations
 
 import copy
 import time
-from collections import deque
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,13 +40,13 @@ from runtime.dqn import (
     network_state,
 )
 from runtime.envs import make_vec_env
+from runtime.loop import CurvePoint, LearningLog, ProgressFn, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
 from runtime.transfer import distill, needs_distillation
 
 DEFAULT_GOAL_REWARD = 1000.0
-ProgressFn = Callable[[str, int, float], None]  # (vertex id, interactions so far, rolling success)
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,15 +88,6 @@ class TaskJob:
     sources: tuple[SourceUse, ...] = ()  # how `init` was made (recorded in the result)
     stop_on_plateau: bool = False  # also stop when the curve plateaus below the threshold (runtime.stopping)
     keep_states: int = 0  # replay states to return in the outcome (for successors' distillation)
-
-
-@dataclass(frozen=True, slots=True)
-class CurvePoint:
-    interactions: int
-    episodes: int
-    success: float  # rolling success over the threshold window
-    mean_return: float  # rolling mean episode return (unscaled)
-    epsilon: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -146,14 +136,6 @@ def make_product_env(spec: TaskSpec, num_envs: int, seed: int) -> ProductVecEnv 
     return product if spec.shaping is None else spec.shaping.wrap(product)
 
 
-def threshold_holds(threshold: PlanThreshold, successes: deque, returns: deque) -> bool:
-    """Whether the rolling success (or mean return) over a full window has reached the threshold."""
-    if len(successes) < threshold.window:
-        return False
-    value = np.mean(successes) if threshold.metric == "success" else np.mean(returns)
-    return bool(value >= threshold.value)
-
-
 def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     """Trains one task (see the module docstring); deterministic in the job."""
     start = time.perf_counter()
@@ -171,44 +153,21 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     plateau = False
     learner = TDLearner(online, copy.deepcopy(online), config)
     buffer = ReplayBuffer(config.buffer_size, env.observation_size)
-    window = job.threshold.window
-    successes: deque[float] = deque(maxlen=window)
-    returns: deque[float] = deque(maxlen=window)
-    curve: list[CurvePoint] = []
-    interactions = episodes = updates = 0
-    reached_at: int | None = None
-    next_log = 0
-    eps = epsilon(config, 0, transferred)
+    schedule = UpdateSchedule(learner, buffer, config)
+    log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
+    interactions = 0
     obs = env.reset()
-    while interactions < job.budget and reached_at is None and not plateau:
+    while interactions < job.budget and not log.reached and not plateau:
         eps = epsilon(config, interactions, transferred)
         actions = epsilon_greedy(learner.online, obs, eps, env.num_actions, rng)
         step = env.step(actions)
         buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
         interactions += env.num_envs
-        for i in np.flatnonzero(step.done):
-            episodes += 1
-            successes.append(float(step.success[i]))
-            returns.append(float(step.episode_return[i]))
-            if reached_at is None and threshold_holds(job.threshold, successes, returns):
-                reached_at = interactions
+        log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs
-        due = (interactions - config.learning_starts) // config.interactions_per_update
-        if due > updates:  # all of this step's updates sample the same buffer: one gather for all of them
-            for batch in buffer.sample(rng, config.batch_size, due - updates):
-                learner.update(batch)
-                updates += 1
-                if updates % config.target_update == 0:
-                    learner.sync_target()
-        if interactions >= next_log or reached_at is not None or interactions >= job.budget:
-            curve.append(
-                CurvePoint(interactions, episodes, rolling_mean(successes), rolling_mean(returns), eps)
-            )
-            next_log = interactions + config.log_every
-            if plateau_rule is not None and reached_at is None:
-                plateau = plateaued([p.success for p in curve], interactions, plateau_rule)
-            if progress is not None:
-                progress(spec.vertex_id, interactions, rolling_mean(successes))
+        schedule.run(interactions, rng)  # the gradient steps due, and the target syncs
+        if log.point(interactions, eps) and plateau_rule is not None and not log.reached:
+            plateau = plateaued([p.success for p in log.curve], interactions, plateau_rule)
     distilled = False
     wide = needs_distillation(online, config.hidden, config.distill_width_factor)
     if wide and not spec.is_target and buffer.size > 0:
@@ -226,19 +185,19 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
         vertex_id=spec.vertex_id,
         is_target=spec.is_target,
         interactions=interactions,
-        episodes=episodes,
-        updates=updates,
+        episodes=log.episodes,
+        updates=schedule.updates,
         wall_time_s=time.perf_counter() - start,
-        final_success=rolling_mean(successes),
-        final_return=rolling_mean(returns),
-        reached_threshold=reached_at is not None,
-        threshold_interactions=reached_at,
+        final_success=log.success,
+        final_return=log.mean_return,
+        reached_threshold=log.reached,
+        threshold_interactions=log.reached_at,
         budget=job.budget,
         seed=job.seed,
         transferred=transferred,
         distilled=distilled,
-        curve=tuple(curve),
-        stop_reason=stop_reason(reached_at is not None, plateau),
+        curve=tuple(log.curve),
+        stop_reason=stop_reason(log.reached, plateau),
         init=init,
         sources=job.sources,
         distill_wall_time_s=distill_time,
@@ -269,8 +228,3 @@ def state_sample(buffer: ReplayBuffer, rows: int, seed: int) -> np.ndarray | Non
     rng = np.random.default_rng([seed, 1])
     idx = np.sort(rng.choice(buffer.size, size=min(rows, buffer.size), replace=False))
     return np.ascontiguousarray(buffer.states()[idx], dtype=np.float32)
-
-
-def rolling_mean(values: deque) -> float:
-    """The mean of a rolling window, 0 while it is empty."""
-    return float(np.mean(values)) if values else 0.0

@@ -28,9 +28,9 @@ the target: source_interactions = 0.
 
 Simplifications: the replay buffer's last column, a terminal flag for DQN, holds the transition's letter
 (the terminal flag depends on the node it is replayed for); the real transitions' truncation at the time
-limit bootstraps, as in DQN; nothing is written to the run's folder. The loop (act, store, the update
-ratio, target syncs, the threshold, the curve) is `runtime.train.train_task`'s, written again around this
-learner: that loop is not parameterised by its learner.
+limit bootstraps, as in DQN; nothing is written to the run's folder. The loop is `runtime.train.train_task`'s
+(act, store, then the update ratio, target syncs, threshold and curve of `runtime.loop`, the same objects)
+with this learner's action values and stored transition.
 """
 
 from __future__ import annotations
@@ -38,7 +38,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import time
-from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
@@ -60,8 +59,9 @@ from runtime.dqn import (
     mlp,
 )
 from runtime.executor import RunSettings
+from runtime.loop import LearningLog, UpdateSchedule
 from runtime.product import ProductVecEnv
-from runtime.train import CurvePoint, make_product_env, rolling_mean, threshold_holds
+from runtime.train import make_product_env
 
 
 class QRMLearner(TDLearner):
@@ -141,15 +141,11 @@ def run(
     online = mlp(env.observation_size, config.hidden, env.table.shape[0] * env.num_actions)
     learner = QRMLearner(online, env, config)
     buffer = ReplayBuffer(config.buffer_size, env.observation_size)
-    successes: deque[float] = deque(maxlen=threshold.window)
-    returns: deque[float] = deque(maxlen=threshold.window)
-    curve: list[CurvePoint] = []
-    interactions = episodes = updates = 0
-    reached_at: int | None = None
-    next_log = 0
-    eps = epsilon(config, 0, False)
+    schedule = UpdateSchedule(learner, buffer, config)
+    log = LearningLog(threshold, config.log_every, job.budget, spec.vertex_id, progress)
+    interactions = 0
     obs = env.reset()
-    while interactions < job.budget and reached_at is None:
+    while interactions < job.budget and not log.reached:
         eps = epsilon(config, interactions, False)
         actions = epsilon_greedy(learner.act_values(env.dfa_nodes), obs, eps, env.num_actions, rng)
         step = env.step(actions)
@@ -157,42 +153,25 @@ def run(
         letter = step.event.astype(np.int64) + 1
         buffer.add(obs, actions, env_reward * config.reward_scale, step.next_obs, letter)
         interactions += env.num_envs
-        for i in np.flatnonzero(step.done):
-            episodes += 1
-            successes.append(float(step.success[i]))
-            returns.append(float(step.episode_return[i]))
-            if reached_at is None and threshold_holds(threshold, successes, returns):
-                reached_at = interactions
+        log.record(step, interactions)
         obs = step.obs
-        due = (interactions - config.learning_starts) // config.interactions_per_update
-        if due > updates:
-            for batch in buffer.sample(rng, config.batch_size, due - updates):
-                learner.update(batch)
-                updates += 1
-                if updates % config.target_update == 0:
-                    learner.sync_target()
-        if interactions >= next_log or reached_at is not None or interactions >= job.budget:
-            curve.append(
-                CurvePoint(interactions, episodes, rolling_mean(successes), rolling_mean(returns), eps)
-            )
-            next_log = interactions + config.log_every
-            if progress is not None:
-                progress(spec.vertex_id, interactions, rolling_mean(successes))
+        schedule.run(interactions, rng)
+        log.point(interactions, eps)
     return MethodResult(
         method="qrm",
         seed=settings.seed,
         budget=settings.budget,
-        reached=reached_at is not None,
-        time_to_threshold=reached_at if reached_at is not None else interactions,
+        reached=log.reached,
+        time_to_threshold=log.reached_at if log.reached_at is not None else interactions,
         source_interactions=0,
         target_interactions=interactions,
-        final_success=rolling_mean(successes),
+        final_success=log.success,
         wall_time_s=time.perf_counter() - start,
-        curve=tuple((p.interactions, p.success) for p in curve),
+        curve=tuple((p.interactions, p.success) for p in log.curve),
         details={
-            "episodes": episodes,
-            "updates": updates,
-            "final_return": rolling_mean(returns),
+            "episodes": log.episodes,
+            "updates": schedule.updates,
+            "final_return": log.mean_return,
             "replayed_nodes": [int(u) for u in learner.nodes],
         },
     )

@@ -62,7 +62,6 @@ from __future__ import annotations
 
 import copy
 import time
-from collections import deque
 from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
@@ -85,8 +84,9 @@ from runtime.dqn import (
 )
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
+from runtime.loop import LearningLog, UpdateSchedule
 from runtime.product import ProductVecEnv
-from runtime.train import TaskSpec, make_product_env, rolling_mean, threshold_holds
+from runtime.train import TaskSpec, make_product_env
 
 METHOD = "self-play"
 SELF_PLAY_SHARE = Fraction(1, 10)  # of all episodes (a game counts as one)
@@ -120,29 +120,18 @@ def _one_hot(nodes: np.ndarray, num_nodes: int) -> np.ndarray:
 
 
 class _Agent:
-    """One DQN learner (Q-network, target network, replay buffer) and its share of the run's update clock."""
+    """One DQN learner (Q-network, target network, replay buffer) on the run's update clock: the steps that
+    fall due while its buffer holds less than a batch are skipped."""
 
     def __init__(self, inputs: int, num_actions: int, config: DQNConfig):
         self.net = mlp(inputs, config.hidden, num_actions)
         self.learner = TDLearner(self.net, copy.deepcopy(self.net), config)
         self.buffer = ReplayBuffer(config.buffer_size, inputs)
+        self.schedule = UpdateSchedule(self.learner, self.buffer, config, min_buffer=config.batch_size)
         self.num_actions = num_actions
-        self.config = config
-        self.clock = 0  # the gradient steps due so far on the run's clock
-        self.updates = 0  # those taken (none while the buffer held less than a batch)
 
     def act(self, obs: np.ndarray, eps: float, rng: np.random.Generator) -> np.ndarray:
         return epsilon_greedy(self.learner.online, obs, eps, self.num_actions, rng)
-
-    def learn(self, due: int, rng: np.random.Generator) -> None:
-        steps, self.clock = due - self.clock, max(self.clock, due)
-        if steps <= 0 or self.buffer.size < self.config.batch_size:
-            return
-        for batch in self.buffer.sample(rng, self.config.batch_size, steps):
-            self.learner.update(batch)
-            self.updates += 1
-            if self.updates % self.config.target_update == 0:
-                self.learner.sync_target()
 
 
 class SelfPlayRun:
@@ -156,8 +145,7 @@ class SelfPlayRun:
         config: DQNConfig,
         progress: Progress | None = None,
     ):
-        self.spec, self.threshold, self.settings, self.config = spec, threshold, settings, config
-        self.progress = progress
+        self.spec, self.settings, self.config = spec, settings, config
         self.target: ProductVecEnv = make_product_env(
             spec, config.num_envs, task_seed(settings.seed, spec.vertex_id)
         )
@@ -181,21 +169,21 @@ class SelfPlayRun:
         self.alice = _Agent(obs_size + self.goal_size, self.target.num_actions + 1, config)
         self.stop = self.target.num_actions  # Alice's extra action
         self.no_goal = np.zeros((self.n, self.goal_size + 1), dtype=np.float32)
-        self.successes: deque[float] = deque(maxlen=threshold.window)
-        self.returns: deque[float] = deque(maxlen=threshold.window)
-        self.curve: list[tuple[int, float]] = []
+        self.log = LearningLog(threshold, config.log_every, settings.budget, spec.vertex_id, progress)
         self.interactions = self.target_interactions = self.alice_interactions = self.bob_interactions = 0
-        self.target_episodes = self.self_play_episodes = self.rounds = 0
+        self.self_play_episodes = self.rounds = 0
         self.alice_turns = self.bob_steps = self.bob_reached = 0  # summed over finished games
-        self.reached_at: int | None = None
-        self.next_log = 0
+
+    @property
+    def target_episodes(self) -> int:
+        return self.log.episodes
 
     # --- the loop ----------------------------------------------------------------------------------------
 
     def train(self) -> None:
         budget, longest_round = self.settings.budget, self.n * (SELF_PLAY_STEPS - 1)
         obs = self.target.reset()
-        while self.interactions < budget and self.reached_at is None:
+        while self.interactions < budget and not self.log.reached:
             if budget - self.interactions >= longest_round and self_play_due(
                 self.self_play_episodes, self.target_episodes, self.n
             ):
@@ -213,12 +201,7 @@ class SelfPlayRun:
         self.bob.buffer.add(x, actions, step.reward * self.config.reward_scale, next_x, step.terminated)
         self.interactions += self.n
         self.target_interactions += self.n
-        for i in np.flatnonzero(step.done):
-            self.target_episodes += 1
-            self.successes.append(float(step.success[i]))
-            self.returns.append(float(step.episode_return[i]))
-            if self.reached_at is None and threshold_holds(self.threshold, self.successes, self.returns):
-                self.reached_at = self.interactions
+        self.log.record(step, self.interactions)
         self._after_step(eps)
         return step.obs
 
@@ -301,16 +284,9 @@ class SelfPlayRun:
         return np.concatenate([env_obs, _one_hot(nodes, self.num_nodes)], axis=1)
 
     def _after_step(self, eps: float) -> None:
-        config = self.config
-        due = max(0, (self.interactions - config.learning_starts) // config.interactions_per_update)
-        self.bob.learn(due, self.rng)
-        self.alice.learn(due, self.rng)
-        done = self.reached_at is not None or self.interactions >= self.settings.budget
-        if self.interactions >= self.next_log or done:
-            self.curve.append((self.interactions, rolling_mean(self.successes)))
-            self.next_log = self.interactions + config.log_every
-            if self.progress is not None:
-                self.progress(self.spec.vertex_id, self.interactions, rolling_mean(self.successes))
+        self.bob.schedule.run(self.interactions, self.rng)
+        self.alice.schedule.run(self.interactions, self.rng)
+        self.log.point(self.interactions, eps)
 
     # --- the report --------------------------------------------------------------------------------------
 
@@ -328,22 +304,22 @@ class SelfPlayRun:
             "mean_alice_turns": self.alice_turns / games,
             "mean_bob_steps": self.bob_steps / games,
             "bob_reached_share": self.bob_reached / games,
-            "alice_updates": self.alice.updates,
-            "bob_updates": self.bob.updates,
+            "alice_updates": self.alice.schedule.updates,
+            "bob_updates": self.bob.schedule.updates,
             "match": f"{self.play.env.goal_rule} and DFA node",
         }
-        reached = self.reached_at is not None
+        reached_at = self.log.reached_at
         return MethodResult(
             method=METHOD,
             seed=self.settings.seed,
             budget=self.settings.budget,
-            reached=reached,
-            time_to_threshold=self.reached_at if self.reached_at is not None else self.interactions,
+            reached=reached_at is not None,
+            time_to_threshold=reached_at if reached_at is not None else self.interactions,
             source_interactions=self.alice_interactions + self.bob_interactions,
             target_interactions=self.target_interactions,
-            final_success=rolling_mean(self.successes),
+            final_success=self.log.success,
             wall_time_s=wall_time_s,
-            curve=tuple(self.curve),
+            curve=tuple((p.interactions, p.success) for p in self.log.curve),
             details=details,
         )
 

@@ -42,8 +42,9 @@ from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
 from runtime.dqn import DQNConfig, ReplayBuffer, TDLearner, configure_torch, epsilon, epsilon_greedy, mlp
 from runtime.executor import RunSettings, stages, task_seed, task_specs
+from runtime.loop import UpdateSchedule, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
-from runtime.train import make_product_env, threshold_holds
+from runtime.train import make_product_env
 
 NAME = "teacher-student"
 
@@ -123,7 +124,8 @@ class Student:
         online = mlp(observation_size, config.hidden, num_actions)
         self.learner = TDLearner(online, copy.deepcopy(online), config)
         self.buffer = ReplayBuffer(config.buffer_size, observation_size)
-        self.interactions = self.updates = 0
+        self.schedule = UpdateSchedule(self.learner, self.buffer, config)
+        self.interactions = 0
 
     def step(self, env: ProductVecEnv, obs: np.ndarray) -> ProductStep:
         config = self.config
@@ -132,13 +134,7 @@ class Student:
         step = env.step(actions)
         self.buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
         self.interactions += env.num_envs
-        due = (self.interactions - config.learning_starts) // config.interactions_per_update
-        if due > self.updates:
-            for batch in self.buffer.sample(self.rng, config.batch_size, due - self.updates):
-                self.learner.update(batch)
-                self.updates += 1
-                if self.updates % config.target_update == 0:
-                    self.learner.sync_target()
+        self.schedule.run(self.interactions, self.rng)
         return step
 
 
@@ -163,7 +159,7 @@ class TaskLog:
 
     @property
     def success(self) -> float:
-        return float(np.mean(self.successes)) if self.successes else 0.0
+        return rolling_mean(self.successes)
 
 
 def play_round(
@@ -248,7 +244,7 @@ def run(
         "choices": dict(teacher.choices),
         "schedule": schedule,
         "rounds": len(schedule),
-        "updates": student.updates,
+        "updates": student.schedule.updates,
         "tasks": {
             vid: {"interactions": log.interactions, "episodes": log.episodes, "final_success": log.success}
             for vid, log in logs.items()
