@@ -82,16 +82,7 @@ def sample_scene(rng: np.random.Generator, spec: SceneSpec) -> Scene:
     lo = np.array([WALL_MARGIN, WALL_MARGIN])
     hi = np.array([spec.width - WALL_MARGIN, spec.height - WALL_MARGIN])
     hi = np.maximum(hi, lo)  # narrow worlds: objects on the centre line
-    placed: list[np.ndarray] = []
-    for _ in spec.codes:
-        separation = SEPARATION
-        while True:
-            points = lo + rng.random((TRIES, 2)) * (hi - lo)
-            ok = _clear(points, placed, separation)
-            if ok.any():
-                placed.append(points[int(np.argmax(ok))])
-                break
-            separation = separation / 2 if separation > 1e-6 else 0.0
+    placed = place_apart(rng, lo, hi, len(spec.codes), SEPARATION, TRIES)
     positions = np.array(placed, dtype=np.float64).reshape(len(placed), 2)
     robot_lo = np.array([ROBOT_RADIUS, ROBOT_RADIUS])
     robot_hi = np.array([spec.width - ROBOT_RADIUS, spec.height - ROBOT_RADIUS])
@@ -102,6 +93,25 @@ def sample_scene(rng: np.random.Generator, spec: SceneSpec) -> Scene:
             return Scene(
                 positions, float(point[0]), float(point[1]), float(draw[2] * 2 * math.pi), spec.inventory
             )
+
+
+def place_apart(
+    rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray, count: int, separation: float, tries: int
+) -> list[np.ndarray]:
+    """`count` points of the box [lo, hi], drawn one after another by rejection sampling, each at least
+    `separation` from those before it; after `tries` failed draws for one point the separation is halved,
+    and so on (down to 0), so a crowded small box still gets every point. The Panda's cubes use it too."""
+    placed: list[np.ndarray] = []
+    for _ in range(count):
+        gap = separation
+        while True:
+            points = lo + rng.random((tries, len(lo))) * (hi - lo)
+            ok = _clear(points, placed, gap)
+            if ok.any():
+                placed.append(points[int(np.argmax(ok))])
+                break
+            gap = gap / 2 if gap > 1e-6 else 0.0
+    return placed
 
 
 def _clear(points: np.ndarray, placed: list[np.ndarray], separation: float) -> np.ndarray:

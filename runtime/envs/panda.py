@@ -46,14 +46,14 @@ import pybullet as p
 import pybullet_data
 
 from agcl_dsl.plan import PlanClass
-from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
+from runtime.envs.base import EnvStep, VecEnvBase
+from runtime.envs.batch import checked_actions
 from runtime.envs.bullet import Client
+from runtime.envs.continuous import place_apart
 from runtime.envs.errors import EnvironmentConfigError
 from runtime.envs.gym_form import OneEnv
 from runtime.envs.layout import SIZE_CLASS, whole_count
-from runtime.envs.snapshot import restore_arrays, take_snapshot
-from runtime.envs.vector import EnvStep
-from runtime.envs.world import episode_rng
+from runtime.envs.snapshot import take_snapshot
 
 OBJECT_CLASS = "objects"
 SIZE_PARAMS = ("length", "width", "height")
@@ -166,16 +166,7 @@ class PandaScene:
 def sample_scene(rng: np.random.Generator, spec: PandaSpec) -> PandaScene:
     inset = np.minimum(HALF, np.array(spec.size[:2]) / 2)  # a cube stays inside the box
     lo, hi = spec.low[:2] + inset, spec.high[:2] - inset
-    placed: list[np.ndarray] = []
-    for _ in range(spec.count + 1):  # the cubes, then the goal
-        separation = SEPARATION
-        while True:
-            points = lo + rng.random((TRIES, 2)) * (hi - lo)
-            ok = _clear(points, placed, separation)
-            if ok.any():
-                placed.append(points[int(np.argmax(ok))])
-                break
-            separation = separation / 2 if separation > 1e-6 else 0.0
+    placed = place_apart(rng, lo, hi, spec.count + 1, SEPARATION, TRIES)  # the cubes, then the goal
     table = np.array([[x, y, HALF] for x, y in placed])
     objects, goal = table[:-1], table[-1]
     points = spec.low + rng.random((TRIES, 3)) * (spec.high - spec.low)
@@ -183,13 +174,6 @@ def sample_scene(rng: np.random.Generator, spec: PandaSpec) -> PandaScene:
         far = (np.linalg.norm(points[:, None, :] - objects[None, :, :], axis=2) > REACH).all(axis=1)
         points = points[far] if far.any() else spec.high[None, :]  # a crowded tiny box: the top corner
     return PandaScene(objects.reshape(spec.count, 3), goal, points[0])
-
-
-def _clear(points: np.ndarray, placed: list[np.ndarray], separation: float) -> np.ndarray:
-    if not placed:
-        return np.ones(len(points), dtype=bool)
-    gaps = np.linalg.norm(points[:, None, :] - np.array(placed)[None, :, :], axis=2)
-    return (gaps >= separation).all(axis=1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -270,11 +254,13 @@ class _Cell:
         self._client.close()
 
 
-class PandaPickPlaceVecEnv:
+class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
     """Many Panda pick-and-place worlds, one physics client each (module docstring)."""
 
     num_actions = NUM_ACTIONS
     event_names = EVENTS
+    snapshot_class = PandaSnapshot
+    snapshot_extra = ("joints",)
 
     def __init__(
         self,
@@ -286,51 +272,26 @@ class PandaPickPlaceVecEnv:
         step_reward: float = -1.0,
         first_stream: int = 0,
     ):
-        self.num_envs = n = checked_num_envs(num_envs)
-        self.layout = layout
-        self.spec = PandaSpec.from_config(layout, config)
-        self.max_steps = int(max_steps)
-        self.step_reward = float(step_reward)
-        self.observation_size = layout.observation_size
-        self.first_stream = int(first_stream)
-        self.reseed(seed)
-        k = self.spec.count
+        spec = PandaSpec.from_config(layout, config)
+        super().__init__(layout, spec, num_envs, seed, max_steps, step_reward, first_stream)
+        n, k = self.num_envs, self.spec.count
         self._objects = np.zeros((n, k, 3))
         self._goal = np.zeros((n, 3))
         self._grip = np.zeros((n, 3))
         self._width = np.full(n, OPEN_WIDTH)
         self._held = np.full(n, -1, dtype=np.int64)
         self._near = np.zeros(n, dtype=bool)
-        self._t = np.zeros(n, dtype=np.int64)
-        self._started = np.zeros(n, dtype=bool)
-        self._obs = np.zeros((n, self.observation_size), dtype=np.float32)
-        self._reward = np.full(n, self.step_reward, dtype=np.float32)
         self._cells = [_Cell(k) for _ in range(n)]
 
-    def reseed(self, seed: int) -> None:
-        """Restart every sub-env's generator: sub-env i draws from stream first_stream + i of `seed`."""
-        self._rngs = [episode_rng(seed, self.first_stream + i) for i in range(self.num_envs)]
-
-    def reset(self) -> np.ndarray:
-        return self.reset_where(np.ones(self.num_envs, dtype=bool))
-
-    def reset_where(self, mask: np.ndarray) -> np.ndarray:
-        idx = checked_mask(mask, self.num_envs)
-        for i in idx.tolist():
-            self._put(i, sample_scene(self._rngs[i], self.spec))
-        obs = self._obs.copy()
-        obs[idx] = self._observe(idx)
-        self._obs = obs
-        return obs
+    def _sample(self, rng: np.random.Generator) -> PandaScene:
+        return sample_scene(rng, self.spec)
 
     def load_scene(self, i: int, scene: PandaScene) -> np.ndarray:
         """Put sub-env i in `scene`; the full observation."""
         if scene.objects.shape != self._objects.shape[1:]:
             raise ValueError(f"scene has {len(scene.objects)} objects, the task {self.spec.count}")
         self._put(i, scene)
-        self._obs = self._obs.copy()
-        self._obs[i] = self._observe(np.array([i]))[0]
-        return self._obs
+        return self._refresh(np.array([i]))
 
     def _put(self, i: int, scene: PandaScene) -> None:
         self._objects[i] = scene.objects
@@ -348,23 +309,17 @@ class PandaPickPlaceVecEnv:
         cell.arm(self._grip[i], OPEN_WIDTH, home=True, iterations=3)
 
     def snapshot(self) -> PandaSnapshot:
-        """A copy of every sub-env's state, for `restore_where`."""
+        """A copy of every sub-env's state (the arm's joint angles included), for `restore_where`."""
         return take_snapshot(self, PandaSnapshot, joints=np.stack([cell.joints() for cell in self._cells]))
 
-    def restore_where(self, mask: np.ndarray, snapshot: PandaSnapshot) -> np.ndarray:
-        """Puts the masked sub-envs back in their state of `snapshot` (taken from this env); the full obs."""
-        idx = restore_arrays(self, mask, snapshot, skip=("joints",))
+    def _restored(self, idx: np.ndarray, snapshot: PandaSnapshot) -> None:
+        """The restored sub-envs' physics worlds: the arm's joints, the cubes, the goal marker."""
         for i in idx.tolist():
             cell = self._cells[i]
             cell.set_joints(snapshot.joints[i])
             for k in range(self.spec.count):
                 cell.put(k, self._objects[i, k])
             cell.mark_goal(self._goal[i])
-        obs = self._obs.copy()
-        if len(idx):
-            obs[idx] = self._observe(idx)
-        self._obs = obs
-        return obs
 
     goal_rule = f"the cube held and every cube's centre within {PLACE * 100:g} cm"
 
@@ -416,15 +371,13 @@ class PandaPickPlaceVecEnv:
         near = self._free_in_reach(rows)
         event = np.where((event < 0) & near & ~self._near & (a < CLOSE), REACH_EVENT, event).astype(np.int16)
         self._near = near
-        self._t += 1
         for i, cell in enumerate(self._cells):
             cell.arm(self._grip[i], self._width[i], home=False, iterations=ARM_ITERATIONS)
             held = self._held[i]
             if held >= 0 or a[i] == OPEN:
                 for k in range(self.spec.count):
                     cell.put(k, self._objects[i, k])
-        self._obs = self._observe(rows)
-        return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
+        return self._stepped(event)
 
     def _observe(self, idx: np.ndarray) -> np.ndarray:
         m, k = self.layout.max_objects, self.spec.count

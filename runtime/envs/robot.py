@@ -37,13 +37,13 @@ import gymnasium as gym
 import numpy as np
 
 from agcl_dsl.plan import PlanClass
-from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
+from runtime.envs.base import EnvStep, VecEnvBase
+from runtime.envs.batch import checked_actions
 from runtime.envs.continuous import FACING, ROBOT_RADIUS, STEP, TURN, Scene, SceneSpec, sample_scene
 from runtime.envs.gym_form import OneEnv
 from runtime.envs.layout import NUM_BEAMS, CraftingLayout
-from runtime.envs.snapshot import InventoryGoal, restore_arrays, take_snapshot
-from runtime.envs.vector import EnvStep
-from runtime.envs.world import Rules, episode_rng
+from runtime.envs.snapshot import InventoryGoal
+from runtime.envs.world import Rules
 
 FORWARD, BACKWARD, LEFT, RIGHT, BREAK, CRAFT = range(6)
 NUM_ACTIONS = 6
@@ -65,10 +65,11 @@ class RobotSnapshot:
     started: np.ndarray  # (N,) bool: whether the sub-env had been reset (a state to restore) at all
 
 
-class CraftingRobotVecEnv(InventoryGoal):
+class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
     """Many Turtlebot crafting worlds stepped together; subclasses supply the geometry (module docstring)."""
 
     num_actions = NUM_ACTIONS
+    snapshot_class = RobotSnapshot
 
     def __init__(
         self,
@@ -80,16 +81,10 @@ class CraftingRobotVecEnv(InventoryGoal):
         step_reward: float = -1.0,
         first_stream: int = 0,
     ):
-        self.num_envs = checked_num_envs(num_envs)
-        self.layout = layout
-        self.spec = SceneSpec.from_config(layout, config)
-        self.max_steps = int(max_steps)
-        self.step_reward = float(step_reward)
+        spec = SceneSpec.from_config(layout, config)
+        super().__init__(layout, spec, num_envs, seed, max_steps, step_reward, first_stream)
         self.event_names = layout.event_names
-        self.observation_size = layout.observation_size
-        self.first_stream = int(first_stream)
         self._rules = Rules.from_layout(layout)
-        self.reseed(seed)
         n, k = self.num_envs, len(self.spec.codes)
         self._codes = np.array(self.spec.codes, dtype=np.int64)
         self._centres = np.zeros((n, k, 2))
@@ -97,12 +92,7 @@ class CraftingRobotVecEnv(InventoryGoal):
         self._pos = np.zeros((n, 2))
         self._heading = np.zeros(n)
         self._inventory = np.zeros((n, len(layout.inventory_classes)), dtype=np.int32)
-        self._t = np.zeros(n, dtype=np.int64)
-        self._started = np.zeros(n, dtype=bool)
         self._fresh = np.zeros(n, dtype=bool)
-        self._all = np.arange(n)
-        self._obs = np.zeros((n, self.observation_size), dtype=np.float32)
-        self._reward = np.full(n, self.step_reward, dtype=np.float32)
 
     # Geometry hooks (see the module docstring).
     def _collides(self, new_pos: np.ndarray, moving: np.ndarray) -> np.ndarray:
@@ -117,10 +107,6 @@ class CraftingRobotVecEnv(InventoryGoal):
     def _sync(self, idx: np.ndarray) -> None:
         """Subclasses holding their own copy of the scene (a physics world) update it here."""
 
-    def reseed(self, seed: int) -> None:
-        """Restart every sub-env's generator: sub-env i draws from stream first_stream + i of `seed`."""
-        self._rngs = [episode_rng(seed, self.first_stream + i) for i in range(self.num_envs)]
-
     def load_scene(self, i: int, scene: Scene) -> np.ndarray:
         """Put sub-env i in `scene` (a reset to a given state; `reset_where` samples one); the full obs."""
         if scene.positions.shape != self._centres.shape[1:]:
@@ -128,14 +114,8 @@ class CraftingRobotVecEnv(InventoryGoal):
         self._put(i, scene)
         return self._refresh(np.array([i]))
 
-    def reset(self) -> np.ndarray:
-        return self.reset_where(np.ones(self.num_envs, dtype=bool))
-
-    def reset_where(self, mask: np.ndarray) -> np.ndarray:
-        idx = checked_mask(mask, self.num_envs)
-        for i in idx.tolist():
-            self._put(i, sample_scene(self._rngs[i], self.spec))
-        return self._refresh(idx)
+    def _sample(self, rng: np.random.Generator) -> Scene:
+        return sample_scene(rng, self.spec)
 
     def _put(self, i: int, scene: Scene) -> None:
         self._centres[i] = scene.positions
@@ -147,25 +127,15 @@ class CraftingRobotVecEnv(InventoryGoal):
         self._started[i] = True
         self._fresh[i] = True
 
-    def snapshot(self) -> RobotSnapshot:
-        """A copy of every sub-env's state, for `restore_where`."""
-        return take_snapshot(self, RobotSnapshot)
-
-    def restore_where(self, mask: np.ndarray, snapshot: RobotSnapshot) -> np.ndarray:
-        """Puts the masked sub-envs back in their state of `snapshot` (taken from this env); the full obs."""
-        idx = restore_arrays(self, mask, snapshot)
+    def _restored(self, idx: np.ndarray, snapshot: RobotSnapshot) -> None:
         self._fresh[idx] = True
-        return self._refresh(idx)
 
     def _refresh(self, idx: np.ndarray) -> np.ndarray:
-        """A new full observation array with the rows `idx` observed afresh."""
-        obs = self._obs.copy()
+        """A new full observation array with the rows `idx` observed afresh, after `_sync`."""
         if len(idx):
             self._sync(idx)
             self._fresh[idx] = False
-            obs[idx] = self._observe(idx)
-        self._obs = obs
-        return obs
+        return super()._refresh(idx)
 
     def step(self, actions: np.ndarray) -> EnvStep:
         a = checked_actions(actions, NUM_ACTIONS, self._started)
@@ -177,10 +147,8 @@ class CraftingRobotVecEnv(InventoryGoal):
         self._pos = np.where(moved[:, None], new, self._pos)
         self._heading = (self._heading + TURN * ((a == LEFT).astype(float) - (a == RIGHT))) % TWO_PI
         event = self._interact(a)
-        self._t += 1
         self._sync(self._all)
-        self._obs = self._observe(self._all)
-        return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
+        return self._stepped(event)
 
     def _interact(self, a: np.ndarray) -> np.ndarray:
         """Break and craft on the object faced (the rules of the grid world); the event of every sub-env."""

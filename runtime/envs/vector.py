@@ -19,9 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from runtime.envs.batch import checked_actions, checked_mask, checked_num_envs
+from runtime.envs.base import EnvStep, VecEnvBase
+from runtime.envs.batch import checked_actions
 from runtime.envs.layout import NUM_BEAMS, CraftingLayout, WorldSpec
-from runtime.envs.snapshot import InventoryGoal, restore_arrays, take_snapshot
+from runtime.envs.snapshot import InventoryGoal
 from runtime.envs.world import (
     BEAM_DX,
     BEAM_DY,
@@ -35,7 +36,6 @@ from runtime.envs.world import (
     Rules,
     World,
     beam_values,
-    episode_rng,
     sample_world,
 )
 
@@ -66,16 +66,9 @@ class CraftingSnapshot:
         )
 
 
-@dataclass(frozen=True, slots=True)
-class EnvStep:
-    obs: np.ndarray  # (N, D) float32
-    reward: np.ndarray  # (N,) float32
-    truncated: np.ndarray  # (N,) bool: the episode hit max_steps
-    event: np.ndarray  # (N,) int16: index into event_names, -1 for none
-
-
-class CraftingVecEnv(InventoryGoal):
+class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
     num_actions = NUM_ACTIONS
+    snapshot_class = CraftingSnapshot
 
     def __init__(
         self,
@@ -86,15 +79,11 @@ class CraftingVecEnv(InventoryGoal):
         max_steps: int = 150,
         step_reward: float = -1.0,
     ):
-        self.num_envs = checked_num_envs(num_envs)
-        self.layout = layout
-        self.spec = WorldSpec.from_config(layout, config)
-        self.max_steps = int(max_steps)
-        self.step_reward = float(step_reward)
+        super().__init__(
+            layout, WorldSpec.from_config(layout, config), num_envs, seed, max_steps, step_reward
+        )
         self.event_names = layout.event_names
-        self.observation_size = layout.observation_size
         self._rules = Rules.from_layout(layout)
-        self._rngs = [episode_rng(seed, i) for i in range(self.num_envs)]
         n, h, w = self.num_envs, self.spec.height, self.spec.width
         self._beam_value = beam_values(layout.beam_encoding, w, h)
         self._grid = np.zeros((n, h, w), dtype=np.int8)
@@ -103,42 +92,16 @@ class CraftingVecEnv(InventoryGoal):
         self._y = np.zeros(n, dtype=np.int64)
         self._heading = np.zeros(n, dtype=np.int64)
         self._inventory = np.zeros((n, len(layout.inventory_classes)), dtype=np.int32)
-        self._t = np.zeros(n, dtype=np.int64)
-        self._all = np.arange(n, dtype=np.int64)
-        self._obs = np.zeros((n, self.observation_size), dtype=np.float32)
-        self._reward = np.full(n, self.step_reward, dtype=np.float32)
-        self._started = np.zeros(n, dtype=bool)  # every env must be reset once before it steps
 
-    def reset(self) -> np.ndarray:
-        return self.reset_where(np.ones(self.num_envs, dtype=bool))
+    def _sample(self, rng: np.random.Generator) -> World:
+        return sample_world(rng, self.spec)
 
-    def reset_where(self, mask: np.ndarray) -> np.ndarray:
-        idx = checked_mask(mask, self.num_envs)
-        for i in idx.tolist():
-            world = sample_world(self._rngs[i], self.spec)
-            self._grid[i] = world.grid
-            self._x[i], self._y[i], self._heading[i] = world.x, world.y, world.heading
-            self._inventory[i] = world.inventory
-        self._t[idx] = 0
-        self._started[idx] = True
-        obs = self._obs.copy()
-        if len(idx):
-            obs[idx] = self._observe(idx)
-        self._obs = obs
-        return obs
-
-    def snapshot(self) -> CraftingSnapshot:
-        """A copy of every sub-env's state, for `restore_where`."""
-        return take_snapshot(self, CraftingSnapshot)
-
-    def restore_where(self, mask: np.ndarray, snapshot: CraftingSnapshot) -> np.ndarray:
-        """Puts the masked sub-envs back in their state of `snapshot` (taken from this env); the full obs."""
-        idx = restore_arrays(self, mask, snapshot)
-        obs = self._obs.copy()
-        if len(idx):
-            obs[idx] = self._observe(idx)
-        self._obs = obs
-        return obs
+    def _put(self, i: int, world: World) -> None:
+        self._grid[i] = world.grid
+        self._x[i], self._y[i], self._heading[i] = world.x, world.y, world.heading
+        self._inventory[i] = world.inventory
+        self._t[i] = 0
+        self._started[i] = True
 
     def step(self, actions: np.ndarray) -> EnvStep:
         a = checked_actions(actions, NUM_ACTIONS, self._started)
@@ -164,9 +127,7 @@ class CraftingVecEnv(InventoryGoal):
             if len(crafted):
                 self._inventory[crafted] -= rules.recipe
                 event[crafted] = rules.craft_event
-        self._t += 1
-        self._obs = self._observe(self._all)
-        return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
+        return self._stepped(event)
 
     def _observe(self, idx: np.ndarray) -> np.ndarray:
         """Observations of the envs `idx`: the 8 beams cast together, then the inventory counts."""
