@@ -1,12 +1,15 @@
 """`VecEnvBase`: what every vectorised event env shares (the gridworld, both Turtlebots, the Panda), once.
 
-The settings and the per-sub-env generators (sub-env i draws from stream `first_stream + i` of `seed`), the
+The constructor (`(layout, config, num_envs, seed, max_steps, step_reward, first_stream)`: the task's spec is
+`spec_class.from_config(layout, config)`, `max_steps` defaults to the class's `default_max_steps`), the
+settings and the per-sub-env generators (sub-env i draws from stream `first_stream + i` of `seed`), the
 step counter and the "reset at least once" flag, the full observation array (a fresh array after every
 reset, restore and step, never modified afterwards), `reset` / `reset_where`, `snapshot` /
 `restore_where` (`runtime.envs.snapshot`: the snapshot's fields are the env's `_<field>` arrays) and the
 end of a step (count it, observe every sub-env, the `EnvStep` with the constant step reward and the
 truncation at `max_steps`). A subclass supplies its world through the hooks:
 
+- `_allocate()`: its own state arrays, once the shared ones exist;
 - `_sample(rng)`: a sub-env's initial state drawn from its generator; `_put(i, state)` puts sub-env i in it
   (and sets `_t[i] = 0`, `_started[i] = True`);
 - `_observe(idx)`: the observation rows of the sub-envs `idx`;
@@ -15,6 +18,7 @@ truncation at `max_steps`). A subclass supplies its world through the hooks:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, Generic, TypeVar
 
@@ -39,6 +43,8 @@ class VecEnvBase(Generic[S]):
     """The shared state and bookkeeping of a vectorised env (module docstring)."""
 
     num_actions: ClassVar[int]
+    default_max_steps: ClassVar[int]
+    spec_class: ClassVar[Any]  # its `from_config(layout, config)` is the task's spec
     snapshot_class: ClassVar[type]  # the dataclass `snapshot` returns
     snapshot_extra: ClassVar[
         tuple[str, ...]
@@ -47,17 +53,17 @@ class VecEnvBase(Generic[S]):
     def __init__(
         self,
         layout: Any,
-        spec: Any,
+        config: Mapping[str, float],
         num_envs: int,
         seed: int,
-        max_steps: int,
-        step_reward: float,
+        max_steps: int | None = None,
+        step_reward: float = -1.0,
         first_stream: int = 0,
     ):
         self.num_envs = n = checked_num_envs(num_envs)
         self.layout = layout
-        self.spec = spec
-        self.max_steps = int(max_steps)
+        self.spec = self.spec_class.from_config(layout, config)
+        self.max_steps = int(self.default_max_steps if max_steps is None else max_steps)
         self.step_reward = float(step_reward)
         self.observation_size = layout.observation_size
         self.first_stream = int(first_stream)
@@ -67,6 +73,7 @@ class VecEnvBase(Generic[S]):
         self._all = np.arange(n, dtype=np.int64)
         self._obs = np.zeros((n, self.observation_size), dtype=np.float32)
         self._reward = np.full(n, self.step_reward, dtype=np.float32)
+        self._allocate()
 
     def reseed(self, seed: int) -> None:
         """Restart every sub-env's generator: sub-env i draws from stream first_stream + i of `seed`."""
@@ -107,6 +114,9 @@ class VecEnvBase(Generic[S]):
         return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
 
     # Hooks (see the module docstring).
+    def _allocate(self) -> None:
+        raise NotImplementedError
+
     def _sample(self, rng: np.random.Generator) -> Any:
         raise NotImplementedError
 

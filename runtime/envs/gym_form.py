@@ -2,8 +2,9 @@
 
 `OneEnv` wraps a vectorised env built with one sub-env (its stream `stream` of `seed`), so the single env
 reproduces sub-env `stream` of a vectorised env with the same seed step for step. `reset(seed=s)` restarts
-the stream; the event of a step is `info["event"]` (its name, or None). Subclasses build the vectorised env
-and the observation space, and may read reset `options` (`_load`).
+the stream; `reset(options={"scene": s})` starts from a given initial state (the vectorised env's
+`load_scene`) instead of a sampled one; the event of a step is `info["event"]` (its name, or None); `state()`
+is the vectorised env's `state(0)`. Subclasses build the vectorised env and the observation space.
 """
 
 from __future__ import annotations
@@ -29,8 +30,13 @@ class OneEnv(gym.Env[np.ndarray, np.int64]):
         return seed if seed is not None else int(np.random.SeedSequence().entropy % (2**63))
 
     def _load(self, options: dict[str, Any]) -> np.ndarray | None:
-        """The full observation after a reset to a state given in `options`, or None to sample one."""
-        return None
+        """The full observation after a reset to the state `options["scene"]`, or None to sample one."""
+        scene = options.get("scene")
+        return None if scene is None else self._vec.load_scene(0, scene)
+
+    def state(self) -> Any:
+        """The true state of the one sub-env (the vectorised env's `state(0)`), for tests and planners."""
+        return self._vec.state(0)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

@@ -259,21 +259,14 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
 
     num_actions = NUM_ACTIONS
     event_names = EVENTS
+    default_max_steps = 100
+    spec_class = PandaSpec
     snapshot_class = PandaSnapshot
     snapshot_extra = ("joints",)
+    layout: PandaLayout
+    spec: PandaSpec
 
-    def __init__(
-        self,
-        layout: PandaLayout,
-        config: Mapping[str, float],
-        num_envs: int,
-        seed: int,
-        max_steps: int = 100,
-        step_reward: float = -1.0,
-        first_stream: int = 0,
-    ):
-        spec = PandaSpec.from_config(layout, config)
-        super().__init__(layout, spec, num_envs, seed, max_steps, step_reward, first_stream)
+    def _allocate(self) -> None:
         n, k = self.num_envs, self.spec.count
         self._objects = np.zeros((n, k, 3))
         self._goal = np.zeros((n, 3))
@@ -448,10 +441,3 @@ class PandaPickPlaceEnv(OneEnv):
         )
         size = layout.observation_size
         super().__init__(vec, gym.spaces.Box(-1.0, 1.0, shape=(size,), dtype=np.float32))
-
-    def _load(self, options: dict[str, Any]) -> np.ndarray | None:
-        scene = options.get("scene")
-        return None if scene is None else self._vec.load_scene(0, scene)
-
-    def state(self) -> dict[str, Any]:
-        return self._vec.state(0)

@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -69,20 +68,14 @@ class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
     """Many Turtlebot crafting worlds stepped together; subclasses supply the geometry (module docstring)."""
 
     num_actions = NUM_ACTIONS
+    default_max_steps = 300
+    spec_class = SceneSpec
     snapshot_class = RobotSnapshot
+    layout: CraftingLayout
+    spec: SceneSpec
 
-    def __init__(
-        self,
-        layout: CraftingLayout,
-        config: Mapping[str, float],
-        num_envs: int,
-        seed: int,
-        max_steps: int = 300,
-        step_reward: float = -1.0,
-        first_stream: int = 0,
-    ):
-        spec = SceneSpec.from_config(layout, config)
-        super().__init__(layout, spec, num_envs, seed, max_steps, step_reward, first_stream)
+    def _allocate(self) -> None:
+        layout = self.layout
         self.event_names = layout.event_names
         self._rules = Rules.from_layout(layout)
         n, k = self.num_envs, len(self.spec.codes)
@@ -243,10 +236,3 @@ class CraftingRobotEnv(OneEnv):
         beams = np.ones(NUM_BEAMS * layout.beam_width, dtype=np.float32)
         inventory = np.asarray(vec.spec.inventory, dtype=np.float32) + len(vec.spec.codes) + 1
         super().__init__(vec, gym.spaces.Box(0.0, np.concatenate([beams, inventory]), dtype=np.float32))
-
-    def _load(self, options: dict[str, Any]) -> np.ndarray | None:
-        scene = options.get("scene")
-        return None if scene is None else self._vec.load_scene(0, scene)
-
-    def state(self) -> tuple[np.ndarray, tuple[float, float, float], tuple[int, ...]]:
-        return self._vec.state(0)

@@ -14,7 +14,6 @@ Alice started; its match rule is `runtime.envs.snapshot.InventoryGoal` (the same
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,21 +66,17 @@ class CraftingSnapshot:
 
 
 class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
-    num_actions = NUM_ACTIONS
-    snapshot_class = CraftingSnapshot
+    """Many crafting gridworlds stepped together (module docstring); built as `VecEnvBase` says."""
 
-    def __init__(
-        self,
-        layout: CraftingLayout,
-        config: Mapping[str, float],
-        num_envs: int,
-        seed: int,
-        max_steps: int = 150,
-        step_reward: float = -1.0,
-    ):
-        super().__init__(
-            layout, WorldSpec.from_config(layout, config), num_envs, seed, max_steps, step_reward
-        )
+    num_actions = NUM_ACTIONS
+    default_max_steps = 150
+    spec_class = WorldSpec
+    snapshot_class = CraftingSnapshot
+    layout: CraftingLayout
+    spec: WorldSpec
+
+    def _allocate(self) -> None:
+        layout = self.layout
         self.event_names = layout.event_names
         self._rules = Rules.from_layout(layout)
         n, h, w = self.num_envs, self.spec.height, self.spec.width
