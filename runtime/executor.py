@@ -50,6 +50,7 @@ from agcl_dsl.plan import Plan
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
+from runtime.workers import RunInterrupted, finished_futures, finished_refs
 
 CHECKPOINT_DIR = "checkpoints"
 
@@ -59,10 +60,6 @@ class CurriculumError(UserError):
 
     default_code = "E212"
     default_path = "$.curriculum"
-
-
-class RunInterrupted(Exception):
-    """The run stopped before the end (a worker died, a write failed); `--resume DIR` continues it."""
 
 
 class TaskFailed(Exception):
@@ -219,15 +216,6 @@ def _run_job(job: TaskJob, q: Any) -> TaskOutcome:
     return train_task(job, _QueueProgress(q) if q is not None else None)
 
 
-def _drain(q: Any, progress: Progress) -> None:
-    while True:
-        try:
-            item = q.get_nowait()
-        except Exception:  # queue.Empty, ray.util.queue.Empty, or a queue already shut down
-            return
-        progress(*item)
-
-
 class LocalBackend:
     """A spawn-context process pool; one worker runs the jobs in this process instead."""
 
@@ -268,18 +256,10 @@ class LocalBackend:
         self._ensure_pool()
         assert self._pool is not None
         futures = {self._pool.submit(_run_job, job, self._queue): job for job in jobs}
-        pending = set(futures)
-        while pending:
-            done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
-            _drain(self._queue, progress)
-            for fut in done:
-                try:
-                    outcome = fut.result()
-                except cf.process.BrokenProcessPool as exc:
-                    raise RunInterrupted(f"a worker process died ({exc})") from exc
-                except Exception as exc:
-                    raise TaskFailed(f"task {futures[fut].spec.vertex_id!r} failed: {exc!r}") from exc
-                yield outcome
+        for job, outcome, exc in finished_futures(futures, self._queue, lambda item: progress(*item)):
+            if exc is not None:
+                raise TaskFailed(f"task {job.spec.vertex_id!r} failed: {exc!r}") from exc
+            yield outcome
 
 
 class RayBackend:
@@ -319,29 +299,10 @@ class RayBackend:
         q = Queue()
         remote = ray.remote(num_cpus=1, max_retries=0)(_run_job)
         refs = {remote.remote(job, q): job for job in jobs}
-        pending = list(refs)
-        try:
-            while pending:
-                done, pending = ray.wait(pending, num_returns=1, timeout=0.25)
-                _drain(q, progress)
-                for ref in done:
-                    try:
-                        outcome = ray.get(ref)
-                    except (
-                        ray.exceptions.WorkerCrashedError,
-                        ray.exceptions.NodeDiedError,
-                        ray.exceptions.RaySystemError,
-                    ) as exc:
-                        raise RunInterrupted(f"a Ray worker died ({type(exc).__name__})") from exc
-                    except ray.exceptions.RayTaskError as exc:
-                        raise TaskFailed(f"task {refs[ref].spec.vertex_id!r} failed: {exc}") from exc
-                    yield outcome
-        finally:
-            for ref in pending:
-                with contextlib.suppress(Exception):
-                    ray.cancel(ref, force=True)
-            with contextlib.suppress(Exception):
-                q.shutdown()
+        for job, outcome, exc in finished_refs(refs, q, lambda item: progress(*item)):
+            if exc is not None:
+                raise TaskFailed(f"task {job.spec.vertex_id!r} failed: {exc}") from exc
+            yield outcome
 
 
 def make_backend(settings: RunSettings) -> LocalBackend | RayBackend:

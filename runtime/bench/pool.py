@@ -14,7 +14,7 @@ import multiprocessing
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from runtime.executor import RunInterrupted
+from runtime.workers import finished_futures, finished_refs
 
 Outcome = tuple[Any, Any, BaseException | None]  # (job, value, exception)
 
@@ -27,15 +27,6 @@ class _Direct:
 
     def put_nowait(self, message: Any) -> None:
         self.on_message(message)
-
-
-def _drain(q: Any, on_message: Callable[[Any], None]) -> None:
-    while True:
-        try:
-            message = q.get_nowait()
-        except Exception:  # queue.Empty, ray.util.queue.Empty, or a queue already shut down
-            return
-        on_message(message)
 
 
 def run_local(
@@ -54,18 +45,7 @@ def run_local(
         q = manager.Queue()
         pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
         try:
-            futures = {pool.submit(fn, job, q): job for job in jobs}
-            pending = set(futures)
-            while pending:
-                done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
-                _drain(q, on_message)
-                for fut in done:
-                    try:
-                        yield futures[fut], fut.result(), None
-                    except cf.process.BrokenProcessPool as exc:
-                        raise RunInterrupted(f"a worker process died ({exc})") from exc
-                    except Exception as exc:
-                        yield futures[fut], None, exc
+            yield from finished_futures({pool.submit(fn, job, q): job for job in jobs}, q, on_message)
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
@@ -88,30 +68,11 @@ def run_ray(
         ray.init(num_cpus=workers, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
         started = True
     q = Queue()
-    refs = {}
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(fn)
-        refs = {remote.remote(job, q): job for job in jobs}
-        pending = list(refs)
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1, timeout=0.25)
-            _drain(q, on_message)
-            for ref in done:
-                try:
-                    yield refs[ref], ray.get(ref), None
-                except (
-                    ray.exceptions.WorkerCrashedError,
-                    ray.exceptions.NodeDiedError,
-                    ray.exceptions.RaySystemError,
-                ) as exc:
-                    raise RunInterrupted(f"a Ray worker died ({type(exc).__name__})") from exc
-                except ray.exceptions.RayTaskError as exc:
-                    yield refs[ref], None, exc
+        yield from finished_refs({remote.remote(job, q): job for job in jobs}, q, on_message)
     finally:
-        for ref in refs:
-            with contextlib.suppress(Exception):
-                ray.cancel(ref, force=True)
         with contextlib.suppress(Exception):
-            q.shutdown()
+            q.shutdown()  # also when the tasks were never submitted (finished_refs shuts it down otherwise)
         if started:
             ray.shutdown()
