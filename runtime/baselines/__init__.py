@@ -5,7 +5,8 @@ its environments from the plan (`runtime.executor.task_specs` + `runtime.train.m
 with the plan's DQN (`config`, from `plan.training.options`), draws its seeds from `settings.seed` and spends
 at most `settings.budget` interactions, every interaction it has with any environment counted (source tasks,
 the teacher's other tasks, Alice's self-play episodes). What it reports is the same for all methods, so a
-benchmark can put them in one table: `MethodResult`.
+benchmark can put them in one table: `MethodResult`. A method is called through `run_method`, which also
+measures its wall time (one stopwatch for all methods).
 
 `METHODS` maps each name to "module:function"; the module is imported only when the method runs, so listing
 the methods imports nothing heavy.
@@ -13,7 +14,9 @@ the methods imports nothing heavy.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +39,8 @@ class MethodResult:
     `source_interactions` are the interactions spent on anything but the target task itself (curriculum
     sources, the teacher's source tasks, Alice's episodes); `target_interactions` those spent on the target.
     `curve` is the target's rolling success against the interactions counted so far (all of them, so a
-    curriculum's curve starts at its source interactions, as the paper plots it).
+    curriculum's curve starts at its source interactions, as the paper plots it). `wall_time_s` is the
+    seconds the method took, as `run_method` measured them (0 from a method function called directly).
     """
 
     method: str
@@ -47,8 +51,8 @@ class MethodResult:
     source_interactions: int
     target_interactions: int
     final_success: float
-    wall_time_s: float
     curve: tuple[tuple[int, float], ...]
+    wall_time_s: float = 0.0
     details: dict[str, Any] = field(default_factory=dict)  # method-specific numbers, JSON-able
 
     @property
@@ -87,11 +91,7 @@ def run_method(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
+    """Runs the method `name`; its result under that name, with the wall time the run took."""
+    start = time.perf_counter()
     result = method_function(name)(plan, out_dir, settings, config, progress)
-    return result if result.method == name else _renamed(result, name)
-
-
-def _renamed(result: MethodResult, name: str) -> MethodResult:
-    import dataclasses
-
-    return dataclasses.replace(result, method=name)
+    return dataclasses.replace(result, method=name, wall_time_s=time.perf_counter() - start)

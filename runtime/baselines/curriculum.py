@@ -9,7 +9,6 @@ Which curriculum runs is the plan's: the benchmark compiles one plan per variant
 from __future__ import annotations
 
 import dataclasses
-import time
 from pathlib import Path
 
 from agcl_dsl.plan import Plan
@@ -18,7 +17,7 @@ from runtime.dqn import DQNConfig
 from runtime.executor import RunOutcome, RunSettings, execute
 
 
-def result_of(name: str, outcome: RunOutcome, settings: RunSettings, wall_time_s: float) -> MethodResult:
+def result_of(name: str, outcome: RunOutcome, settings: RunSettings) -> MethodResult:
     """The executor's outcome in the benchmark's terms (sources laid end to end before the target)."""
     target_id = outcome.order[-1][0]
     sources = sum(o.result.interactions for vid, o in outcome.outcomes.items() if vid != target_id)
@@ -41,7 +40,6 @@ def result_of(name: str, outcome: RunOutcome, settings: RunSettings, wall_time_s
         source_interactions=sources,
         target_interactions=target.interactions,
         final_success=target.final_success,
-        wall_time_s=wall_time_s,
         curve=curve,
         details=details,
     )
@@ -54,6 +52,5 @@ def run(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    start = time.perf_counter()
     outcome = execute(plan, out_dir, dataclasses.replace(settings, scratch=False), config, progress)
-    return result_of(f"agcl-{plan.curriculum.kind}", outcome, settings, time.perf_counter() - start)
+    return result_of(f"agcl-{plan.curriculum.kind}", outcome, settings)

@@ -16,7 +16,6 @@ is the learner's γ. Nothing else of the automaton (edge weights, how hard a let
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from agcl_dsl.plan import Plan
@@ -36,6 +35,5 @@ def run(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    start = time.perf_counter()
     outcome = train_task(target_job(plan, settings, config, DistanceShaping(config.gamma)), progress)
-    return result_of("gsrs", finished(out_dir, outcome), settings, time.perf_counter() - start)
+    return result_of("gsrs", finished(out_dir, outcome), settings)

@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -131,7 +130,6 @@ def run(
     progress: Progress | None = None,
 ) -> MethodResult:
     """QRM on the plan's target (see the module docstring); deterministic in settings.seed."""
-    start = time.perf_counter()
     job = target_job(plan, settings, config)
     spec, threshold = job.spec, job.threshold
     configure_torch(job.seed)
@@ -166,7 +164,6 @@ def run(
         source_interactions=0,
         target_interactions=interactions,
         final_success=log.success,
-        wall_time_s=time.perf_counter() - start,
         curve=tuple((p.interactions, p.success) for p in log.curve),
         details={
             "episodes": log.episodes,

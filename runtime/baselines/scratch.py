@@ -8,7 +8,6 @@ thing only. `agcl run plan.json --scratch` and `agcl bench` use it.
 from __future__ import annotations
 
 import dataclasses
-import time
 from pathlib import Path
 
 from agcl_dsl.plan import Plan
@@ -31,6 +30,5 @@ def run(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    start = time.perf_counter()
     outcome = run_scratch(plan, out_dir, settings, config, progress)
-    return result_of("scratch", outcome, settings, time.perf_counter() - start)
+    return result_of("scratch", outcome, settings)

@@ -61,7 +61,6 @@ Panda have them); any other env is a `ValueError` with a message, which the call
 from __future__ import annotations
 
 import copy
-import time
 from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
@@ -290,7 +289,7 @@ class SelfPlayRun:
 
     # --- the report --------------------------------------------------------------------------------------
 
-    def result(self, wall_time_s: float) -> MethodResult:
+    def result(self) -> MethodResult:
         games = max(1, self.self_play_episodes)
         details: dict[str, Any] = {
             "interactions": self.interactions,
@@ -318,7 +317,6 @@ class SelfPlayRun:
             source_interactions=self.alice_interactions + self.bob_interactions,
             target_interactions=self.target_interactions,
             final_success=self.log.success,
-            wall_time_s=wall_time_s,
             curve=tuple((p.interactions, p.success) for p in self.log.curve),
             details=details,
         )
@@ -402,8 +400,7 @@ def run(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    start = time.perf_counter()
     selfplay = SelfPlayRun(target_spec(plan), plan.training.threshold, settings, config, progress)
     selfplay.train()
     atomic_torch_save(selfplay.networks(), Path(out_dir) / NETWORKS_FILE)
-    return selfplay.result(time.perf_counter() - start)
+    return selfplay.result()

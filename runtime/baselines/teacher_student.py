@@ -30,7 +30,6 @@ the teacher's score is success (not return) for every task, and a round cut by t
 from __future__ import annotations
 
 import copy
-import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -208,7 +207,6 @@ def run(
     progress: Progress | None = None,
     teacher_settings: TeacherSettings = TeacherSettings(),
 ) -> MethodResult:
-    start = time.perf_counter()
     order = task_order(plan)
     target = order[-1]
     envs = make_envs(plan, order, config.num_envs, settings.seed)
@@ -259,7 +257,6 @@ def run(
         source_interactions=source_interactions,
         target_interactions=logs[target].interactions,
         final_success=logs[target].success,
-        wall_time_s=time.perf_counter() - start,
         curve=tuple(curve),
         details=details,
     )

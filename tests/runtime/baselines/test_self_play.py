@@ -178,4 +178,4 @@ def test_on_the_robot_worlds_bob_starts_where_alice_started(example, env_id, mon
     size = run.target.observation_size
     np.testing.assert_array_equal(seen["bob"][3][:, :size], seen["alice"][0][:, :size])  # restored s_0
     assert run.self_play_episodes == 4 and run.bob_interactions == 4 * (sp.SELF_PLAY_STEPS - 3)
-    assert run.result(0.0).details["match"] == f"{run.play.env.goal_rule} and DFA node"
+    assert run.result().details["match"] == f"{run.play.env.goal_rule} and DFA node"
