@@ -24,6 +24,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from agcl_dsl.plan import PlanClass
 from runtime.envs.errors import EnvironmentConfigError
 
@@ -115,6 +117,16 @@ class CraftingLayout:
     @property
     def observation_size(self) -> int:
         return NUM_BEAMS * self.beam_width + len(self.inventory_classes)
+
+    def observation(self, code: np.ndarray, value: np.ndarray, inventory: np.ndarray) -> np.ndarray:
+        """Observation rows from what the beams hit (`code` (n, 8), 1-based class codes, the wall last) and
+        their values, then the inventory counts (n, inventory classes): the grid's and the Turtlebot's."""
+        width = self.beam_width
+        obs = np.zeros((len(code), self.observation_size), dtype=np.float32)
+        rows = np.arange(len(code))[:, None]
+        obs[rows, np.arange(NUM_BEAMS)[None, :] * width + code - 1] = value
+        obs[:, NUM_BEAMS * width :] = inventory
+        return obs
 
     def observation_labels(self) -> tuple[str, ...]:
         """A name for every observation slot, in order (`beam<k>.<class>`, `beam<k>.wall`, `inv.<class>`)."""

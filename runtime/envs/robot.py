@@ -145,7 +145,6 @@ class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
 
     def _interact(self, a: np.ndarray) -> np.ndarray:
         """Break and craft on the object faced (the rules of the grid world); the event of every sub-env."""
-        rules = self._rules
         event = np.full(self.num_envs, -1, dtype=np.int16)
         acting = (a == BREAK) | (a == CRAFT)
         if not len(self._codes) or not acting.any():
@@ -156,17 +155,8 @@ class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
         target = np.where(near, np.linalg.norm(d, axis=2), np.inf).argmin(axis=1)
         facing = near.any(axis=1)
         code = self._codes[target]
-        broken = np.flatnonzero((a == BREAK) & facing & (rules.collect_event[code] >= 0))
-        if len(broken):
-            self._present[broken, target[broken]] = False
-            self._inventory[broken, rules.inventory_slot[code[broken]]] += 1
-            event[broken] = rules.collect_event[code[broken]]
-        if rules.station_code >= 0:
-            ready = (self._inventory >= rules.recipe).all(axis=1)
-            crafted = np.flatnonzero((a == CRAFT) & facing & (code == rules.station_code) & ready)
-            if len(crafted):
-                self._inventory[crafted] -= rules.recipe
-                event[crafted] = rules.craft_event
+        broken = self._rules.act(code, (a == BREAK) & facing, (a == CRAFT) & facing, self._inventory, event)
+        self._present[broken, target[broken]] = False
         return event
 
     def _observe(self, idx: np.ndarray) -> np.ndarray:
@@ -179,12 +169,7 @@ class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
             value = dist / math.hypot(self.spec.width, self.spec.height)
         else:
             value = STEP / (np.maximum(dist - ROBOT_RADIUS, 0.0) + STEP)
-        width = self.layout.beam_width
-        obs = np.zeros((len(idx), self.observation_size), dtype=np.float32)
-        rows = np.arange(len(idx))[:, None]
-        obs[rows, np.arange(NUM_BEAMS)[None, :] * width + code - 1] = value
-        obs[:, NUM_BEAMS * width :] = self._inventory[idx]
-        return obs
+        return self.layout.observation(code, value, self._inventory[idx])
 
     # Read access to the true state, for tests and planners.
     def objects(self, i: int) -> tuple[np.ndarray, np.ndarray]:

@@ -100,7 +100,6 @@ class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
 
     def step(self, actions: np.ndarray) -> EnvStep:
         a = checked_actions(actions, NUM_ACTIONS, self._started)
-        rules = self._rules
         fx = self._x + HEADING_DX[self._heading]
         fy = self._y + HEADING_DY[self._heading]
         ahead = self._grid[self._all, fy, fx]
@@ -109,19 +108,8 @@ class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
         self._y = np.where(move, fy, self._y)
         self._heading = (self._heading + TURN[a]) & 3
         event = np.full(self.num_envs, -1, dtype=np.int16)
-        broken = np.flatnonzero((a == BREAK) & (rules.collect_event[ahead] >= 0))
-        if len(broken):
-            codes = ahead[broken]
-            self._grid[broken, fy[broken], fx[broken]] = EMPTY
-            self._inventory[broken, rules.inventory_slot[codes]] += 1
-            event[broken] = rules.collect_event[codes]
-        if rules.station_code >= 0:
-            crafted = np.flatnonzero(
-                (a == CRAFT) & (ahead == rules.station_code) & (self._inventory >= rules.recipe).all(axis=1)
-            )
-            if len(crafted):
-                self._inventory[crafted] -= rules.recipe
-                event[crafted] = rules.craft_event
+        broken = self._rules.act(ahead, a == BREAK, a == CRAFT, self._inventory, event)
+        self._grid[broken, fy[broken], fx[broken]] = EMPTY
         return self._stepped(event)
 
     def _observe(self, idx: np.ndarray) -> np.ndarray:
@@ -138,9 +126,4 @@ class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
             steps += open_
             code = self._flat[pos]
             open_ = code == EMPTY
-        width = self.layout.beam_width
-        obs = np.zeros((len(idx), self.observation_size), dtype=np.float32)
-        rows = np.arange(len(idx))[:, None]
-        obs[rows, BEAMS[None, :] * width + code - 1] = self._beam_value[direction, steps]
-        obs[:, NUM_BEAMS * width :] = self._inventory[idx]
-        return obs
+        return self.layout.observation(code, self._beam_value[direction, steps], self._inventory[idx])

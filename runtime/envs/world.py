@@ -138,3 +138,28 @@ class Rules:
             recipe[layout.inventory_classes.index(name)] = count
         station = -1 if layout.station is None else layout.object_classes.index(layout.station) + 1
         return Rules(collect, slot, station, recipe, len(layout.collectable), wall_code(n))
+
+    def act(
+        self,
+        code: np.ndarray,
+        breaking: np.ndarray,
+        crafting: np.ndarray,
+        inventory: np.ndarray,
+        event: np.ndarray,
+    ) -> np.ndarray:
+        """Break and craft in every sub-env at once (the grid's and the Turtlebot's one rule): `code` is the
+        code of the thing each sub-env faces, `breaking` / `crafting` where it breaks / crafts on it. A
+        collectable one goes to the inventory ("collect <class>"); crafting at the station with the recipe in
+        the inventory consumes it ("craft"). Updates `inventory` and `event` in place; returns the sub-envs
+        that collected, whose object the caller removes from its world."""
+        broken = np.flatnonzero(breaking & (self.collect_event[code] >= 0))
+        if len(broken):
+            inventory[broken, self.inventory_slot[code[broken]]] += 1
+            event[broken] = self.collect_event[code[broken]]
+        if self.station_code >= 0:
+            ready = (inventory >= self.recipe).all(axis=1)
+            crafted = np.flatnonzero(crafting & (code == self.station_code) & ready)
+            if len(crafted):
+                inventory[crafted] -= self.recipe
+                event[crafted] = self.craft_event
+        return broken
