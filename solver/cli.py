@@ -2,7 +2,7 @@
 
     agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
                   [--backend cvxpy|highs] [--time] [--kind graph|sequence] [--jump paper|smooth]
-                  [--continuous sample|exact]
+                  [--continuous sample|exact] [--value-limit N] [--cut-limit N]
 The plan is written atomically (the umask's mode) and only after the search succeeded. Standard output
 carries `--emit`'s drawing (or the plan's JSON) and nothing else; `--explain`'s account (`solver.explain`),
 warnings and the summary line go to standard error, so `agclc compile t.agcl --emit dot --explain | dot -Tsvg`
@@ -21,7 +21,9 @@ from agcl_dsl.cli import Command
 from agcl_dsl.cli import main as agclc_main
 from agcl_dsl.clitools import EXIT_OK, EXIT_USER, MissingDependency
 from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
+from solver.instance import VALUE_LIMIT
 from solver.linear import BACKENDS, DEFAULT_BACKEND
+from solver.physical import CUT_LIMIT
 from solver.similarity import JUMPS
 
 
@@ -50,6 +52,31 @@ def _arguments(p: argparse.ArgumentParser) -> None:
         default="sample",
         help="real parameters: samples_per_node seeded values (default) or exact optimisation",
     )
+    p.add_argument(
+        "--value-limit",
+        type=_positive,
+        default=VALUE_LIMIT,
+        metavar="N",
+        help=f"values listed per task parameter; wider integer ranges are solved as intervals (default"
+        f" {VALUE_LIMIT})",
+    )
+    p.add_argument(
+        "--cut-limit",
+        type=_positive,
+        default=CUT_LIMIT,
+        metavar="N",
+        help=f"chosen tasks the environment cannot build excluded before E103 (default {CUT_LIMIT})",
+    )
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{n} is not at least 1")
+    return n
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -64,7 +91,9 @@ def _run(args: argparse.Namespace) -> int:
     overrides = {k: v for k, v in (("kind", args.kind), ("jump", args.jump)) if v is not None}
     if overrides:
         model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **overrides))
-    compiled = compile_model(model, args.seed, args.backend, args.time, args.continuous)
+    compiled = compile_model(
+        model, args.seed, args.backend, args.time, args.continuous, args.value_limit, args.cut_limit
+    )
     if compiled.warnings:
         print(render_all(compiled.warnings), file=sys.stderr)
     plan = compiled.plan

@@ -23,8 +23,9 @@ from agcl_dsl.diagnostics import AgclError, Diagnostic
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.model import Model
 from solver import search
-from solver.instance import Config, Instance, Pattern
+from solver.instance import VALUE_LIMIT, Config, Instance, LimitExceeded, Pattern
 from solver.linear import DEFAULT_BACKEND
+from solver.physical import CUT_LIMIT
 from solver.plan import (
     PLAN_VERSION,
     Plan,
@@ -42,7 +43,7 @@ from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
 
 DEFAULT_MAX_TASKS = 6
-CUT_LIMIT = 200  # unbuildable tasks excluded one by one before the compiler gives up (E103)
+PRECHECK_LIMIT = 50_000  # configurations of one slot asked of the environment before the search
 DIGITS = 12  # derived floats in the plan are rounded to this many decimals
 
 
@@ -74,16 +75,18 @@ def build_dfa(model: Model) -> DFA:
         raise _error(model, "E101", str(e), "objective") from None
 
 
-def _instance(model: Model, dfa: DFA, seed: int, continuous: str) -> tuple[Instance, int | None]:
+def _instance(
+    model: Model, dfa: DFA, seed: int, continuous: str, value_limit: int = VALUE_LIMIT
+) -> tuple[Instance, int | None]:
     """The instance and |Ψ| before `candidates = fraction` (None: continuous parameters, infinitely many)."""
     from agcl_dsl.ltlf.paths import PathLimitExceeded
 
     try:
-        inst = build_instance(model, dfa, seed, True, continuous)
+        inst = build_instance(model, dfa, seed, True, continuous, value_limit)
         full = (
             inst
             if model.curriculum.candidates_fraction is None
-            else build_instance(model, dfa, seed, False, continuous)
+            else build_instance(model, dfa, seed, False, continuous, value_limit)
         )
     except PathLimitExceeded as e:
         raise _error(model, "E101", str(e), "objective") from None
@@ -226,7 +229,7 @@ def _select_graph(inst: Instance, model: Model, ids: dict[int, str], backend: st
 def _search_error(model: Model, inst: Instance, e: search.SearchError) -> AgclError:
     if e.reason == "eta":
         hint = "raise `eta`"
-        if not inst.is_continuous():
+        if not (inst.is_continuous() or inst.is_wide()):
             from solver.dag import best_score
 
             least = best_score(inst, model.curriculum.jump)
@@ -241,8 +244,45 @@ def _exact(config: Config) -> Pattern:
     return tuple((j, "==", v) for j, v in enumerate(config))
 
 
+def _buildable_paths(inst: Instance, model: Model) -> Instance:
+    """The instance less the trace paths through a slot none of whose tasks the environment can build
+    (exact: the lazy cuts would forbid every one of them). Only slots of at most `PRECHECK_LIMIT`
+    configurations are asked, each until one buildable task is found; E103 when no path is left."""
+    from solver.physical import unrealisable
+
+    if model.environment.id != "agcl/Crafting-v0":  # the only environment with a buildability rule
+        return inst
+    refs = [p.ref for p in inst.params]
+    dead: dict[int, str] = {}
+    for i, s in enumerate(inst.slots):
+        if s.is_continuous() or s.size() > PRECHECK_LIMIT:
+            continue
+        why = None
+        for c in s.configs():
+            why = unrealisable(model, dict(zip(refs, c, strict=True)))
+            if why is None:
+                break
+        if why is not None:
+            dead[i] = why
+    if not dead:
+        return inst
+    paths = tuple(p for p in inst.paths if not dead.keys() & set(p.slots))
+    if not paths:
+        slot = min(dead)
+        raise _error(
+            model,
+            "E103",
+            f"infeasible task space: the environment can build no task at DFA node {inst.slots[slot].node}"
+            f" (all {inst.slots[slot].size():,} of its configurations are refused, e.g. {dead[slot]}),"
+            " and every trace path passes such a node",
+            "oomdp",
+            "widen the ranges (e.g. larger worlds) so the tasks' objects fit",
+        )
+    return dataclasses.replace(inst, paths=paths)
+
+
 def _select_buildable(
-    inst: Instance, model: Model, ids: dict[int, str], backend: str
+    inst: Instance, model: Model, ids: dict[int, str], backend: str, cut_limit: int = CUT_LIMIT
 ) -> tuple[Instance, Selection, tuple[Config, ...]]:
     """Select, then ask the environment to build every chosen source task (`solver.physical.unrealisable`);
     each one it cannot build becomes a forbid pattern matching exactly that configuration and the search runs
@@ -251,6 +291,7 @@ def _select_buildable(
 
     select = _select_sequence if model.curriculum.kind == "sequence" else _select_graph
     refs = [p.ref for p in inst.params]
+    inst = _buildable_paths(inst, model)
     cut: list[Config] = []
     while True:
         sel = select(inst, model, ids, backend)
@@ -264,14 +305,16 @@ def _select_buildable(
         if not bad:
             return inst, sel, tuple(cut)
         cut += bad
-        if len(cut) > CUT_LIMIT:
+        if len(cut) > cut_limit:  # counted before the next search
             why = unrealisable(model, dict(zip(refs, bad[0], strict=True)))
             raise _error(
                 model,
                 "E103",
-                f"infeasible task space: more than {CUT_LIMIT} chosen source tasks cannot be built ({why})",
+                f"infeasible task space: more than {cut_limit} chosen source tasks cannot be built ({why})",
                 "oomdp",
                 "narrow the ranges (or the noise) so small worlds do not hold more objects than they fit",
+                f"or raise the limit of {cut_limit} excluded tasks with `agclc compile --cut-limit N`"
+                " (each costs a search)",
             )
         inst = dataclasses.replace(inst, forbid=inst.forbid + tuple(_exact(c) for c in bad))
 
@@ -297,10 +340,14 @@ def _check_cost(model: Model, inst: Instance) -> None:
         )
 
 
-def _noise_warning(model: Model, plan: Plan, seed: int, backend: str, continuous: str) -> Diagnostic | None:
+def _noise_warning(
+    model: Model, plan: Plan, seed: int, backend: str, continuous: str, value_limit: int, cut_limit: int
+) -> Diagnostic | None:
     """W102 when the noisy description selects the same tasks and edges as the declared ranges."""
     try:
-        plain = compile_model(dataclasses.replace(model, noise=None), seed, backend, False, continuous)
+        plain = compile_model(
+            dataclasses.replace(model, noise=None), seed, backend, False, continuous, value_limit, cut_limit
+        )
     except AgclError:
         return None
 
@@ -329,17 +376,30 @@ def compile_model(
     backend: str = DEFAULT_BACKEND,
     timed: bool = False,
     continuous: str = "sample",
+    value_limit: int = VALUE_LIMIT,
+    cut_limit: int = CUT_LIMIT,
 ) -> Compiled:
-    """Compile a checked model; raises AgclError for a user's mistake (nothing is written here)."""
+    """Compile a checked model; raises AgclError for a user's mistake (nothing is written here). A limit
+    (`value_limit`, `cut_limit`, the work limits of `solver.instance`) is E107 or E103, before the work."""
+    try:
+        return _compile(model, seed, backend, timed, continuous, value_limit, cut_limit)
+    except LimitExceeded as e:
+        hints = (e.hint,) if e.hint else ()
+        raise _error(model, "E107", f"over a limit: {e}", e.setting, *hints) from None
+
+
+def _compile(
+    model: Model, seed: int, backend: str, timed: bool, continuous: str, value_limit: int, cut_limit: int
+) -> Compiled:
     start = time.perf_counter()
     dfa = build_dfa(model)
-    inst, before = _instance(model, dfa, seed, continuous)
+    inst, before = _instance(model, dfa, seed, continuous, value_limit)
     scorer = Scorer.of(inst, model.curriculum.jump)
     ids = _vertex_ids(inst)
     if model.curriculum.minimise == "cost":
         _check_cost(model, inst)
     try:
-        inst, sel, cut = _select_buildable(inst, model, ids, backend)
+        inst, sel, cut = _select_buildable(inst, model, ids, backend, cut_limit)
     except search.SearchError as e:
         raise _search_error(model, inst, e) from None
     warnings: tuple[Diagnostic, ...] = ()
@@ -348,7 +408,7 @@ def compile_model(
     elapsed = time.perf_counter() - start
     plan = _plan(model, dfa, inst, scorer, sel, seed, before, elapsed if timed else None)
     if model.noise is not None:
-        unchanged = _noise_warning(model, plan, seed, backend, continuous)
+        unchanged = _noise_warning(model, plan, seed, backend, continuous, value_limit, cut_limit)
         warnings += (unchanged,) if unchanged is not None else ()
     return Compiled(plan, model, dfa, inst, scorer, sel.chosen, sel.kept, sel.tie, before, warnings, cut)
 

@@ -19,7 +19,7 @@ from itertools import product
 import numpy as np
 
 from solver.exhaustive import TIE_TOL, DagEdge, MergedDag, TaskKey, target_key
-from solver.instance import Config, Instance
+from solver.instance import WORK_LIMIT, Config, Instance, LimitExceeded, listed
 from solver.similarity import Scorer, param_scores
 
 
@@ -49,7 +49,7 @@ def _layers(instance: Instance, slot: int | None) -> tuple[ParamLayer, ...]:
             goals = np.array([instance.target_goal[j]])
         else:
             s = instance.slots[slot]
-            vals = np.asarray(s.domains[j], dtype=float)
+            vals = np.asarray(listed(s.domains[j], "the min-plus pass"), dtype=float)
             op = s.goal[j]
             goals = np.full_like(vals, op.value) if op.is_set else vals + op.value
         out.append(
@@ -61,6 +61,13 @@ def _layers(instance: Instance, slot: int | None) -> tuple[ParamLayer, ...]:
 
 
 def _pair(scorer: Scorer, j: int, a: ParamLayer, b: ParamLayer) -> np.ndarray:
+    if len(a.values) * len(b.values) > WORK_LIMIT:  # counted before the table is built
+        raise LimitExceeded(
+            f"a min-plus table of {len(a.values):,} × {len(b.values):,} values exceeds the work limit of"
+            f" {WORK_LIMIT:,} entries",
+            "curriculum.samples_per_node",
+            "lower `samples_per_node`, or narrow the ranges",
+        )
     return scorer.param_jump(j, a.t[:, None], a.g[:, None], b.t[None, :], b.g[None, :])
 
 
@@ -178,6 +185,14 @@ class DagSize:
 
 def count_eta_dag(instance: Instance, jump: str, eta: float) -> DagSize:
     """The η-DAG's size without listing its edges (vertices by one vectorised pass per slot)."""
+    sizes = [s.size() for s in instance.slots]
+    if max(sizes, default=1) > WORK_LIMIT:  # the vertex pass lists each slot's configurations
+        raise LimitExceeded(
+            f"counting the η-DAG lists a slot's {max(sizes):,} configurations, over the work limit of"
+            f" {WORK_LIMIT:,}",
+            "oomdp",
+            "narrow the ranges",
+        )
     scorer = Scorer.of(instance, jump)
     members: dict[int | None, np.ndarray] = {}
     edge_paths: dict[tuple[int | None, int | None], int] = {}

@@ -17,12 +17,13 @@ rows on one-hot indicators (`add_patterns`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from solver.cost import term
-from solver.instance import Instance, condition_holds
+from solver.instance import Instance, IntRange, LimitExceeded, condition_holds
 from solver.linear import INF, LinearModel
 from solver.similarity import Scorer, Scores, param_score, score_extent
 
@@ -47,6 +48,8 @@ class TaskEncoding:
             elif how == "int":
                 ((v, _),) = expr.items()
                 out.append(float(round(x[v])))
+            elif how == "sum":
+                out.append(float(round(sum(x[v] for v in expr))))
             elif how == "real":
                 ((v, _),) = expr.items()
                 out.append(float(min(max(x[v], domain[0]), domain[-1])))
@@ -71,6 +74,16 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int, costed: bool = False)
     cost: dict[int, float] = {}
     cost_const = 0.0
     for j, (p, dom, op) in enumerate(zip(inst.params, s.domains, s.goal, strict=True)):
+        if isinstance(dom, IntRange):
+            if j in in_patterns:
+                raise LimitExceeded(
+                    f"{p.ref}: task patterns and predicted costs choose among listed values, and its range"
+                    f" has {len(dom):,} values, over the value limit",
+                    "curriculum",
+                    "narrow the range, or raise the limit with `agclc compile --value-limit N`",
+                )
+            _encode_range(m, enc, p, dom, op)
+            continue
         ft = [param_score(v, p.target, p.lo, p.hi) for v in dom]
         fg = [param_score(op.apply(v), p.goal_target, p.lo, p.hi) for v in dom]
         if costed and p.cost[0] and len(dom) == 1:
@@ -113,6 +126,68 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int, costed: bool = False)
             _add(cost, {z: term(p, v) for z, v in zip(zs, dom, strict=True)})
     enc.cost = (cost, cost_const)
     return enc
+
+
+def _pieces(p, dom: IntRange, op) -> list[tuple[int, int]]:
+    """dom's maximal runs of consecutive integers on which both scores of p are affine: split at the
+    exclusions, and where a zero target's score 1 − |v|/R turns (v = 0 for the initial state, v + c = 0 for
+    the goal state of a shift c)."""
+    starts = {0} if p.target == 0 else set()
+    if not op.is_set and p.goal_target == 0:
+        starts.add(math.ceil(-op.value))
+    runs, a = [], dom.lo
+    for e in (*dom.excluded, dom.hi + 1):
+        if a <= e - 1:
+            runs.append((a, e - 1))
+        a = e + 1
+    out = []
+    for a, b in runs:
+        for c in sorted(x for x in starts if a < x <= b):
+            out.append((a, c - 1))
+            a = c
+        out.append((a, b))
+    return out
+
+
+def _encode_range(m: LinearModel, enc: TaskEncoding, p, dom: IntRange, op) -> None:
+    """An integer range, never listed: one integer variable on each affine piece (`_pieces`); with several
+    pieces, a one-hot z over them and v = Σ v_i with a_i z_i ≤ v_i ≤ b_i z_i, so each score is Σ (slope_i v_i
+    + intercept_i z_i), exact."""
+    pieces = _pieces(p, dom, op)
+    lines = []
+    for a, b in pieces:
+        st, bt = _score_line(a, b, p.target, p)
+        if op.is_set:
+            sg, bg = 0.0, param_score(op.value, p.goal_target, p.lo, p.hi)
+        else:
+            sg, bg = _score_line(a + op.value, b + op.value, p.goal_target, p)
+            bg += sg * op.value
+        lines.append((st, bt, sg, bg))
+    if len(pieces) == 1:
+        ((a, b),) = pieces
+        ((st, bt, sg, bg),) = lines
+        v = m.var(a, b, True)
+        enc.t.append(({v: st}, bt))
+        enc.g.append(({v: sg}, bg))
+        enc.ranks.append(({v: 1.0}, len(dom)))
+        enc.decode.append((dom, {v: 1.0}, "int"))
+        return
+    zs = [m.binary() for _ in pieces]
+    m.add({z: 1.0 for z in zs}, 1.0, 1.0)
+    vs = []
+    t: dict[int, float] = {}
+    g: dict[int, float] = {}
+    for z, (a, b), (st, bt, sg, bg) in zip(zs, pieces, lines, strict=True):
+        v = m.var(min(a, 0), max(b, 0), True)
+        m.add({v: 1.0, z: -float(a)}, lo=0.0)
+        m.add({v: 1.0, z: -float(b)}, hi=0.0)
+        vs.append(v)
+        _add(t, {v: st, z: bt})
+        _add(g, {v: sg, z: bg})
+    enc.t.append((t, 0.0))
+    enc.g.append((g, 0.0))
+    enc.ranks.append(({v: 1.0 for v in vs}, len(dom)))
+    enc.decode.append((dom, {v: 1.0 for v in vs}, "sum"))
 
 
 def _score_line(lo: float, hi: float, target: float, p) -> tuple[float, float]:

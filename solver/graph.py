@@ -38,10 +38,10 @@ def layered_graph(instance: Instance, scorer: Scorer, path: int) -> LayeredGraph
     if instance.require or instance.forbid:
         raise ValueError("the layered-graph oracle does not support require / forbid patterns")
     slots = instance.paths[path].slots
-    layers = [[(k, c) for c in instance.slots[s].configs()] for k, s in enumerate(slots)]
-    sizes = [1, *(len(layer) for layer in layers), 1]
-    if sum(a * b for a, b in zip(sizes, sizes[1:], strict=False)) > GRAPH_LIMIT:
+    sizes = [1, *(instance.slots[s].size() for s in slots), 1]
+    if sum(a * b for a, b in zip(sizes, sizes[1:], strict=False)) > GRAPH_LIMIT:  # before listing a layer
         raise ValueError(f"the layered graph would exceed {GRAPH_LIMIT} edges")
+    layers = [[(k, c) for c in instance.slots[s].configs()] for k, s in enumerate(slots)]
     scores = {_TARGET: scorer.scores(None, ())}
     keys: dict = {_TARGET: target_key(instance)}
     for k, layer in enumerate(layers):

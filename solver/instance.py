@@ -8,15 +8,108 @@ prefix's net effects applied (`Slot.goal`: per parameter either a constant or a 
 sequence of slots followed by the target task. A candidate ψ picks one configuration per slot of one path; it
 has len(slots) + 1 tasks (the last is the target). `require` / `forbid` task patterns apply to source tasks
 only.
+
+A parameter's domain is a sorted tuple of its values, or, for an integer range of more than the value limit
+(`VALUE_LIMIT`, `agclc compile --value-limit N`), an `IntRange`: the interval and its `!=` exclusions, never
+listed. Algorithms that must list values refuse an `IntRange` with a `LimitExceeded` naming the limit, counted
+before any value is listed (`listed`); the MILP encodes one as an integer variable (`solver.formulate`).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
 from typing import Literal
+
+VALUE_LIMIT = 2_000  # listed values per (slot, parameter); a wider integer range is an `IntRange`
+WORK_LIMIT = 4_000_000  # entries of one table an algorithm builds (a pair table, a product of domains)
+
+
+class LimitExceeded(ValueError):
+    """Work beyond a stated limit, refused before it is done: `setting` is the model key whose construct needs
+    it (its span is reported), `hint` names what raises the limit or avoids the work."""
+
+    def __init__(self, message: str, setting: str = "oomdp", hint: str = ""):
+        super().__init__(message)
+        self.setting = setting
+        self.hint = hint
+
+
+@dataclass(frozen=True, slots=True)
+class IntRange(Sequence[float]):
+    """The integers lo … hi (as floats, like listed values) minus `excluded`, a sequence never listed whole:
+    len, indexing, `index` and membership are arithmetic."""
+
+    lo: int
+    hi: int
+    excluded: tuple[int, ...] = ()  # sorted, each inside [lo, hi]
+
+    @staticmethod
+    def of(lo: int, hi: int, excluded=()) -> IntRange:
+        return IntRange(
+            lo, hi, tuple(sorted({int(e) for e in excluded if lo <= e <= hi and float(e).is_integer()}))
+        )
+
+    def __len__(self) -> int:
+        return max(0, self.hi - self.lo + 1 - len(self.excluded))
+
+    def __getitem__(self, i):  # type: ignore[override]
+        if isinstance(i, slice):
+            raise TypeError("an IntRange is not sliced (it is never listed)")
+        n = len(self)
+        if i < 0:
+            i += n
+        if not 0 <= i < n:
+            raise IndexError(i)
+        v = self.lo + i  # the i-th kept value: step over each exclusion at or below it
+        for e in self.excluded:
+            if e <= v:
+                v += 1
+            else:
+                break
+        return float(v)
+
+    def __iter__(self) -> Iterator[float]:
+        bad = set(self.excluded)
+        return (float(v) for v in range(self.lo, self.hi + 1) if v not in bad)
+
+    def __contains__(self, x: object) -> bool:
+        if not isinstance(x, int | float) or not float(x).is_integer():
+            return False
+        return self.lo <= x <= self.hi and int(x) not in self.excluded
+
+    def index(self, x, start=0, stop=None) -> int:  # type: ignore[override]
+        if x not in self:
+            raise ValueError(f"{x} is not in the range")
+        return int(x) - self.lo - bisect.bisect_left(self.excluded, int(x))
+
+
+Domain = tuple[float, ...] | IntRange
+
+
+def int_domain(lo: float, hi: float, excluded=(), limit: int = VALUE_LIMIT) -> Domain:
+    """The integers in [lo, hi] minus `excluded`: listed when there are at most `limit`, else an `IntRange`
+    (decided before any value is listed)."""
+    a, b = int(math.ceil(lo)), int(math.floor(hi))
+    if b - a + 1 > limit:
+        return IntRange.of(a, b, excluded)
+    bad = set(excluded)
+    return tuple(float(v) for v in range(a, b + 1) if v not in bad)
+
+
+def listed(domain: Sequence[float], what: str) -> tuple[float, ...]:
+    """The values of a domain; an `IntRange` is refused (`what`: the algorithm that would list it)."""
+    if isinstance(domain, IntRange):
+        raise LimitExceeded(
+            f"{what} lists every value; an integer range of {len(domain):,} values is over the value limit",
+            "oomdp",
+            "narrow the range, or raise the limit with `agclc compile --value-limit N`",
+        )
+    return tuple(domain)
+
 
 Config = tuple[float, ...]  # one value per parameter, in `Instance.params` order
 # a task pattern: (parameter index, op, value) conditions; it matches when every condition holds
@@ -67,7 +160,7 @@ class Slot:
     node: int  # the DFA node the task must reach
     prefix: tuple[int, ...]  # the DFA path ω0 … node it was first derived from
     events: tuple[str, ...]  # the propositions along that prefix, in order
-    domains: tuple[tuple[float, ...], ...]  # allowed initial values per parameter, sorted, non-empty
+    domains: tuple[Domain, ...]  # allowed initial values per parameter, sorted, non-empty
     goal: tuple[GoalOp, ...]
     # per parameter: True when its domain is the whole interval [domains[j][0], domains[j][-1]] (exact
     # optimisation of a real parameter) rather than the listed values; () means every domain is listed
@@ -75,6 +168,10 @@ class Slot:
 
     def is_continuous(self) -> bool:
         return any(self.continuous)
+
+    def is_wide(self) -> bool:
+        """Whether some domain is an unlisted `IntRange`."""
+        return any(isinstance(d, IntRange) for d in self.domains)
 
     def size(self) -> int:
         if self.is_continuous():
@@ -122,6 +219,9 @@ class Instance:
 
     def is_continuous(self) -> bool:
         return any(s.is_continuous() for s in self.slots)
+
+    def is_wide(self) -> bool:
+        return any(s.is_wide() for s in self.slots)
 
     def path_candidates(self, path: PathSpec) -> int:
         return math.prod(self.slots[s].size() for s in path.slots)

@@ -21,6 +21,7 @@ from functools import cache
 from agcl_dsl.model import Model
 
 CRAFTING_ID = "agcl/Crafting-v0"
+CUT_LIMIT = 60  # chosen tasks it cannot build excluded before `solver.compile` gives up (E103; --cut-limit)
 SIZE_CLASS = "world_size"
 _PROBE_LIMIT = 1_000  # the largest side tried when asking for the smallest world
 

@@ -103,16 +103,17 @@ def sequence(
     eta: float | None = None,
 ) -> SequenceResult:
     """method "auto": the exact min-plus passes (`solver.dag.argmin_sequence`) unless the model has task
-    patterns or continuous parameters, then the MILP; "milp" forces the MILP (both are checked against the
-    exhaustive oracle). objective "cost": the graph MILP with one kept path (least predicted cost with mean
-    jump ≤ η, then least mean jump, then smallest tasks); `tie` is then not computed (False)."""
+    patterns, continuous parameters or integer ranges too wide to list, then the MILP; "milp" forces the MILP
+    (both are checked against the exhaustive oracle). objective "cost": the graph MILP with one kept path
+    (least predicted cost with mean jump ≤ η, then least mean jump, then smallest tasks); `tie` is then not
+    computed (False)."""
     if objective == "cost":
         k = max_tasks if max_tasks is not None else max(1, len(inst.slots))
         g = graph(inst, jump, eta, k, None, backend, objective="cost", max_paths=1)
         (path,) = g.kept
         configs = tuple(g.configs[s] for s in inst.paths[path].slots)
         return SequenceResult(path, configs, g.scores[path], False, g.backend, g.status)
-    if method == "auto" and not (inst.require or inst.forbid or inst.is_continuous()):
+    if method == "auto" and not (inst.require or inst.forbid or inst.is_continuous() or inst.is_wide()):
         if not inst.paths:
             raise SearchError("infeasible", "no trace path has a feasible task at every node")
         from solver.dag import argmin_sequence

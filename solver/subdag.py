@@ -23,7 +23,8 @@ total; the first in lexicographic order among equal totals) of the largest size 
 no S of that size or larger whose optimum breaks η could do better by its lower bound, and where each path
 alone is clearly inside or outside η. Otherwise `best_subdag` returns None and the caller solves the MILP;
 also for task patterns (they couple parameters), continuous parameters, more than `MAX_PATHS` trace paths and
-tables over `TABLE_LIMIT` entries. `minimise = cost` is always the MILP (its η rows bind by design).
+tables over `TABLE_LIMIT` entries, and for integer ranges too wide to list (`solver.instance.IntRange`).
+`minimise = cost` is always the MILP (its η rows bind by design).
 """
 
 from __future__ import annotations
@@ -144,7 +145,9 @@ def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: d
 
 def applies(inst: Instance) -> bool:
     """Whether `best_subdag` may answer (otherwise the MILP is the only route)."""
-    return not (inst.require or inst.forbid or inst.is_continuous()) and 0 < len(inst.paths) <= MAX_PATHS
+    if inst.require or inst.forbid or inst.is_continuous() or inst.is_wide():
+        return False
+    return 0 < len(inst.paths) <= MAX_PATHS
 
 
 def best_subdag(

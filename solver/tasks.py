@@ -41,7 +41,19 @@ from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.letters import possible_letters
 from agcl_dsl.ltlf.paths import trace_paths
 from agcl_dsl.model import Condition, Model, Param
-from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Pattern, Slot
+from solver.instance import (
+    VALUE_LIMIT,
+    Domain,
+    GoalOp,
+    Instance,
+    IntRange,
+    LimitExceeded,
+    ParamSpec,
+    PathSpec,
+    Pattern,
+    Slot,
+    int_domain,
+)
 
 LETTER_SEQUENCE_LIMIT = 20_000  # trace paths × letter choices
 
@@ -154,14 +166,13 @@ def _apply_letter(model: Model, walk: _Walk, letter: frozenset[str], ranges, kin
 
 
 def _domain(
-    ref: str, param: Param, walk: _Walk, samples: int, seed_parts: tuple, exact: bool
-) -> tuple[float, ...]:
+    ref: str, param: Param, walk: _Walk, samples: int, seed_parts: tuple, exact: bool, limit: int
+) -> Domain:
     lo, hi = walk.lower[ref], walk.upper[ref]
     if lo > hi:
         return ()
     if param.kind == "int":
-        bad = walk.excluded.get(ref, set())
-        return tuple(float(v) for v in range(int(math.ceil(lo)), int(math.floor(hi)) + 1) if v not in bad)
+        return int_domain(lo, hi, walk.excluded.get(ref, ()), limit)
     if lo == hi or (samples <= 1 and not exact):
         return (float(lo),)
     if exact:
@@ -177,6 +188,17 @@ def target_executes(model: Model, seq: tuple[frozenset[str], ...]) -> bool:
 
 
 def _letter_sequences(model: Model, dfa: DFA) -> list[tuple[tuple[int, ...], tuple[frozenset[str], ...]]]:
+    per_step = model.environment.events_per_step
+    n = len(dfa.atoms)
+    count = sum(math.comb(n, k) for k in range(min(n, n if per_step is None else per_step) + 1))
+    if count > LETTER_SEQUENCE_LIMIT:  # counted before a letter is built
+        raise LimitExceeded(
+            f"{n} propositions with events_per_step = {'any' if per_step is None else per_step} make"
+            f" {count:,} letters, over the limit of {LETTER_SEQUENCE_LIMIT:,} (trace path, letter) sequences",
+            "environment.events_per_step",
+            "lower `events_per_step` in the environment block (1: one event per step), or declare fewer"
+            " propositions",
+        )
     letters = possible_letters(dfa.atoms, model.environment.events_per_step)
     out = []
     for tp in trace_paths(dfa, letters):
@@ -200,7 +222,12 @@ def _subset(domain: tuple[float, ...], q: float, rng: np.random.Generator) -> tu
 
 
 def build_instance(
-    model: Model, dfa: DFA, seed: int = 0, fraction: bool = True, continuous: str = "sample"
+    model: Model,
+    dfa: DFA,
+    seed: int = 0,
+    fraction: bool = True,
+    continuous: str = "sample",
+    value_limit: int = VALUE_LIMIT,
 ) -> Instance:
     """The search instance of a checked model and its DFA (see the module docstring). continuous="exact" keeps
     each real parameter's feasible interval whole (the search then optimises it directly) instead of
@@ -209,10 +236,19 @@ def build_instance(
         raise ValueError(f"continuous must be 'sample' or 'exact', not {continuous!r}")
     exact = continuous == "exact"
     ranges = search_ranges(model)
+    cur = model.curriculum
+    reals = [ref for ref in ranges if model.param(ref).kind == "real"]
+    if reals and not exact and cur.samples_per_node > value_limit:  # before a value is drawn
+        raise LimitExceeded(
+            f"samples_per_node = {cur.samples_per_node:,} lists more values of {reals[0]} per task than the"
+            f" value limit of {value_limit:,}",
+            "curriculum.samples_per_node",
+            "lower `samples_per_node`, raise the limit with `agclc compile --value-limit N`, or optimise the"
+            " real parameters exactly with `--continuous exact`",
+        )
     refs = sorted(ranges)
     kinds = {ref: model.param(ref).kind for ref in refs}
     target = model.target.initial_dict()
-    cur = model.curriculum
     slots: list[Slot] = []
     slot_index: dict[tuple, int] = {}
     paths: list[PathSpec] = []
@@ -232,7 +268,8 @@ def build_instance(
             if key not in slot_index:
                 parts = ("slot", cur.seed, seed, key)
                 domains = tuple(
-                    _domain(r, model.param(r), walk, cur.samples_per_node, parts, exact) for r in refs
+                    _domain(r, model.param(r), walk, cur.samples_per_node, parts, exact, value_limit)
+                    for r in refs
                 )
                 whole = tuple(
                     exact and kinds[r] == "real" and len(d) == 2 for r, d in zip(refs, domains, strict=True)
@@ -313,6 +350,15 @@ def _fraction(slots: list[Slot], paths: list[PathSpec], f: float, seed: int) -> 
         return slots
     q = f ** (1.0 / free)
     out = []
+    wide = next((s for s in slots if s.is_wide()), None)
+    if wide is not None:  # a seeded subset of an unlisted range would list it
+        j = next(j for j, d in enumerate(wide.domains) if isinstance(d, IntRange))
+        raise LimitExceeded(
+            f"`candidates = fraction` picks values one by one, and parameter {j} of node {wide.node} has"
+            f" {len(wide.domains[j]):,}, over the value limit",
+            "curriculum.candidates",
+            "use `candidates = all`, or raise the limit with `agclc compile --value-limit N`",
+        )
     for i, s in enumerate(slots):
         rng = rng_for("fraction", seed, i)
         kept = tuple(
