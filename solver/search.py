@@ -62,6 +62,22 @@ def _configs(f: Formulation, x: np.ndarray, slots: tuple[int, ...]) -> tuple[Con
     return tuple(f.tasks[s].values(x) for s in slots)
 
 
+def _exact_ranges(inst: Instance, scorer: Scorer, kept: tuple[int, ...], configs: dict[int, Config]):
+    """The MILP's configurations with each wide integer parameter set to its exact least optimum
+    (`solver.intervals.refine`); unchanged when no domain is an `IntRange`."""
+    if not inst.is_wide():
+        return configs
+    from solver.intervals import refine
+
+    return refine(inst, scorer, kept, configs)
+
+
+def _exact_path(inst: Instance, scorer: Scorer, path: int, configs: tuple[Config, ...]) -> tuple[Config, ...]:
+    slots = inst.paths[path].slots
+    got = _exact_ranges(inst, scorer, (path,), dict(zip(slots, configs, strict=True)))
+    return tuple(got[s] for s in slots)
+
+
 def _solve_or_raise(f: Formulation, backend: str) -> Solution:
     sol = solve(f.model, backend)
     if sol.status != "optimal":
@@ -149,7 +165,7 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
                 continue
             if sol.status != "optimal":
                 raise RuntimeError(f"solver returned {sol.status}")
-            score = scorer.mean_jump(i, _configs(f, sol.x, p.slots))
+            score = scorer.mean_jump(i, _exact_path(inst, scorer, i, _configs(f, sol.x, p.slots)))
         if best is not None and abs(score - best[0]) <= TIE_TOL:
             path_tie = True
         if best is None or score < best[0] - TIE_TOL:
@@ -171,7 +187,7 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
     for sign in (1.0, -1.0):
         f = sequence_problem(inst, scorer, path)
         sol = _tie_break(inst, f, path, score + SOLVE_TOL / n, backend, sign)
-        results.append((_configs(f, sol.x, slots), sol))
+        results.append((_exact_path(inst, scorer, path, _configs(f, sol.x, slots)), sol))
     (low, sol), (high, _) = results
     tie = path_tie or low != high
     return SequenceResult(path, low, scorer.mean_jump(path, low), tie, sol.backend, sol.status)
@@ -257,7 +273,7 @@ def graph(
     if kept:
         sol = _smallest_tasks(inst, f, sol, kept, backend)
     slots = sorted({s for i in kept for s in inst.paths[i].slots})
-    configs = {s: f.tasks[s].values(sol.x) for s in slots}
+    configs = _exact_ranges(inst, scorer, kept, {s: f.tasks[s].values(sol.x) for s in slots})
     scores = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
     if not kept:
         if all(len(set(p.slots)) > max_tasks for p in inst.paths):

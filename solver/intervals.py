@@ -1,0 +1,196 @@
+"""Exact values of a wide integer parameter (an `IntRange`) without listing it: L♮-convex steepest descent.
+
+With the kept trace paths S fixed, the objective Σ_{ζ∈S} mean_ζ is a sum over parameters (`solver.subdag`), so
+one parameter j can be re-optimised alone, the others held. Its part is
+    Φ(x) = Σ_{ζ∈S} (1/n_ζ) Σ_{steps a → b of ζ} J_j(a, b),  x = (x_s) over the used slots s,
+J_j(a, b) = ½/n [c((f(x_b) − f(x_a))/R) + c((f^g(x_b) − f^g(x_a))/R^g)] (`solver.similarity`), c convex
+piecewise-linear, the origin and the target fixed. When f_j is affine on every used slot's box with one slope
+(a target ≠ 0: f = v/t; a zero target: every box on one side of 0, and so for the goal scores, shifted by
+each slot's net effect), f(x_b) − f(x_a) = σ (x_b − x_a) (+ a constant, for the goal score), so each step is a
+convex function of x_b − x_a, of x_b or of x_a alone (an endpoint fixed, or a goal set by `=`), and the boxes
+are integer intervals. Such a Φ is L♮-convex on Z^V (a sum of univariate convex functions of single
+variables and of differences: K. Murota, Discrete Convex Analysis, SIAM 2003, ch. 7), which gives the two
+facts used here (ibid.):
+  1. (optimality) x is a global minimiser of Φ over the boxes iff no x ± χ_X, X ⊆ V, in the
+     boxes has a smaller value. So steepest descent with moves ±2^k χ_X, k from the range's bit length down to
+     0, ends at a global minimum, however far it started (the MILP's values, rounded): the last round, k = 0,
+     checks exactly the criterion. Each accepted move lowers Φ, so it terminates.
+  2. (lattice) Φ is submodular, so its minimisers are closed under componentwise min: there is a least
+     minimiser, which is the lexicographically smallest and the one of least Σ rank (both tie-breaks of
+     `solver.search`). From any minimiser, moves −2^k χ_X that keep Φ at its minimum reach it: the minimisers
+     form an L♮-convex set, and for y its least element and x ≠ y, x − χ_X with X = argmax_i (x_i − y_i) is
+     again a minimiser (discrete midpoint convexity).
+Values differ from the optimum only by floating-point ties (`TOL`). The candidates one round evaluates, all
+2·(2^|V| − 1) moves, are one numpy pass; `MAX_VARIABLES` bounds |V|. Where the conditions fail (a box with
+holes from `!=`, a zero target's V inside the boxes, too many slots) `refine` leaves the parameter as the MILP
+chose it, exact up to the solver's tolerances.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from solver.instance import Config, Instance, IntRange
+from solver.similarity import Scorer, param_scores
+
+MAX_VARIABLES = 10  # used slots of one parameter re-optimised together (2^10 moves per round)
+TOL = 1e-15  # improvements smaller than this are floating-point ties
+MAX_ROUNDS = 20_000  # accepted moves in all; far above what a descent needs (each lowers Φ)
+
+
+def _box(domain: Sequence[float]) -> tuple[int, int] | None:
+    """The domain as an integer interval without holes, else None."""
+    if isinstance(domain, IntRange):
+        return None if domain.excluded else (domain.lo, domain.hi)
+    if not domain or any(not float(v).is_integer() for v in (domain[0], domain[-1])):
+        return None
+    lo, hi = int(domain[0]), int(domain[-1])
+    return (lo, hi) if hi - lo + 1 == len(domain) else None
+
+
+class _Objective:
+    """Φ for parameter j over the used slots of `kept`, vectorised over candidate value vectors."""
+
+    def __init__(self, inst: Instance, scorer: Scorer, kept: Sequence[int], j: int, fixed: dict[int, float]):
+        self.inst, self.scorer, self.j = inst, scorer, j
+        self.p = inst.params[j]
+        self.fixed = fixed  # slot → value for the slots that are not variables
+        self.steps: list[tuple[float, object, object]] = []  # (weight, a, b): a slot, "origin" or "target"
+        for i in kept:
+            slots = inst.paths[i].slots
+            w = 1.0 / inst.paths[i].num_tasks
+            seq: list[object] = [*slots, "target"]
+            if scorer.origin(i) is not None:
+                seq.insert(0, ("origin", i))
+            self.steps += [(w, a, b) for a, b in zip(seq, seq[1:], strict=False)]
+
+    def _scores(self, who, values: dict[int, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+        p, j = self.p, self.j
+        if who == "target":
+            t, g = self.inst.target_initial[j], self.inst.target_goal[j]
+            return np.full(n, param_scores(np.array([t]), p.target, p.lo, p.hi)[0]), np.full(
+                n, param_scores(np.array([g]), p.goal_target, p.lo, p.hi)[0]
+            )
+        if isinstance(who, tuple):  # a path's origin: fixed scores
+            start = self.scorer.origin(who[1])
+            assert start is not None
+            return np.full(n, start[0][j]), np.full(n, start[1][j])
+        v = values[who] if who in values else np.full(n, self.fixed[who])
+        op = self.inst.slots[who].goal[j]
+        goal = np.full(n, op.value) if op.is_set else v + op.value
+        return param_scores(v, p.target, p.lo, p.hi), param_scores(goal, p.goal_target, p.lo, p.hi)
+
+    def __call__(self, variables: list[int], x: np.ndarray) -> np.ndarray:
+        """Φ of each row of x (columns: `variables`)."""
+        n = len(x)
+        values = {s: x[:, k].astype(float) for k, s in enumerate(variables)}
+        memo: dict[object, tuple[np.ndarray, np.ndarray]] = {}
+        total = np.zeros(n)
+        for w, a, b in self.steps:
+            for who in (a, b):
+                if who not in memo:
+                    memo[who] = self._scores(who, values, n)
+            (at, ag), (bt, bg) = memo[a], memo[b]
+            total += w * self.scorer.param_jump(self.j, at, ag, bt, bg)
+        return total
+
+
+def _affine_everywhere(inst: Instance, j: int, boxes: dict[int, tuple[int, int]]) -> bool:
+    """Whether f_j and f^g_j have one slope over all boxes (a zero target: all on one side of 0)."""
+    p = inst.params[j]
+    if p.target == 0 and not (
+        all(lo >= 0 for lo, _ in boxes.values()) or all(hi <= 0 for _, hi in boxes.values())
+    ):
+        return False
+    if p.goal_target == 0:
+        shifted = [
+            (lo + inst.slots[s].goal[j].value, hi + inst.slots[s].goal[j].value)
+            for s, (lo, hi) in boxes.items()
+            if not inst.slots[s].goal[j].is_set
+        ]
+        if shifted and not (all(lo >= 0 for lo, _ in shifted) or all(hi <= 0 for _, hi in shifted)):
+            return False
+    return True
+
+
+def _descend(phi, variables: list[int], lo: np.ndarray, hi: np.ndarray, x: np.ndarray) -> np.ndarray:
+    m = len(variables)
+    masks = ((np.arange(1, 2**m)[:, None] >> np.arange(m)[None, :]) & 1).astype(np.int64)
+    moves = np.concatenate([masks, -masks])
+    rounds = 0
+    for k in range(int(max(hi - lo)).bit_length(), -1, -1):
+        step = 1 << k
+        while rounds < MAX_ROUNDS:
+            cand = x[None, :] + step * moves
+            ok = np.all((cand >= lo) & (cand <= hi), axis=1)
+            if not ok.any():
+                break
+            cand = cand[ok]
+            vals = phi(variables, cand)
+            here = phi(variables, x[None, :])[0]
+            best = int(np.argmin(vals))
+            if vals[best] >= here - TOL:
+                break
+            x = cand[best]
+            rounds += 1
+    return x
+
+
+def _least(phi, variables: list[int], lo: np.ndarray, x: np.ndarray, best: float) -> np.ndarray:
+    """From a minimiser, the least one: moves −2^k χ_X that keep Φ within TOL of its minimum."""
+    m = len(variables)
+    masks = ((np.arange(1, 2**m)[:, None] >> np.arange(m)[None, :]) & 1).astype(np.int64)
+    rounds = 0
+    for k in range(int(max(x - lo)).bit_length(), -1, -1):
+        step = 1 << k
+        while rounds < MAX_ROUNDS:
+            cand = x[None, :] - step * masks
+            cand = cand[np.all(cand >= lo, axis=1)]
+            if not len(cand):
+                break
+            vals = phi(variables, cand)
+            okay = np.flatnonzero(vals <= best + TOL)
+            if not len(okay):
+                break
+            x = cand[okay[0]]
+            rounds += 1
+    return x
+
+
+def refine(
+    inst: Instance, scorer: Scorer, kept: Sequence[int], configs: dict[int, Config]
+) -> dict[int, Config]:
+    """`configs` (slot → configuration of the used slots of the kept paths) with each parameter that has an
+    `IntRange` on a used slot set to the least exact minimiser of its part of Σ mean jump (module docstring),
+    the other parameters unchanged. A parameter whose conditions fail keeps its values."""
+    used = sorted(configs)
+    out = {s: list(c) for s, c in configs.items()}
+    for j in range(len(inst.params)):
+        if not any(isinstance(inst.slots[s].domains[j], IntRange) for s in used):
+            continue
+        boxes = {}
+        for s in used:
+            box = _box(inst.slots[s].domains[j])
+            if box is None:
+                break
+            boxes[s] = box
+        else:
+            variables = [s for s in used if boxes[s][0] < boxes[s][1]]
+            if len(variables) > MAX_VARIABLES or not _affine_everywhere(inst, j, boxes):
+                continue
+            fixed = {s: float(boxes[s][0]) for s in used if s not in variables}
+            for s, v in fixed.items():
+                out[s][j] = v
+            if not variables:
+                continue
+            phi = _Objective(inst, scorer, kept, j, fixed)
+            lo = np.array([boxes[s][0] for s in variables], dtype=np.int64)
+            hi = np.array([boxes[s][1] for s in variables], dtype=np.int64)
+            start = np.clip(np.array([round(configs[s][j]) for s in variables], dtype=np.int64), lo, hi)
+            x = _descend(phi, variables, lo, hi, start)
+            x = _least(phi, variables, lo, x, float(phi(variables, x[None, :])[0]))
+            for s, v in zip(variables, x, strict=True):
+                out[s][j] = float(v)
+    return {s: tuple(c) for s, c in out.items()}
