@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from itertools import product
 from typing import Literal
 
-VALUE_LIMIT = 2_000  # listed values per (slot, parameter); a wider integer range is an `IntRange`
+VALUE_LIMIT = 64  # listed values per (slot, parameter); a wider integer range is an `IntRange`
 WORK_LIMIT = 4_000_000  # entries of one table an algorithm builds (a pair table, a product of domains)
 
 

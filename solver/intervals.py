@@ -29,6 +29,7 @@ chose it, exact up to the solver's tolerances.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -66,35 +67,50 @@ class _Objective:
                 seq.insert(0, ("origin", i))
             self.steps += [(w, a, b) for a, b in zip(seq, seq[1:], strict=False)]
 
-    def _scores(self, who, values: dict[int, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+        # each step's endpoints: a fixed score pair, or a variable's column; the fixed ones once, here
+        self.origins = {i: scorer.origin(i) for i in kept}
+        self.weights = np.array([w for w, _, _ in self.steps])
+
+    def _fixed_scores(self, who) -> tuple[float, float] | None:
         p, j = self.p, self.j
         if who == "target":
             t, g = self.inst.target_initial[j], self.inst.target_goal[j]
-            return np.full(n, param_scores(np.array([t]), p.target, p.lo, p.hi)[0]), np.full(
-                n, param_scores(np.array([g]), p.goal_target, p.lo, p.hi)[0]
+            return float(param_scores(np.array([t]), p.target, p.lo, p.hi)[0]), float(
+                param_scores(np.array([g]), p.goal_target, p.lo, p.hi)[0]
             )
-        if isinstance(who, tuple):  # a path's origin: fixed scores
-            start = self.scorer.origin(who[1])
+        if isinstance(who, tuple):  # a path's origin
+            start = self.origins[who[1]]
             assert start is not None
-            return np.full(n, start[0][j]), np.full(n, start[1][j])
-        v = values[who] if who in values else np.full(n, self.fixed[who])
-        op = self.inst.slots[who].goal[j]
-        goal = np.full(n, op.value) if op.is_set else v + op.value
-        return param_scores(v, p.target, p.lo, p.hi), param_scores(goal, p.goal_target, p.lo, p.hi)
+            return start[0][j], start[1][j]
+        return None
 
     def __call__(self, variables: list[int], x: np.ndarray) -> np.ndarray:
-        """Φ of each row of x (columns: `variables`)."""
-        n = len(x)
-        values = {s: x[:, k].astype(float) for k, s in enumerate(variables)}
+        """Φ of each row of x (columns: `variables`), all steps in one vectorised jump evaluation."""
+        p, j, n = self.p, self.j, len(x)
+        if not self.steps:
+            return np.zeros(n)
+        column = {s: k for k, s in enumerate(variables)}
+        xf = x.astype(float)
+
+        def scores(who) -> tuple[np.ndarray, np.ndarray]:
+            fixed = self._fixed_scores(who)
+            if fixed is not None:
+                return np.full(n, fixed[0]), np.full(n, fixed[1])
+            v = xf[:, column[who]] if who in column else np.full(n, self.fixed[who])
+            op = self.inst.slots[who].goal[j]
+            goal = np.full(n, op.value) if op.is_set else v + op.value
+            return param_scores(v, p.target, p.lo, p.hi), param_scores(goal, p.goal_target, p.lo, p.hi)
+
         memo: dict[object, tuple[np.ndarray, np.ndarray]] = {}
-        total = np.zeros(n)
-        for w, a, b in self.steps:
+        for _, a, b in self.steps:
             for who in (a, b):
                 if who not in memo:
-                    memo[who] = self._scores(who, values, n)
-            (at, ag), (bt, bg) = memo[a], memo[b]
-            total += w * self.scorer.param_jump(self.j, at, ag, bt, bg)
-        return total
+                    memo[who] = scores(who)
+        at = np.stack([memo[a][0] for _, a, _ in self.steps])
+        ag = np.stack([memo[a][1] for _, a, _ in self.steps])
+        bt = np.stack([memo[b][0] for _, _, b in self.steps])
+        bg = np.stack([memo[b][1] for _, _, b in self.steps])
+        return self.weights @ self.scorer.param_jump(j, at, ag, bt, bg)
 
 
 def _affine_everywhere(inst: Instance, j: int, boxes: dict[int, tuple[int, int]]) -> bool:
@@ -120,6 +136,7 @@ def _descend(phi, variables: list[int], lo: np.ndarray, hi: np.ndarray, x: np.nd
     masks = ((np.arange(1, 2**m)[:, None] >> np.arange(m)[None, :]) & 1).astype(np.int64)
     moves = np.concatenate([masks, -masks])
     rounds = 0
+    here = float(phi(variables, x[None, :])[0])
     for k in range(int(max(hi - lo)).bit_length(), -1, -1):
         step = 1 << k
         while rounds < MAX_ROUNDS:
@@ -129,29 +146,30 @@ def _descend(phi, variables: list[int], lo: np.ndarray, hi: np.ndarray, x: np.nd
                 break
             cand = cand[ok]
             vals = phi(variables, cand)
-            here = phi(variables, x[None, :])[0]
             best = int(np.argmin(vals))
             if vals[best] >= here - TOL:
                 break
-            x = cand[best]
+            x, here = cand[best], float(vals[best])
             rounds += 1
     return x
 
 
-def _least(phi, variables: list[int], lo: np.ndarray, x: np.ndarray, best: float) -> np.ndarray:
-    """From a minimiser, the least one: moves −2^k χ_X that keep Φ within TOL of its minimum."""
+def _extreme(
+    phi, variables: list[int], bound: np.ndarray, x: np.ndarray, best: float, sign: int
+) -> np.ndarray:
+    """From a minimiser, the least (sign −1) or greatest (+1) one: moves ±2^k χ_X that keep Φ within TOL of
+    its minimum, toward `bound`."""
     m = len(variables)
-    masks = ((np.arange(1, 2**m)[:, None] >> np.arange(m)[None, :]) & 1).astype(np.int64)
+    masks = sign * ((np.arange(1, 2**m)[:, None] >> np.arange(m)[None, :]) & 1).astype(np.int64)
     rounds = 0
-    for k in range(int(max(x - lo)).bit_length(), -1, -1):
+    for k in range(int(max(abs(x - bound))).bit_length(), -1, -1):
         step = 1 << k
         while rounds < MAX_ROUNDS:
-            cand = x[None, :] - step * masks
-            cand = cand[np.all(cand >= lo, axis=1)]
+            cand = x[None, :] + step * masks
+            cand = cand[np.all(cand <= bound, axis=1) if sign > 0 else np.all(cand >= bound, axis=1)]
             if not len(cand):
                 break
-            vals = phi(variables, cand)
-            okay = np.flatnonzero(vals <= best + TOL)
+            okay = np.flatnonzero(phi(variables, cand) <= best + TOL)
             if not len(okay):
                 break
             x = cand[okay[0]]
@@ -159,38 +177,95 @@ def _least(phi, variables: list[int], lo: np.ndarray, x: np.ndarray, best: float
     return x
 
 
+@dataclass(frozen=True, slots=True)
+class ParamOptimum:
+    values: dict[int, float]  # slot → the least minimiser's value
+    phi: float  # the minimum of Φ: this parameter's part of Σ_{ζ∈S} mean_ζ
+    unique: bool  # the least minimiser is also the greatest (no other optimum)
+
+
+def optimise_param(
+    inst: Instance,
+    scorer: Scorer,
+    kept: Sequence[int],
+    j: int,
+    start: dict[int, float] | None = None,
+    unique: bool = False,
+) -> ParamOptimum | None:
+    """Parameter j's exact least minimiser of its part of Σ_{ζ∈kept} mean_ζ over the used slots (module
+    docstring), from `start` (default: each box's lower end); None where the conditions fail. `unique`: also
+    find the greatest minimiser, to tell whether the optimum is unique (else `unique` is False)."""
+    used = sorted({s for i in kept for s in inst.paths[i].slots})
+    boxes = {}
+    for s in used:
+        box = _box(inst.slots[s].domains[j])
+        if box is None:
+            return None
+        boxes[s] = box
+    variables = [s for s in used if boxes[s][0] < boxes[s][1]]
+    if len(variables) > MAX_VARIABLES or not _affine_everywhere(inst, j, boxes):
+        return None
+    fixed = {s: float(boxes[s][0]) for s in used if s not in variables}
+    phi = _Objective(inst, scorer, kept, j, fixed)
+    if not variables:
+        return ParamOptimum(fixed, float(phi([], np.zeros((1, 0), dtype=np.int64))[0]), True)
+    lo = np.array([boxes[s][0] for s in variables], dtype=np.int64)
+    hi = np.array([boxes[s][1] for s in variables], dtype=np.int64)
+    x0 = [boxes[s][0] if start is None else round(start[s]) for s in variables]
+    x = _descend(phi, variables, lo, hi, np.clip(np.array(x0, dtype=np.int64), lo, hi))
+    best = float(phi(variables, x[None, :])[0])
+    low = _extreme(phi, variables, lo, x, best, -1)
+    same = False
+    if unique:
+        same = bool(np.array_equal(low, _extreme(phi, variables, hi, x, best, 1)))
+    values = {**fixed, **{s: float(v) for s, v in zip(variables, low, strict=True)}}
+    return ParamOptimum(values, float(phi(variables, low[None, :])[0]), same)
+
+
 def refine(
     inst: Instance, scorer: Scorer, kept: Sequence[int], configs: dict[int, Config]
 ) -> dict[int, Config]:
     """`configs` (slot → configuration of the used slots of the kept paths) with each parameter that has an
-    `IntRange` on a used slot set to the least exact minimiser of its part of Σ mean jump (module docstring),
-    the other parameters unchanged. A parameter whose conditions fail keeps its values."""
-    used = sorted(configs)
+    `IntRange` on a used slot set to its exact least minimiser (`optimise_param`, from the given values), the
+    other parameters unchanged. A parameter whose conditions fail keeps its values."""
     out = {s: list(c) for s, c in configs.items()}
     for j in range(len(inst.params)):
-        if not any(isinstance(inst.slots[s].domains[j], IntRange) for s in used):
+        if not any(isinstance(inst.slots[s].domains[j], IntRange) for s in configs):
             continue
-        boxes = {}
-        for s in used:
-            box = _box(inst.slots[s].domains[j])
-            if box is None:
-                break
-            boxes[s] = box
-        else:
-            variables = [s for s in used if boxes[s][0] < boxes[s][1]]
-            if len(variables) > MAX_VARIABLES or not _affine_everywhere(inst, j, boxes):
-                continue
-            fixed = {s: float(boxes[s][0]) for s in used if s not in variables}
-            for s, v in fixed.items():
+        got = optimise_param(inst, scorer, kept, j, {s: c[j] for s, c in configs.items()})
+        if got is not None:
+            for s, v in got.values.items():
                 out[s][j] = v
-            if not variables:
-                continue
-            phi = _Objective(inst, scorer, kept, j, fixed)
-            lo = np.array([boxes[s][0] for s in variables], dtype=np.int64)
-            hi = np.array([boxes[s][1] for s in variables], dtype=np.int64)
-            start = np.clip(np.array([round(configs[s][j]) for s in variables], dtype=np.int64), lo, hi)
-            x = _descend(phi, variables, lo, hi, start)
-            x = _least(phi, variables, lo, x, float(phi(variables, x[None, :])[0]))
-            for s, v in zip(variables, x, strict=True):
-                out[s][j] = float(v)
     return {s: tuple(c) for s, c in out.items()}
+
+
+def argmin_sequence(inst: Instance, jump: str, max_tasks: int | None = None):
+    """The sequence curriculum of an instance without task patterns, every parameter by `optimise_param`
+    (a jump is a sum over parameters, so a path's least mean jump is Σ_j of their minima and its
+    lexicographically smallest optimum is each parameter's least minimiser): a `solver.dag.DpChoice`, or
+    None when some parameter fails the conditions (a sampled real, a hole) or no path fits max_tasks."""
+    from solver.dag import DpChoice
+    from solver.exhaustive import TIE_TOL
+
+    scorer = Scorer.of(inst, jump)
+    best: tuple[float, int, list[ParamOptimum]] | None = None
+    tie = False
+    for i, path in enumerate(inst.paths):
+        if max_tasks is not None and len(path.slots) > max_tasks:
+            continue
+        got = [optimise_param(inst, scorer, (i,), j, unique=True) for j in range(len(inst.params))]
+        if any(g is None for g in got):
+            return None
+        opt = [g for g in got if g is not None]
+        score = sum(g.phi for g in opt)
+        if best is not None and abs(score - best[0]) <= TIE_TOL:
+            tie = True
+        if best is None or score < best[0] - TIE_TOL:
+            best = (score, i, opt)
+    if best is None:
+        return None
+    _, i, opt = best
+    slots = inst.paths[i].slots
+    configs = tuple(tuple(g.values[s] for g in opt) for s in slots)
+    tie = tie or not all(g.unique for g in opt)
+    return DpChoice(i, configs, scorer.mean_jump(i, configs), tie)

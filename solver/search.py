@@ -129,12 +129,17 @@ def sequence(
         (path,) = g.kept
         configs = tuple(g.configs[s] for s in inst.paths[path].slots)
         return SequenceResult(path, configs, g.scores[path], False, g.backend, g.status)
-    if method == "auto" and not (inst.require or inst.forbid or inst.is_continuous() or inst.is_wide()):
+    if method == "auto" and not (inst.require or inst.forbid or inst.is_continuous()):
         if not inst.paths:
             raise SearchError("infeasible", "no trace path has a feasible task at every node")
-        from solver.dag import argmin_sequence
+        from solver import dag, intervals
 
-        got = argmin_sequence(inst, jump, max_tasks)
+        if inst.is_wide():  # integer ranges as intervals: exact per-parameter descent, else the MILP
+            got = intervals.argmin_sequence(inst, jump, max_tasks)
+            if got is None and any(len(p.slots) <= (max_tasks or len(p.slots)) for p in inst.paths):
+                return _sequence_milp(inst, jump, backend, max_tasks)
+        else:
+            got = dag.argmin_sequence(inst, jump, max_tasks)
         if got is None:
             raise SearchError(
                 "constraints",

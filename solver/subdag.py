@@ -23,12 +23,15 @@ total; the first in lexicographic order among equal totals) of the largest size 
 no S of that size or larger whose optimum breaks η could do better by its lower bound, and where each path
 alone is clearly inside or outside η. Otherwise `best_subdag` returns None and the caller solves the MILP;
 also for task patterns (they couple parameters), continuous parameters, more than `MAX_PATHS` trace paths and
-tables over `TABLE_LIMIT` entries, and for integer ranges too wide to list (`solver.instance.IntRange`).
+tables over `TABLE_LIMIT` entries. A parameter whose domain is an interval (`solver.instance.IntRange`, an
+integer range too wide to list) is solved per kept set by `solver.intervals.optimise_param` instead of
+elimination (exact under its conditions; where they fail, the MILP).
 `minimise = cost` is always the MILP (its η rows bind by design).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -36,7 +39,8 @@ import numpy as np
 
 from solver.dag import ParamLayer, _layers, _pair
 from solver.exhaustive import TIE_TOL
-from solver.instance import Config, Instance
+from solver.instance import Config, Instance, IntRange
+from solver.intervals import optimise_param
 from solver.similarity import Scorer
 
 MAX_PATHS = 12  # 2^12 sets of kept paths at most
@@ -128,10 +132,31 @@ def _step_factors(
     ] + [((a, b), t) for (a, b), t in pair.items()]
 
 
+def _placeholders(inst: Instance) -> Instance:
+    """`inst` with each `IntRange` domain replaced by its lower end, so `_layers` lists only listed domains
+    (`_solve_kept` never reads the placeholder layers: it optimises those parameters by descent)."""
+    if not inst.is_wide():
+        return inst
+    slots = tuple(
+        dataclasses.replace(
+            s, domains=tuple((float(d.lo),) if isinstance(d, IntRange) else d for d in s.domains)
+        )
+        for s in inst.slots
+    )
+    return dataclasses.replace(inst, slots=slots)
+
+
 def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: dict) -> SubdagChoice | None:
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     picks: dict[int, list[float]] = {s: [] for s in used}
     for j in range(len(inst.params)):
+        if any(isinstance(inst.slots[s].domains[j], IntRange) for s in used):
+            got = optimise_param(inst, scorer, kept, j)  # an interval: exact descent, never listed
+            if got is None:
+                return None
+            for s in used:
+                picks[s].append(got.values[s])
+            continue
         sizes = {s: len(layers[s][j].values) for s in used}
         chosen = _min_sum(_step_factors(inst, scorer, kept, j, layers), sizes)
         if chosen is None:
@@ -145,7 +170,7 @@ def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: d
 
 def applies(inst: Instance) -> bool:
     """Whether `best_subdag` may answer (otherwise the MILP is the only route)."""
-    if inst.require or inst.forbid or inst.is_continuous() or inst.is_wide():
+    if inst.require or inst.forbid or inst.is_continuous():
         return False
     return 0 < len(inst.paths) <= MAX_PATHS
 
@@ -162,7 +187,8 @@ def best_subdag(
     `eta`: inf for no bound."""
     if not applies(inst):
         return None
-    layers = {s: _layers(inst, s) for s in (*range(len(inst.slots)), None)}
+    listed = _placeholders(inst)
+    layers = {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)}
     n_paths = len(inst.paths)
     top = n_paths if max_paths is None else min(max_paths, n_paths)
     alone: dict[int, SubdagChoice] = {}

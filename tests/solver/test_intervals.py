@@ -62,10 +62,13 @@ def test_descent_reaches_the_brute_force_optimum_from_any_start(inst, jump, data
 @given(instances(max_values=4), JUMP)
 def test_wide_sequence_equals_the_listed_exhaustive_argmin(inst, jump):
     ex = exhaustive.sequence(inst, jump)
-    got = search.sequence(_wide(inst), jump, backend="highs")
-    assert got.backend != "min-plus"  # the interval route, not the listed one
-    assert abs(got.score - ex.score) <= 1e-7
-    assert (got.path, got.configs) == (ex.path, ex.configs)
+    listed = search.sequence(inst, jump)
+    for method in ("auto", "milp"):  # the per-parameter descent, and the MILP refined by it
+        got = search.sequence(_wide(inst), jump, backend="highs", method=method)
+        assert abs(got.score - ex.score) <= 1e-7
+        assert (got.path, got.configs) == (ex.path, ex.configs)
+        if method == "auto":
+            assert got.tie == listed.tie
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -78,5 +81,6 @@ def test_wide_graph_equals_the_listed_brute_force(inst, jump, k):
         assert brute is None
         return
     assert brute is not None
+    assert got.backend == "min-plus"  # answered by the per-parameter descent, no MILP
     assert len(got.kept) == len(brute.kept)
     assert abs(got.objective - brute.objective) <= 1e-7
