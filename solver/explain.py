@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from solver import dag
 from solver.compile import DEFAULT_MAX_TASKS, Compiled
+from solver.instance import LimitExceeded
 
 
 def _config_text(refs: list[str], values: tuple[float, ...]) -> str:
@@ -30,15 +31,26 @@ def _counts(c: Compiled) -> list[str]:
     lines.append(f"  pruned: {pruned} ({why})")
     if inst.require or inst.forbid:
         lines.append("  (the counts below ignore the require / forbid patterns)")
-    lines.append(f"  least mean jump over all candidates: {dag.best_score(inst, cur.jump):.6f}")
-    if cur.kind == "graph":
-        eta = float("inf") if cur.eta is None else cur.eta
-        size = dag.count_eta_dag(inst, cur.jump, eta)
-        bound = "" if size.edges_exact else "at most "
-        lines.append(
-            f"  η-DAG (every candidate with mean jump ≤ η, equal tasks merged): {size.vertices} vertices,"
-            f" {bound}{size.edges} edges"
-        )
+    if inst.is_wide():  # integer ranges kept as intervals: the listed passes below would refuse them
+        from solver.intervals import argmin_sequence
+
+        got = argmin_sequence(inst, cur.jump)
+        if got is not None:
+            lines.append(f"  least mean jump over all candidates: {got.score:.6f}")
+        lines.append("  η-DAG: not counted (integer ranges over the value limit are not listed)")
+        return lines
+    try:
+        lines.append(f"  least mean jump over all candidates: {dag.best_score(inst, cur.jump):.6f}")
+        if cur.kind == "graph":
+            eta = float("inf") if cur.eta is None else cur.eta
+            size = dag.count_eta_dag(inst, cur.jump, eta)
+            bound = "" if size.edges_exact else "at most "
+            lines.append(
+                f"  η-DAG (every candidate with mean jump ≤ η, equal tasks merged): {size.vertices} vertices,"
+                f" {bound}{size.edges} edges"
+            )
+    except LimitExceeded as e:
+        lines.append(f"  η-DAG: not counted ({e})")
     return lines
 
 
