@@ -3,7 +3,8 @@
 The curriculum kind comes from the model: `sequence` is the argmin of the mean jump over all candidates of all
 trace paths; `graph` is the sub-DAG of at most `max_tasks` source tasks (default `DEFAULT_MAX_TASKS` = 6)
 chosen by `solver.search.graph`. Every user-facing failure becomes an `AgclError` whose diagnostic names the
-cause and points at the part of the file responsible (codes E101–E106, warning W101).
+cause and points at the part of the file responsible (codes E101–E107, warning W101; E107: a work limit,
+`solver.instance.LimitExceeded`, refused before the work).
 
 Vertices: a source task's id is "n<DFA node>" ("n<node>_<k>" when one node has several slots), the target's is
 "target". β of the edges into a vertex: ∝ 1/J; when some in-edges have J ≤ 0 (a zero or, with the signed paper
