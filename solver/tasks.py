@@ -354,8 +354,8 @@ def _fraction(slots: list[Slot], paths: list[PathSpec], f: float, seed: int) -> 
     if wide is not None:  # a seeded subset of an unlisted range would list it
         j = next(j for j, d in enumerate(wide.domains) if isinstance(d, IntRange))
         raise LimitExceeded(
-            f"`candidates = fraction` picks values one by one, and parameter {j} of node {wide.node} has"
-            f" {len(wide.domains[j]):,}, over the value limit",
+            f"`candidates = fraction` picks values one by one, and a parameter's range at DFA node"
+            f" {wide.node} has {len(wide.domains[j]):,} values, over the value limit",
             "curriculum.candidates",
             "use `candidates = all`, or raise the limit with `agclc compile --value-limit N`",
         )

@@ -139,3 +139,17 @@ def test_cli_limits_exit_2_and_write_nothing(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
         main(["compile", str(samples), "--value-limit", "0"])
     assert stop.value.code == 2
+
+
+@pytest.mark.parametrize(
+    "old, new, words",
+    [
+        ("candidates = all;", "candidates = fraction 0.5 seed 1;", "`candidates = fraction`"),
+        ("candidates = all;", "candidates = all; require { big.n >= 5 };", "task patterns"),
+    ],
+)
+def test_what_would_list_an_interval_is_refused(tmp_path, old, new, words):
+    model = _load(tmp_path, _with_classes(POGO, {"big": 10**6}).replace(old, new))
+    e = _limit_error(model)
+    assert e.code == "E107" and words in e.message
+    assert any("--value-limit" in h for h in e.diagnostics[0].hints)
