@@ -71,7 +71,7 @@ def test_wide_sequence_equals_the_listed_exhaustive_argmin(inst, jump):
             assert got.tie == listed.tie
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(instances(max_values=3), JUMP, st.integers(1, 4))
 def test_wide_graph_equals_the_listed_brute_force(inst, jump, k):
     brute = exhaustive.best_subdag(inst, jump, None, k)
@@ -81,6 +81,7 @@ def test_wide_graph_equals_the_listed_brute_force(inst, jump, k):
         assert brute is None
         return
     assert brute is not None
-    assert got.backend == "min-plus"  # answered by the per-parameter descent, no MILP
+    if all(p.target and p.goal_target for p in inst.params):  # the descent's conditions hold: no MILP
+        assert got.backend == "min-plus"
     assert len(got.kept) == len(brute.kept)
     assert abs(got.objective - brute.objective) <= 1e-7
