@@ -191,14 +191,16 @@ def optimise_param(
     j: int,
     start: dict[int, float] | None = None,
     unique: bool = False,
+    within: dict[int, tuple[int, int]] | None = None,
 ) -> ParamOptimum | None:
     """Parameter j's exact least minimiser of its part of Σ_{ζ∈kept} mean_ζ over the used slots (module
     docstring), from `start` (default: each box's lower end); None where the conditions fail. `unique`: also
-    find the greatest minimiser, to tell whether the optimum is unique (else `unique` is False)."""
+    find the greatest minimiser, to tell whether the optimum is unique (else `unique` is False). `within`:
+    slot → a hole-free part of its domain to optimise over instead of the whole domain."""
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     boxes = {}
     for s in used:
-        box = _box(inst.slots[s].domains[j])
+        box = within[s] if within is not None else _box(inst.slots[s].domains[j])
         if box is None:
             return None
         boxes[s] = box
@@ -222,6 +224,24 @@ def optimise_param(
     return ParamOptimum(values, float(phi(variables, low[None, :])[0]), same)
 
 
+def _pieces_at(inst: Instance, j: int, values: dict[int, float]) -> dict[int, tuple[int, int]]:
+    """Per slot, the largest run of its domain around `values[s]` without a hole and on one side of 0."""
+    out = {}
+    for s, v in values.items():
+        d, x = inst.slots[s].domains[j], int(round(v))
+        lo, hi = (d.lo, d.hi) if isinstance(d, IntRange) else (int(d[0]), int(d[-1]))
+        gaps = d.excluded if isinstance(d, IntRange) else [u for u in range(lo, hi + 1) if float(u) not in d]
+        for e in gaps:
+            if e < x:
+                lo = max(lo, e + 1)
+            elif e > x:
+                hi = min(hi, e - 1)
+        if inst.params[j].target == 0:  # a zero target's score turns at 0: the side x lies on
+            lo, hi = (max(lo, 0), hi) if x >= 0 else (lo, min(hi, 0))
+        out[s] = (lo, hi)
+    return out
+
+
 def refine(
     inst: Instance, scorer: Scorer, kept: Sequence[int], configs: dict[int, Config]
 ) -> dict[int, Config]:
@@ -232,7 +252,10 @@ def refine(
     for j in range(len(inst.params)):
         if not any(isinstance(inst.slots[s].domains[j], IntRange) for s in configs):
             continue
-        got = optimise_param(inst, scorer, kept, j, {s: c[j] for s, c in configs.items()})
+        start = {s: c[j] for s, c in configs.items()}
+        got = optimise_param(inst, scorer, kept, j, start)
+        if got is None:  # holes or a zero target's V: the best values within the pieces the MILP chose
+            got = optimise_param(inst, scorer, kept, j, start, within=_pieces_at(inst, j, start))
         if got is not None:
             for s, v in got.values.items():
                 out[s][j] = v

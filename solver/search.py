@@ -192,9 +192,10 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
     for sign in (1.0, -1.0):
         f = sequence_problem(inst, scorer, path)
         sol = _tie_break(inst, f, path, score + SOLVE_TOL / n, backend, sign)
-        results.append((_exact_path(inst, scorer, path, _configs(f, sol.x, slots)), sol))
+        results.append((_configs(f, sol.x, slots), sol))
     (low, sol), (high, _) = results
-    tie = path_tie or low != high
+    tie = path_tie or low != high  # the MILP's own extremes (refining both would make them equal)
+    low = _exact_path(inst, scorer, path, low)
     return SequenceResult(path, low, scorer.mean_jump(path, low), tie, sol.backend, sol.status)
 
 

@@ -85,3 +85,25 @@ def test_wide_graph_equals_the_listed_brute_force(inst, jump, k):
         assert got.backend == "min-plus"
     assert len(got.kept) == len(brute.kept)
     assert abs(got.objective - brute.objective) <= 1e-7
+
+
+def _holed(inst: Instance, wide: bool) -> Instance:
+    """Every domain of 3 or more values without its middle value (a `!=` exclusion), listed or an interval."""
+
+    def hole(d):
+        lo, hi = int(d[0]), int(d[-1])
+        gap = (lo + hi) // 2 if hi - lo >= 2 else None
+        if wide:
+            return IntRange.of(lo, hi, () if gap is None else (gap,))
+        return tuple(float(v) for v in range(lo, hi + 1) if v != gap)
+
+    slots = tuple(dataclasses.replace(s, domains=tuple(hole(d) for d in s.domains)) for s in inst.slots)
+    return dataclasses.replace(inst, slots=slots)
+
+
+@SETTINGS
+@given(instances(max_values=5), JUMP)
+def test_ranges_with_holes_go_to_the_milp_and_keep_its_optimum(inst, jump):
+    ex = exhaustive.sequence(_holed(inst, False), jump)
+    got = search.sequence(_holed(inst, True), jump, backend="highs")
+    assert abs(got.score - ex.score) <= 1e-7
