@@ -22,8 +22,9 @@ facts used here (ibid.):
      again a minimiser (discrete midpoint convexity).
 Values differ from the optimum only by floating-point ties (`TOL`). The candidates one round evaluates, all
 2·(2^|V| − 1) moves, are one numpy pass; `MAX_VARIABLES` bounds |V|. Where the conditions fail (a box with
-holes from `!=`, a zero target's V inside the boxes, too many slots) `refine` leaves the parameter as the MILP
-chose it, exact up to the solver's tolerances.
+holes from `!=`, a zero target's V inside the boxes) the search is the MILP's, and `refine` re-optimises each
+slot within the hole-free, one-signed piece the MILP's value lies in (exact within those pieces, never worse
+than the MILP); with more than `MAX_VARIABLES` slots the MILP's values stand, exact up to its tolerances.
 """
 
 from __future__ import annotations
