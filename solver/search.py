@@ -62,6 +62,22 @@ def _configs(f: Formulation, x: np.ndarray, slots: tuple[int, ...]) -> tuple[Con
     return tuple(f.tasks[s].values(x) for s in slots)
 
 
+def _exact_ranges(inst: Instance, scorer: Scorer, kept: tuple[int, ...], configs: dict[int, Config]):
+    """The MILP's configurations with each wide integer parameter set to its exact least optimum
+    (`solver.intervals.refine`); unchanged when no domain is an `IntRange`."""
+    if not inst.is_wide():
+        return configs
+    from solver.intervals import refine
+
+    return refine(inst, scorer, kept, configs)
+
+
+def _exact_path(inst: Instance, scorer: Scorer, path: int, configs: tuple[Config, ...]) -> tuple[Config, ...]:
+    slots = inst.paths[path].slots
+    got = _exact_ranges(inst, scorer, (path,), dict(zip(slots, configs, strict=True)))
+    return tuple(got[s] for s in slots)
+
+
 def _solve_or_raise(f: Formulation, backend: str) -> Solution:
     sol = solve(f.model, backend)
     if sol.status != "optimal":
@@ -103,9 +119,10 @@ def sequence(
     eta: float | None = None,
 ) -> SequenceResult:
     """method "auto": the exact min-plus passes (`solver.dag.argmin_sequence`) unless the model has task
-    patterns or continuous parameters, then the MILP; "milp" forces the MILP (both are checked against the
-    exhaustive oracle). objective "cost": the graph MILP with one kept path (least predicted cost with mean
-    jump ≤ η, then least mean jump, then smallest tasks); `tie` is then not computed (False)."""
+    patterns, continuous parameters or integer ranges too wide to list, then the MILP; "milp" forces the MILP
+    (both are checked against the exhaustive oracle). objective "cost": the graph MILP with one kept path
+    (least predicted cost with mean jump ≤ η, then least mean jump, then smallest tasks); `tie` is then not
+    computed (False)."""
     if objective == "cost":
         k = max_tasks if max_tasks is not None else max(1, len(inst.slots))
         g = graph(inst, jump, eta, k, None, backend, objective="cost", max_paths=1)
@@ -115,9 +132,14 @@ def sequence(
     if method == "auto" and not (inst.require or inst.forbid or inst.is_continuous()):
         if not inst.paths:
             raise SearchError("infeasible", "no trace path has a feasible task at every node")
-        from solver.dag import argmin_sequence
+        from solver import dag, intervals
 
-        got = argmin_sequence(inst, jump, max_tasks)
+        if inst.is_wide():  # integer ranges as intervals: exact per-parameter descent, else the MILP
+            got = intervals.argmin_sequence(inst, jump, max_tasks)
+            if got is None and any(len(p.slots) <= (max_tasks or len(p.slots)) for p in inst.paths):
+                return _sequence_milp(inst, jump, backend, max_tasks)
+        else:
+            got = dag.argmin_sequence(inst, jump, max_tasks)
         if got is None:
             raise SearchError(
                 "constraints",
@@ -148,7 +170,7 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
                 continue
             if sol.status != "optimal":
                 raise RuntimeError(f"solver returned {sol.status}")
-            score = scorer.mean_jump(i, _configs(f, sol.x, p.slots))
+            score = scorer.mean_jump(i, _exact_path(inst, scorer, i, _configs(f, sol.x, p.slots)))
         if best is not None and abs(score - best[0]) <= TIE_TOL:
             path_tie = True
         if best is None or score < best[0] - TIE_TOL:
@@ -172,7 +194,8 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
         sol = _tie_break(inst, f, path, score + SOLVE_TOL / n, backend, sign)
         results.append((_configs(f, sol.x, slots), sol))
     (low, sol), (high, _) = results
-    tie = path_tie or low != high
+    tie = path_tie or low != high  # the MILP's own extremes (refining both would make them equal)
+    low = _exact_path(inst, scorer, path, low)
     return SequenceResult(path, low, scorer.mean_jump(path, low), tie, sol.backend, sol.status)
 
 
@@ -256,7 +279,7 @@ def graph(
     if kept:
         sol = _smallest_tasks(inst, f, sol, kept, backend)
     slots = sorted({s for i in kept for s in inst.paths[i].slots})
-    configs = {s: f.tasks[s].values(sol.x) for s in slots}
+    configs = _exact_ranges(inst, scorer, kept, {s: f.tasks[s].values(sol.x) for s in slots})
     scores = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
     if not kept:
         if all(len(set(p.slots)) > max_tasks for p in inst.paths):
