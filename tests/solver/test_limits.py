@@ -25,12 +25,20 @@ def _with_classes(text: str, classes: dict[str, int], extra: str = "") -> str:
     """The pogo-stick task with classes `name { n: int in [0, hi]; }` (target n = hi), more settings."""
     decl = "".join(f"  class {c} {{ n: int in [0, {hi}]; }}\n" for c, hi in classes.items())
     target = "".join(f" {c}.n = {hi};" for c, hi in classes.items())
-    text = text.replace(
+    text = _sub(
+        text,
         "  class crafting_table { env: int in [0, 1]; }\n",
         "  class crafting_table { env: int in [0, 1]; }\n" + decl,
     )
-    text = text.replace("crafting_table.env = 1;", "crafting_table.env = 1;" + target, 1)
-    return text.replace("candidates = all;", "candidates = all; " + extra)
+    text = _sub(text, "crafting_table.env = 1;", "crafting_table.env = 1;" + target, 1)
+    return _sub(text, "candidates = all;", "candidates = all; " + extra)
+
+
+def _sub(text: str, old: str, new: str, count: int = -1) -> str:
+    """text with `old` replaced, which must be there (a layout change of the examples must not make a test
+    quietly test the unchanged file)."""
+    assert old in text, f"{old!r} is not in the example any more"
+    return text.replace(old, new, count)
 
 
 def _load(tmp_path: Path, text: str, name: str = "task.agcl"):
@@ -89,7 +97,7 @@ def _limit_error(model, **kw) -> AgclError:
 
 
 def test_samples_per_node_over_the_value_limit_is_refused_before_sampling(tmp_path):
-    model = _load(tmp_path, TURTLEBOT.replace("samples_per_node = 25", "samples_per_node = 1000000"))
+    model = _load(tmp_path, _sub(TURTLEBOT, "samples_per_node = 25", "samples_per_node = 1000000"))
     e = _limit_error(model)
     assert e.code == "E107" and "samples_per_node = 1,000,000" in e.message
     assert e.span is not None and e.span == model.span("curriculum.samples_per_node")
@@ -113,11 +121,13 @@ def test_many_propositions_with_any_events_per_step_are_refused_before_the_lette
 
 
 def test_a_world_too_small_for_every_task_stops_at_once(tmp_path):
-    text = POGO.replace(
-        "width: int in [6, 12]; height: int in [6, 12]", "width: int in [2, 4]; height: int in [2, 4]"
+    text = _sub(
+        POGO, "width: int in [6, 12]; height: int in [6, 12]", "width: int in [2, 4]; height: int in [2, 4]"
     )
-    text = text.replace(
-        "world_size.width = 12; world_size.height = 12;", "world_size.width = 4; world_size.height = 4;"
+    text = _sub(
+        text,
+        "world_size.width = 12;\n    world_size.height = 12;",
+        "world_size.width = 4;\n    world_size.height = 4;",
     )
     e = _limit_error(_load(tmp_path, text))
     assert e.code == "E103" and "can build no task at DFA node" in e.message
@@ -132,7 +142,7 @@ def test_cli_limits_exit_2_and_write_nothing(tmp_path, capsys):
     assert main(["compile", str(wide), "-o", str(out), "--value-limit", "10", "--kind", "sequence"]) == 0
     out.unlink()
     samples = tmp_path / "samples.agcl"
-    samples.write_text(TURTLEBOT.replace("samples_per_node = 25", "samples_per_node = 100"))
+    samples.write_text(_sub(TURTLEBOT, "samples_per_node = 25", "samples_per_node = 100"))
     assert main(["compile", str(samples), "-o", str(out)]) == 2 and not out.exists()
     assert "E107" in capsys.readouterr().err
     assert main(["compile", str(samples), "-o", str(out), "--value-limit", "100", "--seed", "1"]) == 0
@@ -149,7 +159,7 @@ def test_cli_limits_exit_2_and_write_nothing(tmp_path, capsys):
     ],
 )
 def test_what_would_list_an_interval_is_refused(tmp_path, old, new, words):
-    model = _load(tmp_path, _with_classes(POGO, {"big": 10**6}).replace(old, new))
+    model = _load(tmp_path, _sub(_with_classes(POGO, {"big": 10**6}), old, new))
     e = _limit_error(model)
     assert e.code == "E107" and words in e.message
     assert any("--value-limit" in h for h in e.diagnostics[0].hints)
