@@ -22,7 +22,7 @@ from agcl_dsl.cli import main as agclc_main
 from agcl_dsl.clitools import EXIT_OK, EXIT_USER, MissingDependency
 from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
 from solver.instance import VALUE_LIMIT
-from solver.linear import BACKENDS, DEFAULT_BACKEND
+from solver.linear import BACKENDS, DEFAULT_BACKEND, TIME_LIMIT
 from solver.physical import CUT_LIMIT
 from solver.similarity import JUMPS
 
@@ -67,6 +67,23 @@ def _arguments(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help=f"chosen tasks the environment cannot build excluded before E103 (default {CUT_LIMIT})",
     )
+    p.add_argument(
+        "--time-limit",
+        type=_seconds,
+        default=TIME_LIMIT,
+        metavar="S",
+        help=f"seconds the search's MILP/LP solves may take in all before E107 (default {TIME_LIMIT:g})",
+    )
+
+
+def _seconds(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not x > 0 or x == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text} is not a positive, finite number of seconds")
+    return x
 
 
 def _positive(text: str) -> int:
@@ -92,7 +109,14 @@ def _run(args: argparse.Namespace) -> int:
     if overrides:
         model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **overrides))
     compiled = compile_model(
-        model, args.seed, args.backend, args.time, args.continuous, args.value_limit, args.cut_limit
+        model,
+        args.seed,
+        args.backend,
+        args.time,
+        args.continuous,
+        args.value_limit,
+        args.cut_limit,
+        args.time_limit,
     )
     if compiled.warnings:
         print(render_all(compiled.warnings), file=sys.stderr)

@@ -38,7 +38,8 @@ from agcl_dsl.plan import (
 )
 from solver import search
 from solver.instance import VALUE_LIMIT, Config, Instance, LimitExceeded, Pattern
-from solver.linear import DEFAULT_BACKEND
+from solver.linear import DEFAULT_BACKEND, TIME_LIMIT
+from solver.linear import time_limit as solver_time_limit
 from solver.physical import CUT_LIMIT
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
@@ -388,11 +389,14 @@ def compile_model(
     continuous: str = "sample",
     value_limit: int = VALUE_LIMIT,
     cut_limit: int = CUT_LIMIT,
+    time_limit: float = TIME_LIMIT,
 ) -> Compiled:
     """Compile a checked model; raises AgclError for a user's mistake (nothing is written here). A limit
-    (`value_limit`, `cut_limit`, the work limits of `solver.instance`) is E107 or E103, before the work."""
+    (`value_limit`, `cut_limit`, the work limits of `solver.instance`) is E107 or E103, before the work;
+    the solver's time over all of the search's solves is held to `time_limit` seconds (E107 past it)."""
     try:
-        return _compile(model, seed, backend, timed, continuous, value_limit, cut_limit)
+        with solver_time_limit(time_limit):
+            return _compile(model, seed, backend, timed, continuous, value_limit, cut_limit)
     except LimitExceeded as e:
         hints = (e.hint,) if e.hint else ()
         raise _error(model, "E107", f"over a limit: {e}", e.setting, *hints) from None

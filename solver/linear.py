@@ -14,20 +14,70 @@ cvxpy as two matrix constraints. Stating the same model row by row in cvxpy's ow
 average ~7 on the 2 cores): 2.4–2.6 s to build the expressions and 7.7–8.0 s for cvxpy to canonicalise them,
 against 0.01–0.02 s and 0.02 s for the matrix form — far over the 2 s compile budget, so the maths lives in
 `solver.formulate` (one function per block of rows, named as in docs/curriculum.md) and cvxpy sees matrices.
+
+Bounded work: `time_limit(seconds)` puts one deadline on every solve made inside it (`solver.compile` wraps
+the whole search: `--time-limit S`, default `TIME_LIMIT`); each solve is given what is left of it, and a
+solve that is stopped by it, or begins after it, raises `TimeLimitReached` (a `LimitExceeded`, E107 from
+`compile`). An answer found within the limit is the same exact optimum as without one.
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import time
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from solver.instance import LimitExceeded
+
 INF = float("inf")
 BACKENDS = ("cvxpy", "highs")
+TIME_LIMIT = 20.0  # seconds of solver time per compile (`agclc compile --time-limit S`)
+_DEADLINE: ContextVar[tuple[float, float] | None] = ContextVar("deadline", default=None)  # (limit, end)
+
+
+class TimeLimitReached(LimitExceeded):
+    """The search's solves ran past the compile's time limit."""
+
+    def __init__(self, limit: float):
+        super().__init__(
+            f"the curriculum search's solver ran past the time limit of {limit:g} s",
+            setting="curriculum",
+            hint=f"raise it with `agclc compile --time-limit S` (now {limit:g}), or narrow the search: fewer"
+            " task patterns, a smaller max_tasks, or ranges the environment can build",
+        )
+
+
+@contextmanager
+def time_limit(seconds: float) -> Iterator[None]:
+    """Every `solve` inside shares one deadline `seconds` from now."""
+    token = _DEADLINE.set((seconds, time.monotonic() + seconds))
+    try:
+        yield
+    finally:
+        _DEADLINE.reset(token)
+
+
+def _time_left() -> float | None:
+    """Seconds before the deadline (None: no limit); raises TimeLimitReached when it has passed."""
+    deadline = _DEADLINE.get()
+    if deadline is None:
+        return None
+    left = deadline[1] - time.monotonic()
+    if left <= 0:
+        raise TimeLimitReached(deadline[0])
+    return left
+
+
+def _stopped_by_time() -> TimeLimitReached:
+    deadline = _DEADLINE.get()
+    return TimeLimitReached(deadline[0] if deadline is not None else 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,7 +157,7 @@ def _quiet_stdout() -> Iterator[None]:
         os.close(saved)
 
 
-def _solve_cvxpy(model: LinearModel) -> Solution:
+def _solve_cvxpy(model: LinearModel, left: float | None) -> Solution:
     """The model as a cvxpy problem over matrices (module docstring: why not row by row)."""
     import cvxpy as cp
 
@@ -139,7 +189,11 @@ def _solve_cvxpy(model: LinearModel) -> Solution:
         solver, opts = cp.HIGHS, dict(_HIGHS_OPTIONS)
     else:
         solver, opts = cp.CLARABEL, {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
-    with _quiet_stdout():
+    if left is not None:
+        opts["time_limit"] = left
+    with _quiet_stdout(), warnings.catch_warnings():
+        # a solve cut by the time limit is "inaccurate"; `solve` reports that as TimeLimitReached
+        warnings.filterwarnings("ignore", message="Solution may be inaccurate")
         prob.solve(solver=solver, **opts)
     status = "optimal" if prob.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) else str(prob.status)
     value = np.full(n, np.nan)
@@ -149,7 +203,7 @@ def _solve_cvxpy(model: LinearModel) -> Solution:
     return Solution(status, value, obj, f"cvxpy/{solver}")
 
 
-def _solve_highs(model: LinearModel) -> Solution:
+def _solve_highs(model: LinearModel, left: float | None) -> Solution:
     from scipy.optimize import Bounds, LinearConstraint, milp
 
     a, lo, hi, c = model.matrices()
@@ -159,8 +213,10 @@ def _solve_highs(model: LinearModel) -> Solution:
         integrality=np.array(model.integer, dtype=int),
         bounds=Bounds(np.array(model.lb), np.array(model.ub)),
         constraints=cons,
-        options={"mip_rel_gap": 0.0, "presolve": True},
+        options={"mip_rel_gap": 0.0, "presolve": True, **({"time_limit": left} if left is not None else {})},
     )
+    if res.status == 1:  # "Iteration or time limit reached"
+        raise _stopped_by_time()
     status = "optimal" if res.status == 0 else ("infeasible" if res.status == 2 else f"status {res.status}")
     x = np.asarray(res.x, dtype=float) if res.x is not None else np.full(len(model.lb), np.nan)
     obj = float(res.fun) if res.status == 0 else float("nan")
@@ -174,8 +230,11 @@ def solve(model: LinearModel, backend: str = DEFAULT_BACKEND) -> Solution:
     if not model.lb:  # nothing to choose: every row is a constant
         ok = all(lo <= 0.0 <= hi for _, lo, hi in model.rows)
         return Solution("optimal" if ok else "infeasible", np.zeros(0), 0.0, "none")
-    if backend == "cvxpy":
-        return _solve_cvxpy(model)
-    if backend == "highs":
-        return _solve_highs(model)
-    raise ValueError(f"unknown backend {backend!r}; known: {', '.join(BACKENDS)}")
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; known: {', '.join(BACKENDS)}")
+    left = _time_left()
+    began = time.monotonic()
+    sol = _solve_cvxpy(model, left) if backend == "cvxpy" else _solve_highs(model, left)
+    if left is not None and time.monotonic() - began >= left:  # stopped by the limit, not by a proof
+        raise _stopped_by_time()
+    return sol

@@ -163,3 +163,19 @@ def test_what_would_list_an_interval_is_refused(tmp_path, old, new, words):
     e = _limit_error(model)
     assert e.code == "E107" and words in e.message
     assert any("--value-limit" in h for h in e.diagnostics[0].hints)
+
+
+def test_a_search_whose_solves_run_long_stops_at_the_time_limit(tmp_path):
+    """A 3–5-cell world: the search needs many rounds of lazy cuts, each a MILP (about a minute in all);
+    with a 2 s limit it ends at once with E107 naming the limit and the flag."""
+    text = _sub(
+        POGO, "width: int in [6, 12]; height: int in [6, 12]", "width: int in [3, 5]; height: int in [3, 5]"
+    )
+    text = _sub(
+        text,
+        "world_size.width = 12;\n    world_size.height = 12;",
+        "world_size.width = 5;\n    world_size.height = 5;",
+    )
+    e = _limit_error(_load(tmp_path, text), time_limit=2.0)
+    assert e.code == "E107" and "time limit of 2 s" in e.message
+    assert any("--time-limit" in h for h in e.diagnostics[0].hints)
