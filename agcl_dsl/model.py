@@ -130,6 +130,7 @@ class Curriculum:
     candidates_seed: int = 0
     max_tasks: int | None = None
     min_tasks: int | None = None
+    tasks_per_node: int = 1  # the most source tasks one DFA node may have along a path (a chain)
     require: tuple[TaskPattern, ...] = ()
     forbid: tuple[TaskPattern, ...] = ()
     seed: int = 0

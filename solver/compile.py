@@ -59,6 +59,7 @@ class Compiled:
     candidates_before_fraction: int | None  # None: continuous parameters (uncountably many candidates)
     warnings: tuple[Diagnostic, ...]
     cut: tuple[Config, ...] = ()  # source tasks the environment cannot build, excluded (forbid) and re-solved
+    slot_ids: dict[int, str] = dataclasses.field(default_factory=dict)  # chosen slot → its vertex id
 
 
 def _error(model: Model, code: str, message: str, key: str, *hints: str) -> AgclError:
@@ -74,22 +75,39 @@ def build_dfa(model: Model) -> DFA:
         raise _error(model, "E101", str(e), "objective") from None
 
 
+def max_tasks_of(model: Model) -> int | None:
+    """The bound on a curriculum's source tasks: `max_tasks`, for a graph `DEFAULT_MAX_TASKS` when unset."""
+    cur = model.curriculum
+    if cur.max_tasks is None and cur.kind == "graph":
+        return DEFAULT_MAX_TASKS
+    return cur.max_tasks
+
+
 def _instance(model: Model, dfa: DFA, seed: int, continuous: str) -> tuple[Instance, int | None]:
     """The instance and |Ψ| before `candidates = fraction` (None: continuous parameters, infinitely many)."""
     from agcl_dsl.ltlf.paths import PathLimitExceeded
 
+    bound = max_tasks_of(model)
     try:
-        inst = build_instance(model, dfa, seed, True, continuous)
+        inst = build_instance(model, dfa, seed, True, continuous, bound)
         full = (
             inst
             if model.curriculum.candidates_fraction is None
-            else build_instance(model, dfa, seed, False, continuous)
+            else build_instance(model, dfa, seed, False, continuous, bound)
         )
     except PathLimitExceeded as e:
         raise _error(model, "E101", str(e), "objective") from None
     except TaskSpaceError as e:
         if e.reason == "limit":
             raise _error(model, "E101", str(e), "objective") from None
+        if e.reason == "chains":
+            raise _error(
+                model,
+                "E101",
+                str(e),
+                "curriculum.tasks_per_node",
+                "lower `tasks_per_node`, or set `max_tasks` (chains longer than it are not searched)",
+            ) from None
         if e.reason == "target":
             raise _error(
                 model,
@@ -131,11 +149,19 @@ def _instance(model: Model, dfa: DFA, seed: int, continuous: str) -> tuple[Insta
 def _vertex_ids(inst: Instance) -> dict[int, str]:
     by_node: dict[int, list[int]] = {}
     for i, s in enumerate(inst.slots):
-        by_node.setdefault(s.node, []).append(i)
+        if s.copy == 0:
+            by_node.setdefault(s.node, []).append(i)
     ids = {}
     for node, slots in by_node.items():
         for k, s in enumerate(slots):
             ids[s] = f"n{node}" if len(slots) == 1 else f"n{node}_{k}"
+    for p in inst.paths:  # copy c of a chain (tasks_per_node): its first task's id and "c<c>"
+        first = -1
+        for s in p.slots:
+            if inst.slots[s].copy == 0:
+                first = s
+            else:
+                ids[s] = f"{ids[first]}c{inst.slots[s].copy}"
     return ids
 
 
@@ -191,36 +217,61 @@ class Selection:
     status: str
     backend: str
     tie: bool
+    slot_ids: dict[int, str] = dataclasses.field(default_factory=dict)  # chosen slot → its vertex id
+
+
+def _chain_ids(inst: Instance, ids: dict[int, str], configs: dict[int, Config]) -> dict[int, str]:
+    """The vertex id of every chosen slot: a chain copy (`tasks_per_node`) whose configuration equals the
+    previous copy's is the same task, so it is that task's vertex (equal tasks are one vertex, as the paper
+    merges them). A copy's only predecessor is the previous copy, so this never closes a cycle; without
+    chains every slot keeps its own id."""
+    out = {s: ids[s] for s in configs}
+    for p in inst.paths:
+        for a, b in zip(p.slots, p.slots[1:], strict=False):
+            if b in configs and inst.slots[b].copy and configs[b] == configs[a]:
+                out[b] = out[a]
+    return out
+
+
+def _path_edges(slot_ids: dict[int, str], slots: tuple[int, ...]) -> list[tuple[str, str]]:
+    seq = [slot_ids[s] for s in slots] + ["target"]
+    return [(a, b) for a, b in zip(seq, seq[1:], strict=False) if a != b]
 
 
 def _select_sequence(inst: Instance, model: Model, ids: dict[int, str], backend: str) -> Selection:
     cur = model.curriculum
     res = search.sequence(inst, cur.jump, backend, cur.max_tasks, objective=cur.minimise, eta=cur.eta)
-    chosen: dict[str, tuple[int | None, Config]] = {
-        ids[s]: (s, c) for s, c in zip(inst.paths[res.path].slots, res.configs, strict=True)
-    }
-    order = [*chosen, "target"]
+    slots = inst.paths[res.path].slots
+    slot_ids = _chain_ids(inst, ids, dict(zip(slots, res.configs, strict=True)))
+    chosen: dict[str, tuple[int | None, Config]] = {}
+    for s, c in zip(slots, res.configs, strict=True):
+        chosen.setdefault(slot_ids[s], (s, c))
     chosen["target"] = (None, ())
-    edges = tuple(zip(order, order[1:], strict=False))
-    return Selection(chosen, edges, (res.path,), res.score, res.status, res.backend, res.tie)
+    edges = tuple(_path_edges(slot_ids, slots))
+    return Selection(chosen, edges, (res.path,), res.score, res.status, res.backend, res.tie, slot_ids)
 
 
 def _select_graph(inst: Instance, model: Model, ids: dict[int, str], backend: str) -> Selection:
     cur = model.curriculum
-    k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
+    k = max_tasks_of(model)
+    assert k is not None
     res = search.graph(inst, cur.jump, cur.eta, k, cur.min_tasks, backend, objective=cur.minimise)
+    slot_ids = _chain_ids(inst, ids, res.configs)
     edges: set[tuple[str, str]] = set()
     for i in res.kept:
-        seq = [ids[s] for s in inst.paths[i].slots] + ["target"]
-        edges.update(zip(seq, seq[1:], strict=False))
+        edges.update(_path_edges(slot_ids, inst.paths[i].slots))
     chosen: dict[str, tuple[int | None, Config]] = {
-        ids[s]: (s, res.configs[s]) for s in sorted(res.configs, key=lambda s: ids[s])
+        ids[s]: (s, res.configs[s])
+        for s in sorted(res.configs, key=lambda s: ids[s])
+        if slot_ids[s] == ids[s]
     }
     chosen["target"] = (None, ())
     # the paper score telescopes: a kept path's mean depends on its first task only, the others are free
     free = [inst.slots[s] for i in res.kept for s in inst.paths[i].slots[1:]]
     tie = cur.jump == "paper" and any(s.is_continuous() or s.size() > 1 for s in free)
-    return Selection(chosen, tuple(sorted(edges)), res.kept, res.objective, res.status, res.backend, tie)
+    return Selection(
+        chosen, tuple(sorted(edges)), res.kept, res.objective, res.status, res.backend, tie, slot_ids
+    )
 
 
 def _search_error(model: Model, inst: Instance, e: search.SearchError) -> AgclError:
@@ -350,7 +401,9 @@ def compile_model(
     if model.noise is not None:
         unchanged = _noise_warning(model, plan, seed, backend, continuous)
         warnings += (unchanged,) if unchanged is not None else ()
-    return Compiled(plan, model, dfa, inst, scorer, sel.chosen, sel.kept, sel.tie, before, warnings, cut)
+    return Compiled(
+        plan, model, dfa, inst, scorer, sel.chosen, sel.kept, sel.tie, before, warnings, cut, sel.slot_ids
+    )
 
 
 def _plan(

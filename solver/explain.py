@@ -18,10 +18,16 @@ def _product_text(sizes: list[int]) -> str:
 def _counts(c: Compiled) -> list[str]:
     inst, cur = c.instance, c.model.curriculum
     lines = ["candidates (one task per node along a path; |P| = configurations per slot):"]
+    if cur.tasks_per_node > 1:
+        lines[0] = (
+            f"candidates (a chain of 1 to {cur.tasks_per_node} tasks per node along a path, repeated nodes"
+            " are a chain; |P| = configurations per slot):"
+        )
     for i, p in enumerate(inst.paths):
         sizes = [inst.slots[s].size() for s in p.slots]
+        nodes = [p.nodes[0], *(inst.slots[s].node for s in p.slots)]  # p.nodes when no node is chained
         lines.append(
-            f"  path {i}: {' → '.join(map(str, p.nodes))} ({' '.join(p.events)}): {_product_text(sizes)}"
+            f"  path {i}: {' → '.join(map(str, nodes))} ({' '.join(p.events)}): {_product_text(sizes)}"
             f" = {inst.path_candidates(p)}"
         )
     lines.append(f"  considered: {inst.num_candidates()}")
@@ -83,10 +89,19 @@ def explain(c: Compiled) -> str:
         k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
         default = "" if cur.max_tasks is not None else " (default)"
         lines[0] += f", η = {cur.eta if cur.eta is not None else '∞ (unset)'}, max_tasks = {k}{default}"
-    lines.append(
-        f"DFA: {c.dfa.num_states} states, accepting {sorted(c.dfa.accepting)}; {len(inst.paths)} trace paths"
-        f" with feasible tasks, {len(inst.slots)} source-task slots"
-    )
+    if cur.tasks_per_node > 1:
+        lines[0] += f", tasks_per_node = {cur.tasks_per_node}"
+        traces = sum(all(inst.slots[s].copy == 0 for s in p.slots) for p in inst.paths)
+        lines.append(
+            f"DFA: {c.dfa.num_states} states, accepting {sorted(c.dfa.accepting)}; {traces} trace paths with"
+            f" feasible tasks, {len(inst.paths)} paths with chains of up to {cur.tasks_per_node} tasks per"
+            f" node, {len(inst.slots)} source-task slots"
+        )
+    else:
+        lines.append(
+            f"DFA: {c.dfa.num_states} states, accepting {sorted(c.dfa.accepting)}; {len(inst.paths)} trace"
+            f" paths with feasible tasks, {len(inst.slots)} source-task slots"
+        )
     lines.append("")
     if c.candidates_before_fraction is None:
         lines.append(
@@ -104,6 +119,8 @@ def explain(c: Compiled) -> str:
             config = inst.target_initial
         else:
             what = "after " + " ".join(inst.slots[slot].events)
+            if inst.slots[slot].copy:
+                what += f"; task {inst.slots[slot].copy + 1} of its chain"
         lines.append(f"  {v.id:8s} DFA node {v.dfa_node} ({what}); sim_t {v.sim_t:.4f}, sim_g {v.sim_g:.4f}")
         lines.append(f"           initial: {_config_text(refs, config)}")
     lines.append("")
@@ -120,11 +137,14 @@ def explain(c: Compiled) -> str:
     lines.append(
         "kept trace paths (mean jump = Σ J / tasks, the origin step included when the score charges it):"
     )
-    ids = {s: vid for vid, (s, _) in c.chosen.items() if s is not None}
+    ids = c.slot_ids or {s: vid for vid, (s, _) in c.chosen.items() if s is not None}
     for i in c.kept_paths:
         p = inst.paths[i]
         configs = tuple(c.chosen[ids[s]][1] for s in p.slots)
-        seq = " → ".join([*(ids[s] for s in p.slots), "target"])
+        names = [ids[s] for s in p.slots]
+        # a chain copy equal to the previous one is the same task, merged: written "n7 (×2)"
+        shown = [f"{v} (×{names.count(v)})" if names.count(v) > 1 else v for v in dict.fromkeys(names)]
+        seq = " → ".join([*shown, "target"])
         lines.append(f"  path {i}: {seq}: mean jump {c.scorer.mean_jump(i, configs):.6f}")
     if c.tie:
         lines.append("  (other candidates tie with this one; the lexicographically smallest was chosen)")

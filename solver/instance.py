@@ -6,8 +6,10 @@ that node is executable. Because every precondition and every effect bound invol
 is a product of per-parameter value sets (`Slot.domains`); the goal state of a configuration x is `x` with the
 prefix's net effects applied (`Slot.goal`: per parameter either a constant or a shift). A trace path is a
 sequence of slots followed by the target task. A candidate ψ picks one configuration per slot of one path; it
-has len(slots) + 1 tasks (the last is the target). `require` / `forbid` task patterns apply to source tasks
-only.
+has len(slots) + 1 tasks (the last is the target). With `tasks_per_node = K` a path may give each node a chain
+of up to K consecutive slots (`Slot.copy`): the same DFA node and prefix, configurations chosen freely; each
+choice of chain lengths is a path of its own, so every algorithm sees an ordinary instance. `require` /
+`forbid` task patterns apply to source tasks only.
 """
 
 from __future__ import annotations
@@ -72,6 +74,9 @@ class Slot:
     # per parameter: True when its domain is the whole interval [domains[j][0], domains[j][-1]] (exact
     # optimisation of a real parameter) rather than the listed values; () means every domain is listed
     continuous: tuple[bool, ...] = ()
+    # its place in its node's chain (`tasks_per_node`): 0 for the first (and only, by default) task; a copy
+    # c ≥ 1 has the same node, prefix, domains and goal as copy 0 and is chosen independently
+    copy: int = 0
 
     def is_continuous(self) -> bool:
         return any(self.continuous)
@@ -96,7 +101,9 @@ class Slot:
 class PathSpec:
     nodes: tuple[int, ...]  # DFA nodes ω0 … ω_f
     events: tuple[str, ...]  # the proposition(s) taking each edge, joined by "+" ("" for the empty letter)
-    slots: tuple[int, ...]  # slot index for each node after the initial one, nodes[1:] (accepting included)
+    # slot indices: for each node after the initial one, nodes[1:] (accepting included), its chain of 1 to
+    # `tasks_per_node` slots (copies 0, 1, … of one slot); one slot per node by default
+    slots: tuple[int, ...]
 
     @property
     def num_tasks(self) -> int:

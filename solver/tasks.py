@@ -15,6 +15,14 @@ the same tasks, so no candidate is lost). A path none of whose configurations ca
 dropped, and so is one the target itself cannot execute (every candidate ends at the target, which must lie in
 P(ω_f) of its path).
 
+`tasks_per_node = K` (default 1): each trace path becomes one path per choice of chain lengths r_i ∈ [1, K],
+node i then taking r_i consecutive slots — copies 0 … r_i − 1 of its slot (`Slot.copy`: the same node,
+prefix, domains and goal map; each copy's configuration is chosen on its own, and a copy is shared by every
+path that chains that slot that far). The trace paths themselves (all r_i = 1) keep their indices and come
+first; chains with more source tasks than the curriculum's bound on them are left out. Every algorithm then
+works on an ordinary instance: the jump score compares tasks by their similarities alone, so two tasks of one
+node are scored like any two tasks, and `max_tasks` still bounds the source tasks (a chain's copies count).
+
 Model options realised here:
 - `noise gaussian`: each range [a, b] becomes [a − N(0, σ), b + N(0, σ)] (seeded; integers rounded): it can
   widen as well as shrink, bounded only by what the parameter can physically be (`solver.physical`); the
@@ -30,6 +38,7 @@ Model options realised here:
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 from dataclasses import dataclass, field
@@ -44,10 +53,12 @@ from agcl_dsl.model import Condition, Model, Param
 from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Pattern, Slot
 
 LETTER_SEQUENCE_LIMIT = 20_000  # trace paths × letter choices
+CHAIN_PATH_LIMIT = 5_000  # paths once every choice of chain lengths (`tasks_per_node`) is one
 
 
 class TaskSpaceError(ValueError):
-    """No task to search: `reason` is "limit" (too many letter sequences), "no_path" (no trace path reaches
+    """No task to search: `reason` is "limit" (too many letter sequences), "chains" (too many choices of
+    chain lengths under `tasks_per_node`), "no_path" (no trace path reaches
     acceptance), "target" (the target executes no trace path) or "infeasible" (no configuration executes any
     trace path; the message names the first node that fails)."""
 
@@ -200,11 +211,17 @@ def _subset(domain: tuple[float, ...], q: float, rng: np.random.Generator) -> tu
 
 
 def build_instance(
-    model: Model, dfa: DFA, seed: int = 0, fraction: bool = True, continuous: str = "sample"
+    model: Model,
+    dfa: DFA,
+    seed: int = 0,
+    fraction: bool = True,
+    continuous: str = "sample",
+    max_tasks: int | None = None,
 ) -> Instance:
     """The search instance of a checked model and its DFA (see the module docstring). continuous="exact" keeps
     each real parameter's feasible interval whole (the search then optimises it directly) instead of
-    sampling."""
+    sampling. `max_tasks`: with `tasks_per_node` > 1, chains that give a path more source tasks than this are
+    left out (no search could keep them)."""
     if continuous not in ("sample", "exact"):
         raise ValueError(f"continuous must be 'sample' or 'exact', not {continuous!r}")
     exact = continuous == "exact"
@@ -279,6 +296,8 @@ def build_instance(
     goal = dict(derived_goal or {})
     if model.target.goal is not None:
         goal.update(dict(model.target.goal))
+    if cur.tasks_per_node > 1:
+        slots, paths = _chains(slots, paths, cur.tasks_per_node, max_tasks)
     if fraction and cur.candidates_fraction is not None and cur.candidates_fraction < 1.0:
         slots = _fraction(slots, paths, cur.candidates_fraction, cur.candidates_seed)
     from solver.cost import cost_terms
@@ -304,6 +323,49 @@ def build_instance(
     )
 
 
+def _chains(
+    slots: list[Slot], paths: list[PathSpec], k: int, max_tasks: int | None
+) -> tuple[list[Slot], list[PathSpec]]:
+    """`tasks_per_node = k`: every trace path once per choice of chain lengths r_1 … r_n ∈ [1, k] for its
+    nodes, node i taking copies 0 … r_i − 1 of its slot (copy c of a slot is one new slot, shared by every
+    path that chains it that far). The trace paths themselves (every r_i = 1) keep their indices and come
+    first, so the lowest-path-index tie-break prefers them; then, per trace path in order, its chains in
+    lexicographic order of (r_1 … r_n). Chains with more than `max_tasks` source tasks are left out."""
+    out_slots = list(slots)
+    copies: dict[tuple[int, int], int] = {}
+
+    def copy(s: int, c: int) -> int:
+        if c == 0:
+            return s
+        if (s, c) not in copies:
+            copies[(s, c)] = len(out_slots)
+            out_slots.append(dataclasses.replace(slots[s], copy=c))
+        return copies[(s, c)]
+
+    chained: list[PathSpec] = []
+    for p in paths:
+        for lengths in product(range(1, k + 1), repeat=len(p.slots)):
+            if max(lengths) == 1 or (max_tasks is not None and sum(lengths) > max_tasks):
+                continue
+            seq = tuple(copy(s, c) for s, r in zip(p.slots, lengths, strict=True) for c in range(r))
+            chained.append(PathSpec(p.nodes, p.events, seq))
+            if len(paths) + len(chained) > CHAIN_PATH_LIMIT:
+                raise TaskSpaceError(
+                    "chains",
+                    f"tasks_per_node = {k} gives more than {CHAIN_PATH_LIMIT} paths (chain lengths per node"
+                    " along every trace path)",
+                )
+    return out_slots, [*paths, *chained]
+
+
+def with_chains(inst: Instance, k: int, max_tasks: int | None = None) -> Instance:
+    """`inst` with chains of up to k slots per node along its paths (`_chains`); k = 1: `inst` itself."""
+    if k == 1:
+        return inst
+    slots, paths = _chains(list(inst.slots), list(inst.paths), k, max_tasks)
+    return dataclasses.replace(inst, slots=tuple(slots), paths=tuple(paths))
+
+
 def _fraction(slots: list[Slot], paths: list[PathSpec], f: float, seed: int) -> list[Slot]:
     def listed(s: Slot) -> list[tuple[float, ...]]:  # continuous domains are kept whole
         return [d for j, d in enumerate(s.domains) if not (s.continuous and s.continuous[j])]
@@ -318,5 +380,5 @@ def _fraction(slots: list[Slot], paths: list[PathSpec], f: float, seed: int) -> 
         kept = tuple(
             d if (s.continuous and s.continuous[j]) else _subset(d, q, rng) for j, d in enumerate(s.domains)
         )
-        out.append(Slot(s.node, s.prefix, s.events, kept, s.goal, s.continuous))
+        out.append(dataclasses.replace(s, domains=kept))
     return out

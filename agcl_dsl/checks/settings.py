@@ -30,6 +30,9 @@ CURRICULUM_KINDS: tuple[str, ...] = ("graph", "sequence")
 MINIMISE: tuple[str, ...] = ("jump", "cost")
 NOISE_KINDS: tuple[str, ...] = ("gaussian",)
 METRICS: tuple[str, ...] = ("success", "return")
+# `tasks_per_node`: each node of a path may have a chain of up to this many source tasks; every choice of
+# chain lengths is a path of the search, so the bound keeps their number (K^nodes per trace path) in reach.
+MAX_TASKS_PER_NODE = 4
 
 Kind = Literal[
     "number", "int", "name", "threshold", "candidates", "sigma", "events", "scalar", "bool", "widths"
@@ -114,6 +117,7 @@ BLOCKS: dict[str, Block] = {
             "candidates": Spec("candidates"),
             "max_tasks": Spec("int", lo=1),
             "min_tasks": Spec("int", lo=1),
+            "tasks_per_node": Spec("int", lo=1, hi=MAX_TASKS_PER_NODE),
             "seed": Spec("int", lo=0),
         },
     ),
