@@ -345,7 +345,7 @@ def _chains(
     chained: list[PathSpec] = []
     for p in paths:
         for lengths in product(range(1, k + 1), repeat=len(p.slots)):
-            if max(lengths) == 1 or (max_tasks is not None and sum(lengths) > max_tasks):
+            if all(r == 1 for r in lengths) or (max_tasks is not None and sum(lengths) > max_tasks):
                 continue
             seq = tuple(copy(s, c) for s, r in zip(p.slots, lengths, strict=True) for c in range(r))
             chained.append(PathSpec(p.nodes, p.events, seq))
