@@ -115,3 +115,15 @@ def test_a_copy_equal_to_its_predecessor_is_one_vertex(compiled):
         assert inst.slots[first].node == inst.slots[s].node
     assert "(×2)" in explain(k2)
     assert len(ids) - 1 == len({k2.slot_ids[s] for s in used})
+
+
+def test_too_many_chains_is_an_error_at_the_setting():
+    from agcl_dsl.diagnostics import AgclError
+
+    model = load_model(EXAMPLES / "ladder" / "pogo_chain.agcl")  # 7 nodes per trace path: 4^7 chains each
+    cur = dataclasses.replace(model.curriculum, kind="sequence", max_tasks=None, tasks_per_node=4)
+    with pytest.raises(AgclError) as err:
+        compile_model(dataclasses.replace(model, curriculum=cur))
+    (d,) = err.value.diagnostics
+    assert d.code == "E101" and "tasks_per_node = 4" in d.message
+    assert d.span is not None and d.span == model.span("curriculum.tasks_per_node")  # the block: unset here
