@@ -1,15 +1,16 @@
 """Running a plan's curriculum: topological stages, parallel tasks (process pool or Ray), checkpoints, resume.
 
-Order: the vertices are grouped into topological generations of the curriculum's edges (a cycle is a
-`CurriculumError`); the tasks of one stage are independent and run in parallel. A task's Q-network starts as Σ
-β Q* of its sources (`transfer.combine`; one source with β = 1 is a copy) or from scratch when it has none. A
-source that missed its threshold (budget spent, or its curve plateaued) with a final rolling success below
-`DQNConfig.failed_source_floor` learned nothing worth handing on: it is left out of that sum and the β of the
-others are rescaled to the same total (`DQNConfig.drop_failed_sources`); a task whose sources all failed so
-starts from scratch. A source that missed its threshold but reached the floor is handed on. A Σβ·Q wider than
-the base width is distilled to it before the task trains, on the replay states its sources kept
-(`DQNConfig.distill_before_training`, `distill_states`), so every task trains a base-width network. Source
-tasks also stop when their curve plateaus (`runtime.stopping`).
+Order: the plan's stages, a topological order of the curriculum's edges ending with the target alone (as
+`agcl_dsl.plan.check_integrity` checks on load); the tasks of one stage are independent and run in
+parallel. A task's Q-network starts as Σ β Q* of its sources (`transfer.combine`; one source with β = 1 is
+a copy) or from scratch when it has none. A source that missed its threshold (budget spent, or its curve
+plateaued) with a final rolling success below `DQNConfig.failed_source_floor` learned nothing worth
+handing on: it is left out of that sum and the β of the others are rescaled to the same total
+(`DQNConfig.drop_failed_sources`); a task whose sources all failed so starts from scratch. A source that
+missed its threshold but reached the floor is handed on. A Σβ·Q wider than the base width is distilled to it
+before the task trains, on the replay states its sources kept (`DQNConfig.distill_before_training`,
+`distill_states`), so every task trains a base-width network. Source tasks also stop when their curve
+plateaus (`runtime.stopping`).
 
 Budgets, with N the run's total budget in interactions (sources included): each source task gets
 min(plan.training.source_budget, N / (2·#sources)) — together the sources never take more than half of N —
@@ -40,29 +41,25 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import networkx as nx
 import numpy as np
 import torch
 
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.files import write_atomic
+from agcl_dsl.plan import Plan
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
-from solver.plan import Plan
+from runtime.workers import RunInterrupted, finished_futures, finished_refs
 
 CHECKPOINT_DIR = "checkpoints"
 
 
 class CurriculumError(UserError):
-    """A plan whose curriculum cannot be run (a cycle, an edge to an unknown vertex, no target)."""
+    """A run whose curriculum cannot go on (checkpoints that do not fit it)."""
 
     default_code = "E212"
     default_path = "$.curriculum"
-
-
-class RunInterrupted(Exception):
-    """The run stopped before the end (a worker died, a write failed); `--resume DIR` continues it."""
 
 
 class TaskFailed(Exception):
@@ -104,27 +101,9 @@ def task_specs(plan: Plan) -> dict[str, TaskSpec]:
 
 
 def stages(plan: Plan, scratch: bool = False) -> tuple[tuple[str, ...], ...]:
-    """Topological generations of the curriculum (vertex ids sorted within a stage); the target is last."""
-    cur = plan.curriculum
-    ids = [v.id for v in cur.vertices]
-    targets = [v.id for v in cur.vertices if v.is_target]
-    if len(targets) != 1:
-        raise CurriculumError(f"the curriculum must have exactly one target vertex, found {len(targets)}")
-    if scratch:
-        return ((targets[0],),)
-    graph = nx.DiGraph()
-    graph.add_nodes_from(ids)
-    for e in cur.edges:
-        if e.src not in graph or e.dst not in graph:
-            raise CurriculumError(f"edge {e.src} -> {e.dst} names a vertex that is not in the curriculum")
-        graph.add_edge(e.src, e.dst)
-    if not nx.is_directed_acyclic_graph(graph):
-        cycle = " -> ".join(src for src, _ in nx.find_cycle(graph))
-        raise CurriculumError(f"the curriculum has a cycle ({cycle}); it must be a DAG")
-    generations = tuple(tuple(sorted(g)) for g in nx.topological_generations(graph))
-    if generations[-1] != (targets[0],):
-        raise CurriculumError("every curriculum vertex must lead to the target, which must come last")
-    return generations
+    """The plan's stages, as `agclc compile` wrote them (vertex ids sorted within a stage; the last stage is
+    the target alone: `agcl_dsl.plan.check_integrity` guarantees a topological order); scratch: the target."""
+    return (plan.curriculum.stages[-1],) if scratch else plan.curriculum.stages
 
 
 def task_budgets(plan: Plan, settings: RunSettings, sources: Sequence[str]) -> int:
@@ -213,12 +192,17 @@ class _QueueProgress:
 PARENT_POLL_S = 0.5
 
 
-def _worker_init() -> None:
+def _worker_init(parent: int | None = None) -> None:
     """In each pool worker and the manager: ignore SIGINT (the parent handles Ctrl-C and ends the workers,
     so the user sees one line, not a traceback per worker), and exit when the parent dies (a watchdog thread
-    polls os.getppid(): after a kill -9 of `agcl run` the process is re-parented, and it ends itself)."""
+    polls os.getppid(): after a kill -9 of `agcl run` the process is re-parented, and it ends itself).
+    `parent` is the pid of the process that started the pool: a process whose parent died while it was still
+    starting (importing torch takes seconds) is re-parented already when this runs, and ends at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    parent = os.getppid()
+    if parent is None:
+        parent = os.getppid()
+    elif os.getppid() != parent:
+        os._exit(1)
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -230,15 +214,6 @@ def _worker_init() -> None:
 
 def _run_job(job: TaskJob, q: Any) -> TaskOutcome:
     return train_task(job, _QueueProgress(q) if q is not None else None)
-
-
-def _drain(q: Any, progress: Progress) -> None:
-    while True:
-        try:
-            item = q.get_nowait()
-        except Exception:  # queue.Empty, ray.util.queue.Empty, or a queue already shut down
-            return
-        progress(*item)
 
 
 class LocalBackend:
@@ -267,10 +242,10 @@ class LocalBackend:
         if self._pool is None:
             ctx = multiprocessing.get_context("spawn")
             self._manager = multiprocessing.managers.SyncManager(ctx=ctx)
-            self._manager.start(_worker_init)
+            self._manager.start(_worker_init, (os.getpid(),))
             self._queue = self._manager.Queue()
             self._pool = cf.ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=ctx, initializer=_worker_init
+                max_workers=self.workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
             )
 
     def run(self, jobs: Sequence[TaskJob], progress: Progress) -> Iterator[TaskOutcome]:
@@ -281,18 +256,10 @@ class LocalBackend:
         self._ensure_pool()
         assert self._pool is not None
         futures = {self._pool.submit(_run_job, job, self._queue): job for job in jobs}
-        pending = set(futures)
-        while pending:
-            done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
-            _drain(self._queue, progress)
-            for fut in done:
-                try:
-                    outcome = fut.result()
-                except cf.process.BrokenProcessPool as exc:
-                    raise RunInterrupted(f"a worker process died ({exc})") from exc
-                except Exception as exc:
-                    raise TaskFailed(f"task {futures[fut].spec.vertex_id!r} failed: {exc!r}") from exc
-                yield outcome
+        for job, outcome, exc in finished_futures(futures, self._queue, lambda item: progress(*item)):
+            if exc is not None:
+                raise TaskFailed(f"task {job.spec.vertex_id!r} failed: {exc!r}") from exc
+            yield outcome
 
 
 class RayBackend:
@@ -332,29 +299,10 @@ class RayBackend:
         q = Queue()
         remote = ray.remote(num_cpus=1, max_retries=0)(_run_job)
         refs = {remote.remote(job, q): job for job in jobs}
-        pending = list(refs)
-        try:
-            while pending:
-                done, pending = ray.wait(pending, num_returns=1, timeout=0.25)
-                _drain(q, progress)
-                for ref in done:
-                    try:
-                        outcome = ray.get(ref)
-                    except (
-                        ray.exceptions.WorkerCrashedError,
-                        ray.exceptions.NodeDiedError,
-                        ray.exceptions.RaySystemError,
-                    ) as exc:
-                        raise RunInterrupted(f"a Ray worker died ({type(exc).__name__})") from exc
-                    except ray.exceptions.RayTaskError as exc:
-                        raise TaskFailed(f"task {refs[ref].spec.vertex_id!r} failed: {exc}") from exc
-                    yield outcome
-        finally:
-            for ref in pending:
-                with contextlib.suppress(Exception):
-                    ray.cancel(ref, force=True)
-            with contextlib.suppress(Exception):
-                q.shutdown()
+        for job, outcome, exc in finished_refs(refs, q, lambda item: progress(*item)):
+            if exc is not None:
+                raise TaskFailed(f"task {job.spec.vertex_id!r} failed: {exc}") from exc
+            yield outcome
 
 
 def make_backend(settings: RunSettings) -> LocalBackend | RayBackend:

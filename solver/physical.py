@@ -21,13 +21,14 @@ from functools import cache
 from agcl_dsl.model import Model
 
 CRAFTING_ID = "agcl/Crafting-v0"
+CUT_LIMIT = 60  # chosen tasks it cannot build excluded before `solver.compile` gives up (E103; --cut-limit)
 SIZE_CLASS = "world_size"
 _PROBE_LIMIT = 1_000  # the largest side tried when asking for the smallest world
 
 
 def _layout(model: Model):
+    from agcl_dsl.plan import PlanClass
     from runtime.envs.layout import CraftingLayout
-    from solver.plan import PlanClass
 
     classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
     return CraftingLayout.from_classes(classes, model.environment.settings_dict())

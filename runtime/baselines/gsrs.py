@@ -16,9 +16,9 @@ is the learner's γ. Nothing else of the automaton (edge weights, how hard a let
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
+from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.curriculum import result_of
 from runtime.baselines.target import finished, target_job
@@ -26,7 +26,6 @@ from runtime.dqn import DQNConfig
 from runtime.executor import RunSettings
 from runtime.shaping import DistanceShaping
 from runtime.train import train_task
-from solver.plan import Plan
 
 
 def run(
@@ -36,6 +35,5 @@ def run(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    start = time.perf_counter()
     outcome = train_task(target_job(plan, settings, config, DistanceShaping(config.gamma)), progress)
-    return result_of("gsrs", finished(out_dir, outcome), settings, time.perf_counter() - start)
+    return result_of("gsrs", finished(out_dir, outcome), settings)

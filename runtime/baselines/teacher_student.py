@@ -30,7 +30,6 @@ the teacher's score is success (not return) for every task, and a round cut by t
 from __future__ import annotations
 
 import copy
-import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -38,12 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
+from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
 from runtime.dqn import DQNConfig, ReplayBuffer, TDLearner, configure_torch, epsilon, epsilon_greedy, mlp
 from runtime.executor import RunSettings, stages, task_seed, task_specs
+from runtime.loop import UpdateSchedule, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
-from runtime.train import make_product_env, threshold_holds
-from solver.plan import Plan, PlanThreshold
+from runtime.train import make_product_env
 
 NAME = "teacher-student"
 
@@ -123,7 +123,8 @@ class Student:
         online = mlp(observation_size, config.hidden, num_actions)
         self.learner = TDLearner(online, copy.deepcopy(online), config)
         self.buffer = ReplayBuffer(config.buffer_size, observation_size)
-        self.interactions = self.updates = 0
+        self.schedule = UpdateSchedule(self.learner, self.buffer, config)
+        self.interactions = 0
 
     def step(self, env: ProductVecEnv, obs: np.ndarray) -> ProductStep:
         config = self.config
@@ -132,13 +133,7 @@ class Student:
         step = env.step(actions)
         self.buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
         self.interactions += env.num_envs
-        due = (self.interactions - config.learning_starts) // config.interactions_per_update
-        if due > self.updates:
-            for batch in self.buffer.sample(self.rng, config.batch_size, due - self.updates):
-                self.learner.update(batch)
-                self.updates += 1
-                if self.updates % config.target_update == 0:
-                    self.learner.sync_target()
+        self.schedule.run(self.interactions, self.rng)
         return step
 
 
@@ -163,7 +158,7 @@ class TaskLog:
 
     @property
     def success(self) -> float:
-        return float(np.mean(self.successes)) if self.successes else 0.0
+        return rolling_mean(self.successes)
 
 
 def play_round(
@@ -212,7 +207,6 @@ def run(
     progress: Progress | None = None,
     teacher_settings: TeacherSettings = TeacherSettings(),
 ) -> MethodResult:
-    start = time.perf_counter()
     order = task_order(plan)
     target = order[-1]
     envs = make_envs(plan, order, config.num_envs, settings.seed)
@@ -248,7 +242,7 @@ def run(
         "choices": dict(teacher.choices),
         "schedule": schedule,
         "rounds": len(schedule),
-        "updates": student.updates,
+        "updates": student.schedule.updates,
         "tasks": {
             vid: {"interactions": log.interactions, "episodes": log.episodes, "final_success": log.success}
             for vid, log in logs.items()
@@ -263,7 +257,6 @@ def run(
         source_interactions=source_interactions,
         target_interactions=logs[target].interactions,
         final_success=logs[target].success,
-        wall_time_s=time.perf_counter() - start,
         curve=tuple(curve),
         details=details,
     )

@@ -9,6 +9,12 @@ options before compiling, so every plan of a task carries the same env id, env s
 the plan file under DIR/plans/ is exactly what ran. With `noise_seed = "per-run"` run seed s compiles the
 model with `noise.seed = s`, so each seed sees another noise draw (one plan per variant and seed).
 
+A plan records its source file relative to the experiment file (`source_path`, POSIX form, e.g.
+"../pogo_stick.agcl"), never the absolute path the checkout happens to sit at: a plan's sha256 is the resume
+key of its runs, so the same experiment in a checkout moved or cloned elsewhere resumes the same runs. The
+key leaves out the plan's `solver` report (which backend proved the optimum, how long it took): a compiler
+that finds the same curriculum another way keeps the runs made on it (`training_key`).
+
 Jobs are listed seed-major (every task and method of seed 0 first), so a benchmark stopped part-way has the
 same seeds for all methods.
 """
@@ -17,6 +23,8 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,8 +42,8 @@ VARIANTS: dict[str, dict[str, str]] = {  # method → the curriculum fields it r
 @dataclass(frozen=True, slots=True)
 class CompiledPlan:
     path: Path  # relative to the benchmark directory
-    text: str  # canonical plan JSON (solver.plan.plan_text)
-    sha256: str
+    text: str  # canonical plan JSON (agcl_dsl.plan.plan_text)
+    sha256: str  # the resume key: `training_key(text)`
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,6 +79,12 @@ def variant_model(model: Model, method: str, dqn: tuple[tuple[str, object], ...]
     return dataclasses.replace(model, curriculum=curriculum, training=training)
 
 
+def source_path(task: BenchTask, experiment: Experiment) -> str:
+    """The task file as its plans record it: relative to the experiment file's folder, in POSIX form."""
+    base = Path(experiment.path).resolve().parent
+    return Path(os.path.relpath(Path(task.file).resolve(), base)).as_posix()
+
+
 def with_noise_seed(model: Model, seed: int) -> Model:
     if model.noise is None:
         raise PlanCheckError(f'{model.source_file}: `noise_seed = "per-run"` needs a `noise` declaration')
@@ -92,9 +106,10 @@ def build_jobs(
     models: dict[str, Model] = {}
     for task in tasks:
         try:
-            models[task.name] = load_model(task.file)
+            model = load_model(task.file)
         except AgclError as exc:
             raise PlanCheckError(f"{task.file}: {exc}") from exc
+        models[task.name] = dataclasses.replace(model, source_file=source_path(task, experiment))
     jobs = []
     for seed in range(seeds):
         for task in tasks:
@@ -115,8 +130,8 @@ def build_jobs(
 
 def _compile(task: BenchTask, model: Model, noise_seed: int | None) -> CompiledPlan:
     from agcl_dsl.diagnostics import AgclError
+    from agcl_dsl.plan import plan_text
     from solver.compile import compile_model
-    from solver.plan import plan_text
 
     try:
         plan = compile_model(model, seed=0).plan
@@ -127,9 +142,15 @@ def _compile(task: BenchTask, model: Model, noise_seed: int | None) -> CompiledP
     if noise_seed is not None:
         name += f"-noise-{noise_seed}"
     text = plan_text(plan)
-    return CompiledPlan(
-        Path("plans") / task.name / f"{name}.json", text, hashlib.sha256(text.encode()).hexdigest()
-    )
+    return CompiledPlan(Path("plans") / task.name / f"{name}.json", text, training_key(text))
+
+
+def training_key(text: str) -> str:
+    """sha256 of a plan's canonical JSON without its `solver` report: everything a run reads, and nothing
+    about how the curriculum was found."""
+    data = json.loads(text)
+    data.pop("solver", None)
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def check_runnable(plan, source: Path) -> None:

@@ -13,7 +13,7 @@ import runtime.baselines
 from agcl_dsl.clitools import EXIT_USER
 from runtime.baselines import METHODS, MethodResult
 from runtime.bench.experiment import known_experiments, load_experiment
-from runtime.bench.plans import build_jobs
+from runtime.bench.plans import build_jobs, training_key
 from runtime.bench.report import (
     Run,
     compare,
@@ -121,6 +121,35 @@ def test_job_list_per_task_budgets_and_per_run_noise_seeds(tmp_path):
         (("big", "scratch", 0), 5000),
     ]
     assert {j.budget for j in build_jobs(exp, exp.tasks, exp.methods, 1, 777)} == {777}
+
+
+def test_plans_are_the_same_bytes_wherever_the_checkout_lies(tmp_path):
+    shas = []
+    for where in (tmp_path / "a", tmp_path / "b" / "moved" / "elsewhere"):
+        examples = where / "examples"
+        (examples / "experiments").mkdir(parents=True)
+        for path in EXAMPLES.glob("*.agcl"):
+            (examples / path.name).write_text(path.read_text())
+        toml = examples / "experiments" / "exp.toml"
+        toml.write_text(
+            'task = "../tree_and_rock.agcl"\nmethods = ["agcl-graph", "agcl-sequence"]\nbudget = 1000\n'
+        )
+        exp = load_experiment(str(toml))
+        jobs = build_jobs(exp, exp.tasks, exp.methods, 1, None)
+        assert all(json.loads(j.plan.text)["source_file"] == "../tree_and_rock.agcl" for j in jobs)
+        assert str(where) not in "".join(j.plan.text for j in jobs)
+        shas.append([(j.key, j.plan.path, j.plan.sha256) for j in jobs])
+    assert shas[0] == shas[1]  # the resume key does not depend on where the checkout is
+
+
+def test_the_resume_key_ignores_how_the_curriculum_was_found_and_nothing_else():
+    exp = load_experiment("gridworld")
+    text = build_jobs(exp, exp.tasks[:1], ("agcl-graph",), 1, None)[0].plan.text
+    plan = json.loads(text)
+    other_backend = dict(plan, solver={**plan["solver"], "backend": "another/solver", "time_s": 9.5})
+    assert training_key(json.dumps(other_backend)) == training_key(text)
+    other_budget = dict(plan, training={**plan["training"], "budget": plan["training"]["budget"] + 1})
+    assert training_key(json.dumps(other_budget)) != training_key(text)
 
 
 # --- resume ------------------------------------------------------------------------------------------------
