@@ -25,7 +25,7 @@ import numpy as np
 from solver.cost import term
 from solver.instance import Instance, IntRange, LimitExceeded, condition_holds
 from solver.linear import INF, LinearModel
-from solver.similarity import Scorer, Scores, param_score, score_extent
+from solver.similarity import Scorer, Scores, param_score
 
 Affine = tuple[dict[int, float], float]
 
@@ -260,15 +260,29 @@ def constant_encoding(scores: Scores) -> TaskEncoding:
 
 
 def jump_bounds(scorer: Scorer) -> tuple[float, float]:
-    """Bounds of one edge's jump over any two tasks in the search ranges (with a margin): each score change is
-    at most the score's extent (`score_extent`, target included), divided by the score's normaliser."""
+    """Bounds of one edge's jump over any two tasks of the instance (with a margin): each score change is at
+    most the spread of that score over every value a task can give it, divided by the score's normaliser.
+    Initial values lie in [lo, hi]; a goal value is a slot's set value or its initial value plus an
+    increment, so it can leave the range (`wood += 1` at the top of wood's range). f_p is monotone or
+    V-shaped, so its extremes over each interval are at the ends or at the target."""
     c = scorer.jump.component
-    params = scorer.instance.params
+    inst = scorer.instance
+    params = inst.params
     n = max(1, len(params))
-    extents = [score_extent(p, False) for p in params] + [score_extent(p, True) for p in params]
+    spreads = []
+    for goal in (False, True):
+        for i, p in enumerate(params):
+            target = p.goal_target if goal else p.target
+            points = {p.lo, p.hi, target}
+            if goal:
+                for slot in inst.slots:
+                    op = slot.goal[i]
+                    points.update((op.value,) if op.is_set else (p.lo + op.value, p.hi + op.value))
+            scores = [param_score(v, target, p.lo, p.hi) for v in points]
+            spreads.append(max(scores) - min(scores))
     lo = hi = 0.0
-    for extent, r in zip(extents, (*scorer.r_t, *scorer.r_g), strict=True):
-        d = extent / r
+    for spread, r in zip(spreads, (*scorer.r_t, *scorer.r_g), strict=True):
+        d = spread / r
         lo += min(c(-d), c(0.0), c(d))
         hi += max(c(-d), c(0.0), c(d))
     return 0.5 * lo / n - 1e-3, 0.5 * hi / n + 1e-3  # margins keep big-M rows well scaled
