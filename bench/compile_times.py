@@ -28,6 +28,10 @@ def examples() -> list[Path]:
     return sorted(ROOT.glob("examples/*.agcl")) + sorted(ROOT.glob("examples/ladder/*.agcl"))
 
 
+class CompileFailed(Exception):
+    """The compile exited non-zero (e.g. an older baseline that does not know a newer example's setting)."""
+
+
 def run_once(tree: Path, example: Path, plan: Path) -> float:
     """Seconds from spawn to exit of one `compile` in a fresh interpreter rooted at `tree`."""
     env = dict(os.environ, PYTHONPATH=str(tree))
@@ -36,7 +40,8 @@ def run_once(tree: Path, example: Path, plan: Path) -> float:
     done = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
     elapsed = time.perf_counter() - start
     if done.returncode != 0:
-        raise SystemExit(f"{tree}: compile {example.name} failed ({done.returncode}):\n{done.stderr}")
+        first = next((line for line in done.stderr.splitlines() if "error[" in line), done.stderr.strip())
+        raise CompileFailed(f"exit {done.returncode}: {first.split('error', 1)[-1]}")
     return elapsed
 
 
@@ -90,14 +95,25 @@ def main(argv: list[str] | None = None) -> int:
         for example in chosen:
             times: dict[str, list[float]] = {name: [] for name in trees}
             plans = {name: tmpdir / f"{name}.json" for name in trees}
+            failed: dict[str, str] = {}
             for _ in range(args.repeats):
                 for name, tree in trees.items():  # A B A B
-                    times[name].append(run_once(tree, example, plans[name]))
+                    if name in failed:
+                        continue
+                    try:
+                        times[name].append(run_once(tree, example, plans[name]))
+                    except CompileFailed as e:
+                        if name == "this":
+                            raise SystemExit(f"{tree}: compile {example.name} failed ({e})") from None
+                        failed[name] = str(e)
             row = f"{str(example.relative_to(ROOT / 'examples')):<28}"
             for name in trees:
                 t = times[name]
-                row += f"{statistics.median(t):>15.2f} s{min(t):>8.2f}{max(t):>8.2f}"
-            if args.baseline:
+                cell = f"{statistics.median(t):>15.2f} s{min(t):>8.2f}{max(t):>8.2f}" if t else ""
+                row += cell or f"{'—':>17}{'':>16}"
+            if "baseline" in failed:
+                row += f"{'—':>10}  the baseline cannot compile it ({failed['baseline']})"
+            elif args.baseline:
                 ratio = statistics.median(times["baseline"]) / statistics.median(times["this"])
                 row += f"{ratio:>9.1f}×  {plan_difference(plans['baseline'], plans['this'])}"
             print(row, flush=True)
