@@ -31,6 +31,7 @@ import math
 import re
 import types
 import typing
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, is_dataclass
 from functools import cache
@@ -116,17 +117,17 @@ def _json_kind(x: Any) -> str:
 _NAMES = {str: "string", bool: "boolean", int: "integer", float: "number", type(None): "null"}
 
 
-class _Node:
+class _Node(ABC):
     identity = False  # whether the JSON form is the value itself (scalars): encoders then skip the call
 
     def encode(self, x: Any) -> Any:
         return x
 
-    def decode(self, x: Any) -> Any:
-        raise NotImplementedError
+    @abstractmethod
+    def decode(self, x: Any) -> Any: ...
 
-    def schema(self, defs: dict[str, Any]) -> dict[str, Any]:
-        raise NotImplementedError
+    @abstractmethod
+    def schema(self, defs: dict[str, Any]) -> dict[str, Any]: ...
 
 
 class _Scalars(_Node):

@@ -18,6 +18,7 @@ truncation at `max_steps`). A subclass supplies its world through the hooks:
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, Generic, TypeVar
@@ -39,7 +40,7 @@ class EnvStep:
     event: np.ndarray  # (N,) int16: index into event_names, -1 for none
 
 
-class VecEnvBase(Generic[S]):
+class VecEnvBase(ABC, Generic[S]):
     """The shared state and bookkeeping of a vectorised env (module docstring)."""
 
     num_actions: ClassVar[int]
@@ -114,17 +115,17 @@ class VecEnvBase(Generic[S]):
         return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
 
     # Hooks (see the module docstring).
-    def _allocate(self) -> None:
-        raise NotImplementedError
+    @abstractmethod
+    def _allocate(self) -> None: ...
 
-    def _sample(self, rng: np.random.Generator) -> Any:
-        raise NotImplementedError
+    @abstractmethod
+    def _sample(self, rng: np.random.Generator) -> Any: ...
 
-    def _put(self, i: int, state: Any) -> None:
-        raise NotImplementedError
+    @abstractmethod
+    def _put(self, i: int, state: Any) -> None: ...
 
-    def _observe(self, idx: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+    @abstractmethod
+    def _observe(self, idx: np.ndarray) -> np.ndarray: ...
 
     def _restored(self, idx: np.ndarray, snapshot: S) -> None:
         """Subclasses holding more than the arrays (a physics world) update it here."""

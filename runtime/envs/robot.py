@@ -29,6 +29,7 @@ crafting one (`runtime.envs.snapshot.InventoryGoal`: the same inventory counts).
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -88,14 +89,14 @@ class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
         self._fresh = np.zeros(n, dtype=bool)
 
     # Geometry hooks (see the module docstring).
-    def _collides(self, new_pos: np.ndarray, moving: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+    @abstractmethod
+    def _collides(self, new_pos: np.ndarray, moving: np.ndarray) -> np.ndarray: ...
 
-    def _in_reach(self, acting: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+    @abstractmethod
+    def _in_reach(self, acting: np.ndarray) -> np.ndarray: ...
 
-    def _cast(self, idx: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
+    @abstractmethod
+    def _cast(self, idx: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
 
     def _sync(self, idx: np.ndarray) -> None:
         """Subclasses holding their own copy of the scene (a physics world) update it here."""
