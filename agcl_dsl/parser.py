@@ -81,6 +81,18 @@ def parse_document(text: str, file: str) -> tuple[ast.Document | None, list[Diag
     return doc, diagnostics
 
 
+def parse_section(text: str, file: str) -> tuple[ast.Section | None, list[Diagnostic]]:
+    """One section alone (`training { lr = 0.001; }`), as the document's parser reads it."""
+    diagnostics: list[Diagnostic] = []
+    parser = document_parser()
+    try:
+        tree = parser.parse(text, start="section")
+    except UnexpectedInput as e:
+        return None, [syntax_diagnostic(parser, e, text, file)]
+    section = make_transformer(file, diagnostics).transform(tree)
+    return section, diagnostics
+
+
 def parse_formula(text: str, file: str = "<formula>") -> tuple[ast.FormulaNode | None, list[Diagnostic]]:
     """Parse a bare LTLf formula (the `formula` rule of ltlf.lark)."""
     diagnostics: list[Diagnostic] = []

@@ -2,7 +2,8 @@
 
     agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
                   [--backend cvxpy|highs] [--time] [--kind graph|sequence] [--jump paper|smooth]
-                  [--continuous sample|exact] [--value-limit N] [--cut-limit N]
+                  [--continuous sample|exact] [--value-limit N] [--cut-limit N] [--time-limit S]
+                  [--set KEY=VALUE ...] [--noise-seed N]
 The plan is written atomically (the umask's mode) and only after the search succeeded. Standard output
 carries `--emit`'s drawing (or the plan's JSON) and nothing else; `--explain`'s account (`solver.explain`),
 warnings and the summary line go to standard error, so `agclc compile t.agcl --emit dot --explain | dot -Tsvg`
@@ -46,6 +47,14 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time", action="store_true", help="record the search's wall time in the plan")
     p.add_argument("--kind", choices=("graph", "sequence"), help="override the file's curriculum kind")
     p.add_argument("--jump", choices=sorted(JUMPS), help="override the file's jump score")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a training setting or option over the file's, written as in `training { }` (repeatable)",
+    )
+    p.add_argument("--noise-seed", type=int, metavar="N", help="override the seed of the file's noise draw")
     p.add_argument(
         "--continuous",
         choices=("sample", "exact"),
@@ -104,7 +113,11 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.emit == "svg" and args.output is None:
         graphviz_program()  # nothing would be kept of the search: refuse before it
-    model = load_model(args.file, args.state_limit)
+    from agcl_dsl.overrides import with_noise_seed, with_overrides
+
+    model = with_overrides(load_model(args.file, args.state_limit), args.set)
+    if args.noise_seed is not None:
+        model = with_noise_seed(model, args.noise_seed)
     overrides = {k: v for k, v in (("kind", args.kind), ("jump", args.jump)) if v is not None}
     if overrides:
         model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **overrides))

@@ -250,8 +250,11 @@ def values(block_name: str, settings: tuple[ast.Setting, ...]) -> dict[str, obje
     return out
 
 
-def check_block(block_name: str, settings: tuple[ast.Setting, ...], owner: object) -> Iterator[Diagnostic]:
-    block = block_for(block_name, settings)
+def check_block(
+    block_name: str, settings: tuple[ast.Setting, ...], owner: object, block: Block | None = None
+) -> Iterator[Diagnostic]:
+    """The diagnostics of one block's settings, against `block` (default: the block they are written in)."""
+    block = block or block_for(block_name, settings)
     seen: dict[str, ast.Setting] = {}
     for s in settings:
         key = s.key.text

@@ -1,19 +1,21 @@
 """The plans and the job list of a benchmark: one plan per AGCL variant from each task's `.agcl` file, one job
 per (task, method, seed).
 
-Variants: the file's checked model (`load_model`) with its curriculum kind or jump replaced
-(`dataclasses.replace`) and compiled in process (`compile_model`, seed 0): agcl-graph → kind graph,
-agcl-sequence → kind sequence, agcl-paper → jump paper (kind as written). Every other method (scratch and the
-baselines) runs on the plan as written. The experiment's `[dqn]` options are merged into the model's training
-options before compiling, so every plan of a task carries the same env id, env settings and DQN options, and
-the plan file under DIR/plans/ is exactly what ran. With `noise_seed = "per-run"` run seed s compiles the
-model with `noise.seed = s`, so each seed sees another noise draw (one plan per variant and seed).
+Plans are compiled by the compiler's own command, `agclc compile` (`python -m solver.cli compile`, in a child
+process, as a user would run it): the runtime never imports the solver. Variants: agcl-graph → `--kind
+graph`, agcl-sequence → `--kind sequence`, agcl-paper → `--jump paper` (kind as written); every other method
+(scratch and the baselines) runs on the plan as written. The experiment's `[dqn]` options are passed as
+`--set KEY=VALUE` (read as the file's `training { }` would read them, so the compiler checks them), so every
+plan of a task carries the same env id, env settings and DQN options, and the plan file under DIR/plans/ is
+exactly what ran. With `noise_seed = "per-run"` run seed s compiles with `--noise-seed s`, so each seed sees
+another noise draw (one plan per variant and seed). The distinct compiles of a job list run in parallel.
 
 A plan records its source file relative to the experiment file (`source_path`, POSIX form, e.g.
-"../pogo_stick.agcl"), never the absolute path the checkout happens to sit at: a plan's sha256 is the resume
-key of its runs, so the same experiment in a checkout moved or cloned elsewhere resumes the same runs. The
-key leaves out the plan's `solver` report (which backend proved the optimum, how long it took): a compiler
-that finds the same curriculum another way keeps the runs made on it (`training_key`).
+"../pogo_stick.agcl"; the compiler runs in the experiment file's folder on that relative path), never the
+absolute path the checkout happens to sit at: a plan's sha256 is the resume key of its runs, so the same
+experiment in a checkout moved or cloned elsewhere resumes the same runs. The key leaves out the plan's
+`solver` report (which backend proved the optimum, how long it took): a compiler that finds the same
+curriculum another way keeps the runs made on it (`training_key`).
 
 Jobs are listed seed-major (every task and method of seed 0 first), so a benchmark stopped part-way has the
 same seeds for all methods.
@@ -21,22 +23,24 @@ same seeds for all methods.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 from agcl_dsl.diagnostics import UserError
-from agcl_dsl.model import Model
 from runtime.bench.experiment import BenchTask, Experiment
 
-VARIANTS: dict[str, dict[str, str]] = {  # method → the curriculum fields it replaces
-    "agcl-graph": {"kind": "graph"},
-    "agcl-sequence": {"kind": "sequence"},
-    "agcl-paper": {"jump": "paper"},
+VARIANTS: dict[str, tuple[str, ...]] = {  # method → the `agclc compile` flags that make its variant
+    "agcl-graph": ("--kind", "graph"),
+    "agcl-sequence": ("--kind", "sequence"),
+    "agcl-paper": ("--jump", "paper"),
 }
+COMPILER = (sys.executable, "-m", "solver.cli", "compile")  # `agclc compile`, with this interpreter
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,25 +74,10 @@ class PlanCheckError(Exception):
     """A task file that does not compile, or whose plan cannot be run (wraps the underlying message)."""
 
 
-def variant_model(model: Model, method: str, dqn: tuple[tuple[str, object], ...]) -> Model:
-    """The model a method runs on: the curriculum as the variant says (as written for non-AGCL methods),
-    the experiment's DQN options over the file's."""
-    curriculum = dataclasses.replace(model.curriculum, **VARIANTS.get(method, {}))
-    options = tuple(sorted({**dict(model.training.options), **dict(dqn)}.items()))
-    training = dataclasses.replace(model.training, options=options)
-    return dataclasses.replace(model, curriculum=curriculum, training=training)
-
-
 def source_path(task: BenchTask, experiment: Experiment) -> str:
     """The task file as its plans record it: relative to the experiment file's folder, in POSIX form."""
     base = Path(experiment.path).resolve().parent
     return Path(os.path.relpath(Path(task.file).resolve(), base)).as_posix()
-
-
-def with_noise_seed(model: Model, seed: int) -> Model:
-    if model.noise is None:
-        raise PlanCheckError(f'{model.source_file}: `noise_seed = "per-run"` needs a `noise` declaration')
-    return dataclasses.replace(model, noise=dataclasses.replace(model.noise, seed=seed))
 
 
 def build_jobs(
@@ -102,47 +91,65 @@ def build_jobs(
     from agcl_dsl.diagnostics import AgclError
     from agcl_dsl.frontend import load_model
 
-    cache: dict[tuple[str, str, str, int | None], CompiledPlan] = {}
-    models: dict[str, Model] = {}
+    file_noise: dict[str, int | None] = {}
     for task in tasks:
         try:
             model = load_model(task.file)
         except AgclError as exc:
             raise PlanCheckError(f"{task.file}: {exc}") from exc
-        models[task.name] = dataclasses.replace(model, source_file=source_path(task, experiment))
-    jobs = []
+        file_noise[task.name] = None if model.noise is None else model.noise.seed
+    per_run = experiment.noise_seed == "per-run"
+    requests: dict[tuple[str, tuple[str, ...], int | None], BenchTask] = {}
+    listed = []
     for seed in range(seeds):
         for task in tasks:
-            model = models[task.name]
-            noise_seed = None
-            if experiment.noise_seed == "per-run":
-                model, noise_seed = with_noise_seed(model, seed), seed
-            elif model.noise is not None:
-                noise_seed = model.noise.seed
+            if per_run and file_noise[task.name] is None:
+                raise PlanCheckError(f'{task.file}: `noise_seed = "per-run"` needs a `noise` declaration')
+            noise_seed = seed if per_run else file_noise[task.name]
             for method in methods:
-                m = variant_model(model, method, experiment.dqn)
-                key = (task.name, m.curriculum.kind, m.curriculum.jump, noise_seed)
-                if key not in cache:
-                    cache[key] = _compile(task, m, noise_seed if experiment.noise_seed == "per-run" else None)
-                jobs.append(Job(task.name, method, seed, budget or task.budget, cache[key], noise_seed))
-    return jobs
+                key = (task.name, VARIANTS.get(method, ()), seed if per_run else None)
+                requests.setdefault(key, task)
+                listed.append((task, method, seed, noise_seed, key))
+    with ThreadPoolExecutor(max_workers=max(1, min(len(requests), os.cpu_count() or 1))) as pool:
+        futures = {key: pool.submit(_compile, task, experiment, *key[1:]) for key, task in requests.items()}
+        plans = {key: future.result() for key, future in futures.items()}
+    return [
+        Job(task.name, method, seed, budget or task.budget, plans[key], noise_seed)
+        for task, method, seed, noise_seed, key in listed
+    ]
 
 
-def _compile(task: BenchTask, model: Model, noise_seed: int | None) -> CompiledPlan:
-    from agcl_dsl.diagnostics import AgclError
-    from agcl_dsl.plan import plan_text
-    from solver.compile import compile_model
+def _compile(
+    task: BenchTask, experiment: Experiment, variant: tuple[str, ...], noise_seed: int | None
+) -> CompiledPlan:
+    """One variant's plan from `agclc compile` (seed 0), run in the experiment file's folder."""
+    from agcl_dsl.plan import plan_from_json, plan_text
 
-    try:
-        plan = compile_model(model, seed=0).plan
-    except AgclError as exc:
-        raise PlanCheckError(f"{task.file}: {exc}") from exc
+    argv = [*COMPILER, source_path(task, experiment), "--emit", "json", *variant]
+    argv += [f"--set={key}={_setting_text(value)}" for key, value in experiment.dqn]
+    if noise_seed is not None:
+        argv += ["--noise-seed", str(noise_seed)]
+    done = subprocess.run(
+        argv, cwd=Path(experiment.path).resolve().parent, capture_output=True, text=True, check=False
+    )
+    if done.returncode != 0:
+        raise PlanCheckError(f"{task.file}: `agclc compile` exit {done.returncode}:\n{done.stderr.strip()}")
+    plan = plan_from_json(json.loads(done.stdout))  # a bad plan from the compiler is a bug: it propagates
     check_runnable(plan, task.file)
-    name = f"{model.curriculum.kind}-{model.curriculum.jump}"
+    name = f"{plan.curriculum.kind}-{plan.curriculum.jump}"
     if noise_seed is not None:
         name += f"-noise-{noise_seed}"
     text = plan_text(plan)
     return CompiledPlan(Path("plans") / task.name / f"{name}.json", text, training_key(text))
+
+
+def _setting_text(value: object) -> str:
+    """An experiment's `[dqn]` value as the language writes it."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(value)
 
 
 def training_key(text: str) -> str:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -13,7 +15,7 @@ import runtime.baselines
 from agcl_dsl.clitools import EXIT_USER
 from runtime.baselines import METHODS, MethodResult
 from runtime.bench.experiment import known_experiments, load_experiment
-from runtime.bench.plans import build_jobs, training_key
+from runtime.bench.plans import PlanCheckError, build_jobs, training_key
 from runtime.bench.report import (
     Run,
     compare,
@@ -150,6 +152,49 @@ def test_the_resume_key_ignores_how_the_curriculum_was_found_and_nothing_else():
     assert training_key(json.dumps(other_backend)) == training_key(text)
     other_budget = dict(plan, training={**plan["training"], "budget": plan["training"]["budget"] + 1})
     assert training_key(json.dumps(other_budget)) != training_key(text)
+
+
+def test_plans_are_compiled_by_the_command_without_importing_the_solver(tmp_path):
+    """build_jobs runs `agclc compile` in child processes: the benchmark's own process never loads the solver,
+    and the `[dqn]` options reach the plan as the compiler read them."""
+    exp = _toml(
+        tmp_path,
+        'task = "EXAMPLES/tree_and_rock.agcl"\nmethods = ["agcl-sequence"]\nbudget = 1000\n'
+        '[dqn]\nlr = 0.0005\ndouble_dqn = false\nhidden = "32,32"\n',
+    )
+    probe = (
+        "import json, sys\n"
+        "from runtime.bench.experiment import load_experiment\n"
+        "from runtime.bench.plans import build_jobs\n"
+        f"exp = load_experiment({str(exp)!r})\n"
+        "jobs = build_jobs(exp, exp.tasks, exp.methods, 1, None)\n"
+        "print(json.dumps({'solver': sorted(m for m in sys.modules if m.split('.')[0] == 'solver'),"
+        " 'options': json.loads(jobs[0].plan.text)['training']['options']}))\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, cwd=root)
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout.splitlines()[-1])
+    assert report["solver"] == []
+    assert report["options"]["lr"] == 0.0005 and report["options"]["double_dqn"] is False
+    assert report["options"]["hidden"] == "32,32"
+
+
+TREE = 'task = "EXAMPLES/tree_and_rock.agcl"\n'
+
+
+def test_a_dqn_option_the_compiler_refuses_is_a_plan_check_error_with_its_hint(tmp_path):
+    exp = load_experiment(
+        str(_toml(tmp_path, f'{TREE}methods = ["agcl-graph"]\nbudget = 9\n[dqn]\nlr = -1\n'))
+    )
+    with pytest.raises(PlanCheckError, match=r"E027.*--set lr=-1.*'lr' must be greater than 0"):
+        build_jobs(exp, exp.tasks, exp.methods, 1, None)
+    exp = load_experiment(
+        str(_toml(tmp_path, f'{TREE}methods = ["scratch"]\nbudget = 9\n[dqn]\ngama = 0.9\n'))
+    )
+    with pytest.raises(PlanCheckError, match=r"(?s)E019.*'gama'.*did you mean 'gamma'"):
+        build_jobs(exp, exp.tasks, exp.methods, 1, None)
 
 
 # --- resume ------------------------------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 """The layers: no module under runtime/ imports the solver (the plan contract is agcl_dsl.plan), and agcl_dsl
-imports neither. A static scan of every import statement in every file, so a new module cannot slip by."""
+imports neither. A static scan of every import statement in every file, so a new module cannot slip by.
+(`agcl bench` compiles through the `agclc compile` command; tests/runtime/test_bench.py checks that building
+a benchmark's plans leaves the solver unimported.)"""
 
 from __future__ import annotations
 
@@ -9,10 +11,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-# (file, module) pairs allowed to cross, each with its reason; a stale entry fails the test too.
-# `agcl bench` compiles each task's AGCL variants in process (runtime.bench.plans): the one place the runtime
-# still calls the compiler.
-ALLOWED = {("runtime/bench/plans.py", "solver.compile")}
 
 
 def _imports(path: Path) -> set[str]:
@@ -40,9 +38,7 @@ def test_the_scan_sees_imports():
 
 
 def test_the_runtime_never_imports_the_solver():
-    crossings = _crossings("runtime", ("solver",))
-    assert crossings - ALLOWED == set()
-    assert crossings >= ALLOWED, "an allowed crossing is gone: remove it from ALLOWED"
+    assert _crossings("runtime", ("solver",)) == set()
 
 
 @pytest.mark.parametrize("other", ["solver", "runtime"])

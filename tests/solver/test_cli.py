@@ -135,6 +135,24 @@ def test_kind_and_jump_overrides(tmp_path, capsys):
     assert "warning[W101]" in capsys.readouterr().err
 
 
+def test_set_and_noise_seed_reach_the_plan_and_mistakes_exit_2(tmp_path, capsys):
+    out = tmp_path / "p.json"
+    assert main(["compile", str(EXAMPLE), "-o", str(out), "--set", "lr=0.0005", "--set", "budget=7777"]) == 0
+    plan = load_plan(out)
+    assert dict(plan.training.options)["lr"] == 0.0005 and plan.training.budget == 7777
+    bad = tmp_path / "bad.json"
+    assert main(["compile", str(EXAMPLE), "-o", str(bad), "--set", "gama=0.9"]) == 2
+    assert "did you mean 'gamma'" in capsys.readouterr().err and not bad.exists()
+    assert main(["compile", str(EXAMPLE), "-o", str(bad), "--noise-seed", "3"]) == 2
+    assert "declares no noise" in capsys.readouterr().err and not bad.exists()
+    noisy = EXAMPLE.parent / "pogo_noisy.agcl"
+    texts = []
+    for seed in (3, 3, 4):
+        assert main(["compile", str(noisy), "--emit", "json", "--noise-seed", str(seed)]) == 0
+        texts.append(capsys.readouterr().out)
+    assert texts[0] == texts[1] != texts[2]  # another draw per seed, the same for the same seed
+
+
 def test_a_model_without_parameters_compiles(tmp_path):
     src = tmp_path / "bare.agcl"
     src.write_text(
