@@ -23,29 +23,62 @@ belongs to the env × DFA product and is accepted here unread.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
 from agcl_dsl.environments import ENVIRONMENTS, unknown_settings
 from agcl_dsl.plan import PlanClass
-from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
-from runtime.envs.panda import PandaLayout, PandaPickPlaceEnv, PandaPickPlaceVecEnv
 from runtime.envs.tasks import EnvTask, example_task, plan_task
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
+
+if TYPE_CHECKING:
+    from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
+    from runtime.envs.panda import PandaLayout, PandaPickPlaceEnv, PandaPickPlaceVecEnv
+
+    VecEnv = CraftingVecEnv | TurtlebotVecEnv | SurrogateTurtlebotVecEnv | PandaPickPlaceVecEnv
+    Layout = CraftingLayout | PandaLayout
+    SingleEnv = CraftingEnv | TurtlebotEnv | SurrogateTurtlebotEnv | PandaPickPlaceEnv
 
 CRAFTING_ID = "agcl/Crafting-v0"
 TURTLEBOT_ID = "agcl/Turtlebot-v0"
 SURROGATE_ID = "agcl/TurtlebotSurrogate-v0"
 PANDA_ID = "agcl/PandaPickPlace-v0"
-VecEnv = CraftingVecEnv | TurtlebotVecEnv | SurrogateTurtlebotVecEnv | PandaPickPlaceVecEnv
-Layout = CraftingLayout | PandaLayout
-SingleEnv = CraftingEnv | TurtlebotEnv | SurrogateTurtlebotEnv | PandaPickPlaceEnv
+_PYBULLET_CLASSES = {  # exported names of the PyBullet domains, imported when first asked for (`__getattr__`)
+    "TurtlebotEnv": "runtime.envs.bullet_turtlebot",
+    "TurtlebotVecEnv": "runtime.envs.bullet_turtlebot",
+    "PandaLayout": "runtime.envs.panda",
+    "PandaPickPlaceEnv": "runtime.envs.panda",
+    "PandaPickPlaceVecEnv": "runtime.envs.panda",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _PYBULLET_CLASSES:
+        return getattr(importlib.import_module(_PYBULLET_CLASSES[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _deferred(target: str) -> Callable[..., Any]:
+    """The callable `module:attr.path`, imported when first called: the PyBullet domains load PyBullet only
+    when one of their envs is built (so `agclc compile`, which asks `runtime.envs.layout` whether a crafting
+    world can be built, and a gridworld run never import it)."""
+    module, _, path = target.partition(":")
+
+    def call(*args: Any, **kwargs: Any) -> Any:
+        found: Any = importlib.import_module(module)
+        for name in path.split("."):
+            found = getattr(found, name)
+        return found(*args, **kwargs)
+
+    call.__qualname__ = call.__name__ = target
+    return call
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,9 +93,19 @@ class EnvKind:
 
 ENVS: dict[str, EnvKind] = {
     CRAFTING_ID: EnvKind(CraftingLayout.from_classes, CraftingVecEnv, CraftingEnv, 150),
-    TURTLEBOT_ID: EnvKind(CraftingLayout.from_classes, TurtlebotVecEnv, TurtlebotEnv, 300),
+    TURTLEBOT_ID: EnvKind(
+        CraftingLayout.from_classes,
+        _deferred("runtime.envs.bullet_turtlebot:TurtlebotVecEnv"),
+        _deferred("runtime.envs.bullet_turtlebot:TurtlebotEnv"),
+        300,
+    ),
     SURROGATE_ID: EnvKind(CraftingLayout.from_classes, SurrogateTurtlebotVecEnv, SurrogateTurtlebotEnv, 300),
-    PANDA_ID: EnvKind(PandaLayout.from_classes, PandaPickPlaceVecEnv, PandaPickPlaceEnv, 100),
+    PANDA_ID: EnvKind(
+        _deferred("runtime.envs.panda:PandaLayout.from_classes"),
+        _deferred("runtime.envs.panda:PandaPickPlaceVecEnv"),
+        _deferred("runtime.envs.panda:PandaPickPlaceEnv"),
+        100,
+    ),
 }
 KNOWN_ENVIRONMENTS = tuple(ENVS)  # the language's catalogue lists the same ids (a test checks)
 GYM_ENTRY_POINT = "runtime.envs:make_env"  # every id, told apart by its `env_id` keyword

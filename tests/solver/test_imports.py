@@ -1,6 +1,7 @@
 """Start-up cost: `agclc check`, `fmt` and `dfa` never import cvxpy (nor scipy), and `compile` of a shipped
 example does not either (its graph curriculum is solved by `solver.subdag`; cvxpy is loaded only when a
-problem is handed to the cvxpy backend). Checked in a fresh interpreter with `python -X importtime`."""
+problem is handed to the cvxpy backend), nor PyBullet (loaded only when a PyBullet env is built). Checked in
+a fresh interpreter with `python -X importtime`."""
 
 from __future__ import annotations
 
@@ -41,6 +42,18 @@ def test_compile_of_an_example_does_not_import_cvxpy(tmp_path):
     mods = _imported("compile", str(EXAMPLE), "-o", str(tmp_path / "plan.json"))
     assert "solver" in mods
     assert "cvxpy" not in mods
+    assert "runtime" in mods and "pybullet" not in mods  # the crafting world's check loads no PyBullet
+
+
+def test_compile_of_a_pybullet_example_loads_no_physics_engine_either(tmp_path):
+    """The check above can fail: building a PyBullet env does import it."""
+    assert "pybullet" not in _imported(
+        "compile", str(ROOT / "examples" / "panda.agcl"), "-o", str(tmp_path / "p")
+    )
+    code = "import sys; from runtime.envs import PandaPickPlaceEnv; print('pybullet' in sys.modules)"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert done.stdout.split()[-1] == "True", done.stderr[-2000:]
 
 
 def test_cvxpy_is_imported_when_its_backend_solves(tmp_path):
