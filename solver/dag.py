@@ -18,7 +18,7 @@ from itertools import product
 
 import numpy as np
 
-from solver.exhaustive import TIE_TOL, DagEdge, MergedDag, TaskKey, target_key
+from solver.exhaustive import TIE_TOL, DagEdge, Lowest, MergedDag, TaskKey, target_key
 from solver.instance import WORK_LIMIT, Config, Instance, LimitExceeded, listed
 from solver.similarity import Scorer, param_scores
 
@@ -258,20 +258,15 @@ def argmin_sequence(instance: Instance, jump: str, max_tasks: int | None = None)
     if instance.require or instance.forbid:
         raise ValueError("task patterns need the MILP formulation")
     scorer = Scorer.of(instance, jump)
-    best: tuple[float, int, PathPass] | None = None
-    tie = False
+    lowest: Lowest[tuple[int, PathPass]] = Lowest()
     for i, path in enumerate(instance.paths):
         if max_tasks is not None and len(path.slots) > max_tasks:
             continue
         pp = path_pass(scorer, i, 0.0)
-        score = float(sum(f[0] for f in pp.forward[-1])) / path.num_tasks
-        if best is not None and abs(score - best[0]) <= TIE_TOL:
-            tie = True
-        if best is None or score < best[0] - TIE_TOL:
-            best = (score, i, pp)
-    if best is None:
+        lowest.offer(float(sum(f[0] for f in pp.forward[-1])) / path.num_tasks, (i, pp))
+    if lowest.item is None:
         return None
-    _, path, pp = best
+    (path, pp), tie = lowest.item, lowest.tie
     slots = instance.paths[path].slots
     columns = []
     for j in range(len(instance.params)):

@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import product
+from typing import Generic, TypeVar
 
 from solver.instance import Config, Instance
 from solver.similarity import Scorer
@@ -22,6 +23,28 @@ TIE_TOL = 1e-9
 
 TaskKey = tuple[int, Config, Config]
 DagEdge = tuple[TaskKey, TaskKey]
+
+
+T = TypeVar("T")
+
+
+class Lowest(Generic[T]):
+    """The running argmin of the tie-break above over items offered in path order: the first item within
+    `TIE_TOL` of the lowest score wins, and `tie` records that some other item scored within `TIE_TOL` of
+    the best so far. The one loop `solver.dag`, `solver.intervals` and `solver.search` choose a path with."""
+
+    __slots__ = ("item", "score", "tie")
+
+    def __init__(self) -> None:
+        self.score: float | None = None
+        self.item: T | None = None
+        self.tie = False
+
+    def offer(self, score: float, item: T) -> None:
+        if self.score is not None and abs(score - self.score) <= TIE_TOL:
+            self.tie = True
+        if self.score is None or score < self.score - TIE_TOL:
+            self.score, self.item = score, item
 
 
 class ExhaustiveLimitError(ValueError):

@@ -269,11 +269,10 @@ def argmin_sequence(inst: Instance, jump: str, max_tasks: int | None = None):
     lexicographically smallest optimum is each parameter's least minimiser): a `solver.dag.DpChoice`, or
     None when some parameter fails the conditions (a sampled real, a hole) or no path fits max_tasks."""
     from solver.dag import DpChoice
-    from solver.exhaustive import TIE_TOL
+    from solver.exhaustive import Lowest
 
     scorer = Scorer.of(inst, jump)
-    best: tuple[float, int, list[ParamOptimum]] | None = None
-    tie = False
+    lowest: Lowest[tuple[int, list[ParamOptimum]]] = Lowest()
     for i, path in enumerate(inst.paths):
         if max_tasks is not None and len(path.slots) > max_tasks:
             continue
@@ -281,14 +280,10 @@ def argmin_sequence(inst: Instance, jump: str, max_tasks: int | None = None):
         if any(g is None for g in got):
             return None
         opt = [g for g in got if g is not None]
-        score = sum(g.phi for g in opt)
-        if best is not None and abs(score - best[0]) <= TIE_TOL:
-            tie = True
-        if best is None or score < best[0] - TIE_TOL:
-            best = (score, i, opt)
-    if best is None:
+        lowest.offer(sum(g.phi for g in opt), (i, opt))
+    if lowest.item is None:
         return None
-    _, i, opt = best
+    (i, opt), tie = lowest.item, lowest.tie
     slots = inst.paths[i].slots
     configs = tuple(tuple(g.values[s] for g in opt) for s in slots)
     tie = tie or not all(g.unique for g in opt)

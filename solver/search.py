@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver.exhaustive import TIE_TOL
+from solver.exhaustive import Lowest
 from solver.formulate import Formulation, graph_problem, lexicographic_objective, sequence_problem
 from solver.instance import Config, Instance
 from solver.linear import DEFAULT_BACKEND, Solution, solve
@@ -154,8 +154,7 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
     if not inst.paths:
         raise SearchError("infeasible", "no trace path has a feasible task at every node")
     scorer = Scorer.of(inst, jump)
-    path_tie = False
-    best: tuple[float, int] | None = None
+    lowest: Lowest[int] = Lowest()
     for i, p in enumerate(inst.paths):
         if max_tasks is not None and len(p.slots) > max_tasks:
             continue
@@ -171,11 +170,8 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
             if sol.status != "optimal":
                 raise RuntimeError(f"solver returned {sol.status}")
             score = scorer.mean_jump(i, _exact_path(inst, scorer, i, _configs(f, sol.x, p.slots)))
-        if best is not None and abs(score - best[0]) <= TIE_TOL:
-            path_tie = True
-        if best is None or score < best[0] - TIE_TOL:
-            best = (score, i)
-    if best is None:
+        lowest.offer(score, i)
+    if lowest.score is None or lowest.item is None:
         if inst.require or inst.forbid:
             raise SearchError("constraints", "no candidate meets the curriculum's require / forbid patterns")
         raise SearchError(
@@ -183,7 +179,7 @@ def _sequence_milp(inst: Instance, jump: str, backend: str, max_tasks: int | Non
             f"every trace path needs more than max_tasks = {max_tasks} source tasks",
             "curriculum.max_tasks",
         )
-    score, path = best
+    score, path, path_tie = lowest.score, lowest.item, lowest.tie
     slots = inst.paths[path].slots
     if not slots:
         return SequenceResult(path, (), 0.0, path_tie, backend, "optimal")
