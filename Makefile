@@ -31,9 +31,11 @@ lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
-# plan.json's JSON Schema, generated from the typed models (tests/agcl_dsl/plan/test_schema.py checks it is current)
+# plan.json's and results.json's JSON Schemas, generated from their typed models (tests/agcl_dsl/plan/test_schema.py
+# and tests/runtime/test_results_schema.py check that the shipped files are current)
 schema: setup
 	$(BIN)/python -m agcl_dsl.plan.schema > agcl_dsl/plan/plan.schema.json
+	$(BIN)/python -m runtime.results_schema > runtime/schema/results.schema.json
 
 # the package as a user gets it: a wheel in a fresh venv, compiling and running outside the source tree
 wheel-check:

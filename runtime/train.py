@@ -21,13 +21,14 @@ from __future__ import annotations
 import copy
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from torch import nn
 
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.plan import PlanClass, PlanProposition, PlanThreshold
+from agcl_dsl.typedjson import Doc
 from runtime.dqn import (
     DQNConfig,
     ReplayBuffer,
@@ -47,6 +48,9 @@ from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
 from runtime.transfer import distill, needs_distillation
 
 DEFAULT_GOAL_REWARD = 1000.0
+
+# a task's initial network: fresh, its sources' Σβ·Q as is, or Σβ·Q distilled to the base width first
+InitKind = Literal["scratch", "transfer", "distilled"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,9 +75,9 @@ class SourceUse:
     """One in-edge of a task: its source, the plan's β, the weight it entered Σβ·Q with (0 when dropped)."""
 
     vertex_id: str
-    beta: float
-    weight: float
-    dropped: bool  # the source missed its threshold and was left out
+    beta: Annotated[float, Doc("the plan's β")]
+    weight: Annotated[float, Doc("the β used: 0 when dropped, the kept ones rescaled to the plan's total")]
+    dropped: Annotated[bool, Doc("the source missed its threshold and was left out")]
 
 
 @dataclass(frozen=True, slots=True)
@@ -108,7 +112,7 @@ class TaskResult:
     distilled: bool  # the trained network was distilled before being handed on (distill_width_factor)
     curve: tuple[CurvePoint, ...]
     stop_reason: StopReason = "budget"
-    init: str = "scratch"  # "scratch", "transfer" (Σβ·Q as is) or "distilled" (to the base width first)
+    init: InitKind = "scratch"
     sources: tuple[SourceUse, ...] = ()
     distill_wall_time_s: float = 0.0  # of the distillation before training (included in wall_time_s)
 
@@ -206,7 +210,7 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     return TaskOutcome(result, network_state(online), states)
 
 
-def _initial_network(job: TaskJob, inputs: int, outputs: int) -> tuple[nn.Sequential, str, float]:
+def _initial_network(job: TaskJob, inputs: int, outputs: int) -> tuple[nn.Sequential, InitKind, float]:
     """The network the task trains, how it was made, and the seconds its distillation took."""
     config = job.config
     if job.init is None:
