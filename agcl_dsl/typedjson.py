@@ -22,7 +22,8 @@ Constraints ride on `Annotated[T, ...]`: `Range(minimum, maximum)`, `Pattern(reg
 
 Simplifications: no defaults (every field is required and always written), no recursive types, dict keys
 only from AS_OBJECT fields; a dataclass whose constructor raises ValueError or TypeError on decoded values
-(its own `__post_init__` checks) fails at its path with that message.
+(its own `__post_init__` checks) fails at its path with that message (an error's `message` attribute, when it
+has one, as a UserError does: not its own located text).
 """
 
 from __future__ import annotations
@@ -321,8 +322,8 @@ class _Record(_Node):
                 raise
         try:
             return self.cls(**values)
-        except (ValueError, TypeError) as e:
-            raise ShapeError(str(e)) from None
+        except (ValueError, TypeError) as e:  # a UserError's own location is not here: its `message` only
+            raise ShapeError(getattr(e, "message", None) or str(e)) from None
 
     def schema(self, defs: dict[str, Any]) -> dict[str, Any]:
         name = self.cls.__name__

@@ -171,3 +171,38 @@ def test_decode_accepts_exactly_what_the_schema_accepts(field, data):
 
 def test_the_schema_is_a_valid_draft_2020_12_schema():
     assert jsonschema.Draft202012Validator.check_schema(json_schema(Outer)) is None
+
+
+class _Located(ValueError):
+    """An error that prints with a location of its own, as agcl_dsl.diagnostics.UserError does."""
+
+    def __init__(self, message: str):
+        super().__init__(f"elsewhere.json: $.x: {message}")
+        self.message = message
+
+
+@dataclass(frozen=True, slots=True)
+class Checked:
+    low: int
+    high: int
+
+    def __post_init__(self) -> None:
+        if self.low > self.high:
+            raise ValueError(f"low {self.low} above high {self.high}")
+        if self.low == self.high:
+            raise _Located("low equals high")
+
+
+@dataclass(frozen=True, slots=True)
+class HoldsChecked:
+    checked: tuple[Checked, ...]
+
+
+@pytest.mark.parametrize(
+    ("pair", "message"),
+    [({"low": 2, "high": 1}, "low 2 above high 1"), ({"low": 1, "high": 1}, "low equals high")],
+)
+def test_a_constructors_error_fails_at_the_records_path_with_its_message(pair, message):
+    with pytest.raises(ShapeError) as info:
+        decode(HoldsChecked, {"checked": [{"low": 0, "high": 1}, pair]})
+    assert str(info.value) == f"$.checked[1]: {message}"
