@@ -45,6 +45,7 @@ from agcl_dsl.plan import dump_plan, load_plan  # noqa: E402
 from runtime.dqn import DQNConfig  # noqa: E402
 from runtime.executor import RunSettings, execute  # noqa: E402
 from runtime.results import build_results, write_all  # noqa: E402
+from runtime.results_model import RunInfo  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS: dict[str, dict[str, object]] = {
@@ -66,24 +67,24 @@ def one_run(plan_path: Path, variant: str, seed: int, budget: int, out_dir: Path
     start = time.perf_counter()
     outcome = execute(plan, out_dir, settings, config)
     wall = time.perf_counter() - start
-    run = {"seed": seed, "budget": budget, "scratch": settings.scratch, "executor": "local", "workers": 1}
+    run = RunInfo(seed=seed, budget=budget, scratch=settings.scratch, executor="local", workers=1, resumed=())
     sha = hashlib.sha256(plan_path.read_bytes()).hexdigest()
-    doc = build_results(plan, sha, outcome.order, outcome.outcomes, {**run, "resumed": []}, config, wall)
-    write_all(out_dir, doc, outcome.order, outcome.outcomes)
-    target_task = next(t for t in doc["tasks"] if t["is_target"])
-    spent = target_task["threshold_interactions"]
+    results = build_results(plan, sha, outcome.order, outcome.outcomes, run, config, wall)
+    write_all(out_dir, results, outcome.order, outcome.outcomes)
+    target_task = next(t for t in results.tasks if t.is_target)
+    spent = target_task.threshold_interactions
     return {
         "variant": variant,
         "seed": seed,
-        "censored": doc["target"]["censored"],
-        "time_to_threshold": doc["target"]["time_to_threshold"],
-        "target": spent if spent is not None else target_task["interactions"],
-        "curriculum": doc["curriculum_interactions"],
+        "censored": results.target.censored,
+        "time_to_threshold": results.target.time_to_threshold,
+        "target": spent if spent is not None else target_task.interactions,
+        "curriculum": results.curriculum_interactions,
         "wall_time_s": wall,
-        "distill_s": sum(t["distill_wall_time_s"] for t in doc["tasks"]),
-        "target_init": target_task["init"],
-        "dropped": sorted(t["vertex_id"] for t in doc["tasks"] if t["handoff"] == "dropped"),
-        "plateaued": sorted(t["vertex_id"] for t in doc["tasks"] if t["stop_reason"] == "plateau"),
+        "distill_s": sum(t.distill_wall_time_s for t in results.tasks),
+        "target_init": target_task.init,
+        "dropped": sorted(t.vertex_id for t in results.tasks if t.handoff == "dropped"),
+        "plateaued": sorted(t.vertex_id for t in results.tasks if t.stop_reason == "plateau"),
     }
 
 

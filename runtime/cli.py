@@ -281,6 +281,7 @@ def _run(args: argparse.Namespace) -> int:
 
     from runtime.executor import CHECKPOINT_DIR, RunInterrupted, execute
     from runtime.results import atomic_write_text, build_results, summary_table, write_all
+    from runtime.results_model import RunInfo
 
     console = Console(stderr=True)
     start = time.perf_counter()
@@ -300,15 +301,15 @@ def _run(args: argparse.Namespace) -> int:
                 resume=args.resume is not None,
                 on_warning=lambda text: console.print(f"agcl: warning: {text}", markup=False, soft_wrap=True),
             )
-        run_info = {
-            "seed": settings.seed,
-            "budget": settings.budget,
-            "scratch": settings.scratch,
-            "executor": settings.executor,
-            "workers": settings.workers,
-            "resumed": list(outcome.resumed),
-        }
-        doc = build_results(
+        run_info = RunInfo(
+            seed=settings.seed,
+            budget=settings.budget,
+            scratch=settings.scratch,
+            executor=settings.executor,
+            workers=settings.workers,
+            resumed=outcome.resumed,
+        )
+        results = build_results(
             plan,
             manifest["plan_sha256"],
             outcome.order,
@@ -317,16 +318,16 @@ def _run(args: argparse.Namespace) -> int:
             config,
             time.perf_counter() - start,
         )
-        write_all(out_dir, doc, outcome.order, outcome.outcomes)
+        write_all(out_dir, results, outcome.order, outcome.outcomes)
         if args.tensorboard:
             from runtime.tensorboard import write_tensorboard
 
-            write_tensorboard(out_dir, doc, outcome.outcomes)
+            write_tensorboard(out_dir, results, outcome.outcomes)
     except RunInterrupted as exc:  # a TaskFailed (a bug in a task) goes on to the wrapper: exit 70
         raise Interrupted(f"{exc}; {_how_to_continue(args)}") from exc
     except OSError as exc:
         raise Interrupted(f"cannot write to {out_dir}: {exc}; {_how_to_continue(args)}") from exc
-    Console().print(summary_table(doc))
+    Console().print(summary_table(results))
     print(f"results: {out_dir / 'results.json'}  plot: {out_dir / 'learning_curve.png'}")
     if args.tensorboard:
         print(f"tensorboard: tensorboard --logdir {out_dir / 'tensorboard'}")

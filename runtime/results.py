@@ -1,6 +1,8 @@
 """What a run leaves behind: DIR/results.json (schema-versioned), DIR/curves.csv, DIR/learning_curve.png, and
 the summary table `agcl run` prints.
 
+`build_results` builds the results document as its typed models (`runtime.results_model`), checked against
+their types and bounds before anything is written; `write_all` writes it as `runtime.results_io` does.
 Time-to-threshold counts every interaction the agent had: all source tasks of the curriculum plus the target's
 interactions until its threshold first held. A target that never reached it within the budget is *censored*:
 its time-to-threshold is then the interactions spent, a lower bound, and is flagged so. Tasks are laid end to
@@ -10,28 +12,25 @@ end in stage order (vertex ids sorted within a stage) to give each one an x-offs
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
-import json
-from functools import cache
-from importlib import resources
 from pathlib import Path
-from typing import Any
 
-import jsonschema
 from rich.table import Table
 
 from agcl_dsl.files import write_atomic
-from agcl_dsl.plan import Plan, PlanThreshold
+from agcl_dsl.plan import Plan
 from runtime.dqn import DQNConfig
+from runtime.results_io import check_results, results_text
+from runtime.results_model import (
+    RESULTS_VERSION,
+    Handoff,
+    Results,
+    ResultsPlan,
+    RunInfo,
+    TargetOutcome,
+    TaskRow,
+)
 from runtime.train import TaskOutcome
-
-RESULTS_VERSION = "agcl-results/1"
-
-
-@cache
-def results_schema() -> dict[str, Any]:
-    return json.loads(resources.files("runtime").joinpath("schema/results.schema.json").read_text())
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -44,69 +43,64 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     write_atomic(path, data)
 
 
-def _threshold(t: PlanThreshold) -> dict[str, Any]:
-    return {"metric": t.metric, "value": t.value, "window": t.window}
-
-
 def build_results(
     plan: Plan,
     plan_sha256: str,
     order: tuple[tuple[str, ...], ...],
     outcomes: dict[str, TaskOutcome],
-    run: dict[str, Any],
+    run: RunInfo,
     config: DQNConfig,
     wall_time_s: float,
-) -> dict[str, Any]:
-    """The results.json document (validated against the schema)."""
-    tasks, offset = [], 0
+) -> Results:
+    """The results.json document; a value its models refuse (a NaN, a negative count) is a bug, raised as
+    typedjson.ShapeError (a ValueError) naming its JSON path."""
+    tasks: list[TaskRow] = []
+    offset = 0
     handoffs = handoff(outcomes)
     for stage_index, stage in enumerate(order):
         for vid in stage:
             res = outcomes[vid].result
-            row = {k: v for k, v in dataclasses.asdict(res).items() if k != "curve"}
-            row["sources"] = list(row["sources"])
-            row.update(stage=stage_index, offset=offset, handoff=handoffs.get(vid))
-            tasks.append(row)
+            tasks.append(TaskRow.of(res, stage_index, offset, handoffs.get(vid)))
             offset += res.interactions
     target = outcomes[order[-1][0]].result
-    curriculum = sum(t["interactions"] for t in tasks if not t["is_target"])
+    curriculum = sum(t.interactions for t in tasks if not t.is_target)
     reached = target.threshold_interactions is not None
-    doc = {
-        "schema": RESULTS_VERSION,
-        "plan": {
-            "task_name": plan.task_name,
-            "kind": "scratch" if run["scratch"] else plan.curriculum.kind,
-            "plan_sha256": plan_sha256,
-            "source_file": plan.source_file,
-            "source_sha256": plan.source_sha256,
-        },
-        "run": run,
-        "dqn": {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()},
-        "threshold": _threshold(plan.training.threshold),
-        "source_threshold": _threshold(plan.training.source_threshold),
-        "stages": [list(s) for s in order],
-        "tasks": tasks,
-        "curriculum_interactions": curriculum,
-        "target": {
-            "vertex_id": target.vertex_id,
-            "reached": reached,
-            "censored": not reached,
-            "time_to_threshold": curriculum
+    results = Results(
+        schema=RESULTS_VERSION,
+        plan=ResultsPlan(
+            task_name=plan.task_name,
+            kind="scratch" if run.scratch else plan.curriculum.kind,
+            plan_sha256=plan_sha256,
+            source_file=plan.source_file,
+            source_sha256=plan.source_sha256,
+        ),
+        run=run,
+        dqn=config,
+        threshold=plan.training.threshold,
+        source_threshold=plan.training.source_threshold,
+        stages=order,
+        tasks=tuple(tasks),
+        curriculum_interactions=curriculum,
+        target=TargetOutcome(
+            vertex_id=target.vertex_id,
+            reached=reached,
+            censored=not reached,
+            time_to_threshold=curriculum
             + (target.threshold_interactions if reached else target.interactions),
-            "target_interactions": target.interactions,
-            "final_success": target.final_success,
-        },
-        "total_interactions": offset,
-        "wall_time_s": wall_time_s,
-    }
-    jsonschema.validate(doc, results_schema())
-    return doc
+            target_interactions=target.interactions,
+            final_success=target.final_success,
+        ),
+        total_interactions=offset,
+        wall_time_s=wall_time_s,
+    )
+    check_results(results)
+    return results
 
 
-def handoff(outcomes: dict[str, TaskOutcome]) -> dict[str, str]:
+def handoff(outcomes: dict[str, TaskOutcome]) -> dict[str, Handoff]:
     """What became of each task's network: "transferred" into a successor's initial network, or "dropped"
     (it missed its threshold and was left out); tasks without successors (the target) are absent."""
-    out: dict[str, str] = {}
+    out: dict[str, Handoff] = {}
     for outcome in outcomes.values():
         for use in outcome.result.sources:
             if not use.dropped or use.vertex_id not in out:
@@ -150,7 +144,7 @@ def curves_csv(order: tuple[tuple[str, ...], ...], outcomes: dict[str, TaskOutco
     return buf.getvalue()
 
 
-def plot_learning_curve(path: Path, doc: dict[str, Any], outcomes: dict[str, TaskOutcome]) -> None:
+def plot_learning_curve(path: Path, results: Results, outcomes: dict[str, TaskOutcome]) -> None:
     """Rolling success of every task against interactions, the target offset by the curriculum's."""
     import matplotlib
 
@@ -158,23 +152,23 @@ def plot_learning_curve(path: Path, doc: dict[str, Any], outcomes: dict[str, Tas
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    for task in doc["tasks"]:
-        curve = outcomes[task["vertex_id"]].result.curve
-        xs = [task["offset"] + p.interactions for p in curve]
+    for task in results.tasks:
+        curve = outcomes[task.vertex_id].result.curve
+        xs = [task.offset + p.interactions for p in curve]
         ys = [p.success for p in curve]
-        if task["is_target"]:
-            ax.plot(xs, ys, color="C0", linewidth=2, label=f"target ({doc['plan']['kind']})")
+        if task.is_target:
+            ax.plot(xs, ys, color="C0", linewidth=2, label=f"target ({results.plan.kind})")
         else:
             ax.plot(xs, ys, color="0.6", linewidth=1)
-    if doc["curriculum_interactions"]:
-        ax.axvline(doc["curriculum_interactions"], color="0.3", linestyle=":", label="curriculum ends")
-    threshold = doc["threshold"]
-    if threshold["metric"] == "success":
-        ax.axhline(threshold["value"], color="C3", linestyle="--", label=f"threshold {threshold['value']}")
+    if results.curriculum_interactions:
+        ax.axvline(results.curriculum_interactions, color="0.3", linestyle=":", label="curriculum ends")
+    threshold = results.threshold
+    if threshold.metric == "success":
+        ax.axhline(threshold.value, color="C3", linestyle="--", label=f"threshold {threshold.value}")
     ax.set_xlabel("interactions (curriculum included)")
-    ax.set_ylabel(f"success rate (last {threshold['window']} episodes)")
+    ax.set_ylabel(f"success rate (last {threshold.window} episodes)")
     ax.set_ylim(-0.02, 1.02)
-    ax.set_title(doc["plan"]["task_name"])
+    ax.set_title(results.plan.task_name)
     ax.legend(loc="lower right")
     fig.tight_layout()
     buf = io.BytesIO()
@@ -184,17 +178,17 @@ def plot_learning_curve(path: Path, doc: dict[str, Any], outcomes: dict[str, Tas
 
 
 def write_all(
-    out_dir: Path, doc: dict[str, Any], order: tuple[tuple[str, ...], ...], outcomes: dict[str, TaskOutcome]
+    out_dir: Path, results: Results, order: tuple[tuple[str, ...], ...], outcomes: dict[str, TaskOutcome]
 ) -> None:
     # strict JSON: a NaN or infinity in the results is a bug, raised (ValueError) before anything is written
-    text = json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n"
+    text = results_text(results)
     atomic_write_text(out_dir / "curves.csv", curves_csv(order, outcomes))
-    plot_learning_curve(out_dir / "learning_curve.png", doc, outcomes)
+    plot_learning_curve(out_dir / "learning_curve.png", results, outcomes)
     atomic_write_text(out_dir / "results.json", text)
 
 
-def summary_table(doc: dict[str, Any]) -> Table:
-    table = Table(title=f"{doc['plan']['task_name']} — {doc['plan']['kind']}, seed {doc['run']['seed']}")
+def summary_table(results: Results) -> Table:
+    table = Table(title=f"{results.plan.task_name} — {results.plan.kind}, seed {results.run.seed}")
     for name, justify in (
         ("task", "left"),
         ("stage", "right"),
@@ -207,23 +201,23 @@ def summary_table(doc: dict[str, Any]) -> Table:
         ("time (s)", "right"),
     ):
         table.add_column(name, justify=justify)  # type: ignore[arg-type]
-    for t in doc["tasks"]:
-        distil = f" ({t['distill_wall_time_s']:.1f} s)" if t["init"] == "distilled" else ""
+    for t in results.tasks:
+        distil = f" ({t.distill_wall_time_s:.1f} s)" if t.init == "distilled" else ""
         table.add_row(
-            t["vertex_id"],
-            str(t["stage"]),
-            f"{t['interactions']:,}",
-            f"{t['episodes']:,}",
-            f"{t['final_success']:.2f}",
-            t["stop_reason"],
-            f"{t['init']}{distil}",
-            t["handoff"] or "—",
-            f"{t['wall_time_s']:.1f}",
+            t.vertex_id,
+            str(t.stage),
+            f"{t.interactions:,}",
+            f"{t.episodes:,}",
+            f"{t.final_success:.2f}",
+            t.stop_reason,
+            f"{t.init}{distil}",
+            t.handoff or "—",
+            f"{t.wall_time_s:.1f}",
         )
-    target = doc["target"]
-    verdict = "censored at" if target["censored"] else "reached at"
+    target = results.target
+    verdict = "censored at" if target.censored else "reached at"
     table.caption = (
-        f"time-to-threshold: {verdict} {target['time_to_threshold']:,} interactions "
-        f"(curriculum {doc['curriculum_interactions']:,})"
+        f"time-to-threshold: {verdict} {target.time_to_threshold:,} interactions "
+        f"(curriculum {results.curriculum_interactions:,})"
     )
     return table

@@ -12,8 +12,8 @@ from __future__ import annotations
 import importlib.util
 import shutil
 from pathlib import Path
-from typing import Any
 
+from runtime.results_model import Results
 from runtime.train import TaskOutcome
 
 FOLDER = "tensorboard"
@@ -25,16 +25,16 @@ def available() -> bool:
     return importlib.util.find_spec("tensorboard") is not None
 
 
-def write_tensorboard(out_dir: Path, doc: dict[str, Any], outcomes: dict[str, TaskOutcome]) -> Path:
+def write_tensorboard(out_dir: Path, results: Results, outcomes: dict[str, TaskOutcome]) -> Path:
     """Writes DIR/tensorboard from the results document and the tasks' curves; returns that folder."""
     from torch.utils.tensorboard import SummaryWriter
 
     final, fresh = out_dir / FOLDER, out_dir / f".{FOLDER}.partial"
     shutil.rmtree(fresh, ignore_errors=True)
-    for task in doc["tasks"]:
-        writer = SummaryWriter(log_dir=str(fresh / task["vertex_id"]))
-        for point in outcomes[task["vertex_id"]].result.curve:
-            step = task["offset"] + point.interactions
+    for task in results.tasks:
+        writer = SummaryWriter(log_dir=str(fresh / task.vertex_id))
+        for point in outcomes[task.vertex_id].result.curve:
+            step = task.offset + point.interactions
             writer.add_scalar("success", point.success, step)
             writer.add_scalar("mean_return", point.mean_return, step)
             writer.add_scalar("epsilon", point.epsilon, step)

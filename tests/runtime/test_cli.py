@@ -1,4 +1,5 @@
-"""`agcl run` end to end on a compiled example: results, exit codes, disk full, kill + resume, pool, Ray."""
+"""`agcl run` end to end on a compiled example: results (the shipped schema and the strict reader on a real
+results.json), exit codes, disk full, kill + resume, pool, Ray."""
 
 from __future__ import annotations
 
@@ -12,7 +13,6 @@ import sys
 import time
 from pathlib import Path
 
-import jsonschema
 import pytest
 
 import runtime.dqn
@@ -21,7 +21,8 @@ from agcl_dsl import __version__
 from agcl_dsl.clitools import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_USER, MissingDependency
 from agcl_dsl.diagnostics import AgclError, UserError
 from runtime.cli import main
-from runtime.results import results_schema
+from runtime.results_io import ResultsError, load_results, results_text
+from runtime.results_schema import validate_schema
 from tests.runtime.compiled import write_plan_with_options
 
 BUDGET = "6000"
@@ -50,14 +51,20 @@ def _numbers(doc: dict) -> list[dict]:
 
 
 @pytest.fixture(scope="module")
-def reference(plan_file, tmp_path_factory) -> dict:
+def reference_file(plan_file, tmp_path_factory) -> Path:
+    """results.json of a tiny run (read, never changed, by the tests)."""
     out = tmp_path_factory.mktemp("reference")
     assert _run(plan_file, out) == 0
-    return json.loads((out / "results.json").read_text())
+    return out / "results.json"
+
+
+@pytest.fixture(scope="module")
+def reference(reference_file) -> dict:
+    return json.loads(reference_file.read_text())
 
 
 def test_results_validate_and_count_the_curriculum(reference, plan_file, tmp_path):
-    jsonschema.validate(reference, results_schema())
+    validate_schema(reference)  # the shipped schema, as the package holds it
     sources = [t for t in reference["tasks"] if not t["is_target"]]
     target = reference["target"]
     assert sources, "the compiled graph curriculum has source tasks"
@@ -81,13 +88,74 @@ def test_every_task_says_why_it_stopped_and_what_became_of_its_network(reference
         kept = [u for u in t["sources"] if not u["dropped"]]
         assert t["init"] == ("scratch" if not kept else "distilled" if len(kept) > 1 else "transfer")
     assert tasks["target"]["handoff"] is None
+
+
+def test_the_strict_reader_reads_a_run_back_to_its_bytes(reference_file, capsys):
     from rich.console import Console
 
     from runtime.results import summary_table
 
-    Console(width=200).print(summary_table(reference))
+    results = load_results(reference_file)
+    assert results_text(results) == reference_file.read_text()
+    assert results.tasks[-1].is_target and results.tasks[-1].handoff is None
+    Console(width=200).print(summary_table(results))
     header = capsys.readouterr().out
     assert "stop" in header and "handed on" in header
+
+
+def _set(doc: dict, path: tuple, value: object) -> dict:
+    *parents, last = path
+    inner = doc
+    for key in parents:
+        inner = inner[key]
+    if value is KeyError:
+        del inner[last]
+    else:
+        inner[last] = value
+    return doc
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "where"),
+    [
+        (("tasks", 0, "interactions"), 2.5, "$.tasks[0].interactions"),
+        (("tasks", 0, "final_success"), float("nan"), "$.tasks[0].final_success"),
+        (("tasks", 0, "final_success"), 1.5, "$.tasks[0].final_success"),
+        (("tasks", 0, "handoff"), "kept", "$.tasks[0].handoff"),
+        (("tasks", 0, "sources"), {}, "$.tasks[0].sources"),
+        (("target", "censored"), KeyError, "$.target"),
+        (("dqn", "momentum"), 0.9, "$.dqn"),
+        (("dqn", "hidden"), ["16"], "$.dqn.hidden[0]"),
+        (("run", "workers"), 0, "$.run.workers"),
+        (("run", "executor"), "slurm", "$.run.executor"),
+        (("stages",), [["target", 3]], "$.stages[0][1]"),
+        (("schema",), "agcl-results/2", "$.schema"),
+    ],
+    ids=lambda x: x if isinstance(x, str) and x.startswith("$") else None,
+)
+def test_a_corrupted_results_json_is_refused_at_its_path(
+    reference, reference_file, tmp_path, path, value, where
+):
+    doc = _set(json.loads(reference_file.read_text()), path, value)
+    bad = tmp_path / "results.json"
+    bad.write_text(json.dumps(doc))  # a NaN is written as Python's json writes it: NaN
+    with pytest.raises(ResultsError) as info:
+        load_results(bad)
+    assert info.value.code == "E304" and info.value.path == where
+    assert str(info.value).startswith(f"{bad}: {where}: ")
+    with pytest.raises(ResultsError) as schema:  # the shipped schema refuses it at the same place
+        validate_schema(doc)
+    assert schema.value.path == where
+
+
+def test_the_reader_holds_the_dqn_settings_to_their_ranges(reference_file, tmp_path):
+    """Beyond the schema's types: DQNConfig's own checks (its __post_init__) run on reading too."""
+    doc = json.loads(reference_file.read_text())
+    doc["dqn"]["gamma"] = 5.0
+    bad = tmp_path / "results.json"
+    bad.write_text(json.dumps(doc))
+    with pytest.raises(ResultsError, match=r"\$\.dqn: training option gamma must lie in"):
+        load_results(bad)
 
 
 def test_outputs_are_written(plan_file, tmp_path):
@@ -149,6 +217,7 @@ def test_every_user_error_is_a_user_error_root_subclass():
     from runtime.dqn import TrainingOptionError
     from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment
     from runtime.executor import CurriculumError
+    from runtime.results_io import ResultsError
 
     for cls in (
         AgclError,
@@ -159,6 +228,7 @@ def test_every_user_error_is_a_user_error_root_subclass():
         TrainingOptionError,
         BenchError,
         MissingDependency,
+        ResultsError,
     ):
         assert issubclass(cls, UserError), cls
     codes = {
@@ -171,9 +241,10 @@ def test_every_user_error_is_a_user_error_root_subclass():
             TrainingOptionError,
             BenchError,
             MissingDependency,
+            ResultsError,
         )
     }
-    assert len(codes) == 7  # one code per kind of mistake
+    assert len(codes) == 8  # one code per kind of mistake
     assert UnknownEnvironment("agcl/X-v0").path == "$.environment.id"
 
 

@@ -27,6 +27,7 @@ from runtime.executor import (
     task_specs,
 )
 from runtime.results import build_results
+from runtime.results_model import RunInfo
 from runtime.train import TaskJob, train_task
 from tests.runtime.compiled import compiled_plan
 
@@ -184,10 +185,10 @@ def test_a_failed_source_is_left_out_of_its_successors_initial_network(tmp_path,
     results = build_results(
         plan, "0" * 64, run.order, run.outcomes, _run_info(), config, 1.0
     )  # the schema holds the new fields
-    rows = {t["vertex_id"]: t for t in results["tasks"]}
-    assert rows["n2"]["handoff"] == "dropped" and rows["n3"]["handoff"] == "transferred"
-    assert rows["target"]["handoff"] is None
-    assert rows["n4"]["init"] == "transfer"
+    rows = {t.vertex_id: t for t in results.tasks}
+    assert rows["n2"].handoff == "dropped" and rows["n3"].handoff == "transferred"
+    assert rows["target"].handoff is None
+    assert rows["n4"].init == "transfer"
 
 
 def test_a_task_whose_sources_all_failed_starts_from_scratch(tmp_path, monkeypatch):
@@ -253,8 +254,8 @@ def test_resume_gives_the_same_distilled_networks(tmp_path, monkeypatch):
             assert torch.equal(resumed.outcomes[vid].network["weights"][key], value), (vid, key)
 
 
-def _run_info() -> dict:
-    return {"seed": 0, "budget": 2_000, "scratch": False, "executor": "local", "workers": 1, "resumed": []}
+def _run_info() -> RunInfo:
+    return RunInfo(seed=0, budget=2_000, scratch=False, executor="local", workers=1, resumed=())
 
 
 def test_a_source_that_missed_its_threshold_but_reached_the_floor_is_handed_on(tmp_path, monkeypatch):

@@ -1,14 +1,51 @@
-"""Output files of a run: written atomically with the mode a plain `open(path, "w")` gives; strict JSON."""
+"""Output files of a run: written atomically with the mode a plain `open(path, "w")` gives; strict JSON; the
+results document held to its models' types and bounds before anything is written."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
 import pytest
 
+from agcl_dsl.typedjson import ShapeError
+from runtime.dqn import DQNConfig
 from runtime.executor import atomic_torch_save
-from runtime.results import atomic_write_text, write_all
+from runtime.results import atomic_write_text, build_results, write_all
+from runtime.results_model import Results, RunInfo
+from runtime.train import TaskOutcome, TaskResult
+from tests.runtime.compiled import compiled_plan
+
+ORDER = (("target",),)
+
+
+def _results(**target: object) -> tuple[Results, dict[str, TaskOutcome]]:
+    """The results of a scratch run whose one task's result is given (no training: a made-up result)."""
+    result = TaskResult(
+        **{
+            "vertex_id": "target",
+            "is_target": True,
+            "interactions": 800,
+            "episodes": 12,
+            "updates": 250,
+            "wall_time_s": 0.5,
+            "final_success": 0.25,
+            "final_return": 3.0,
+            "reached_threshold": False,
+            "threshold_interactions": None,
+            "budget": 800,
+            "seed": 7,
+            "transferred": False,
+            "distilled": False,
+            "curve": (),
+            **target,
+        }
+    )
+    outcomes = {"target": TaskOutcome(result, {})}
+    run = RunInfo(seed=0, budget=800, scratch=True, executor="local", workers=1, resumed=())
+    plan = compiled_plan("tree_and_rock")
+    return build_results(plan, "0" * 64, ORDER, outcomes, run, DQNConfig(), 1.0), outcomes
 
 
 def test_results_and_checkpoints_get_the_umask_mode(tmp_path):
@@ -23,7 +60,33 @@ def test_results_and_checkpoints_get_the_umask_mode(tmp_path):
     assert sorted(p.name for p in (tmp_path / "checkpoints").iterdir()) == ["n1.pt"]  # no temporary left
 
 
+def test_a_censored_scratch_run_counts_all_it_spent():
+    results, _ = _results()
+    assert results.plan.kind == "scratch" and results.curriculum_interactions == 0
+    assert results.target.censored and results.target.time_to_threshold == 800 == results.total_interactions
+    reached, _ = _results(reached_threshold=True, threshold_interactions=600, stop_reason="threshold")
+    assert not reached.target.censored and reached.target.time_to_threshold == 600
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("final_success", math.nan, "not a finite number"),
+        ("final_success", 1.5, "greater than the maximum 1"),
+        ("interactions", -1, "less than the minimum 0"),
+        ("init", "warm", "expected one of"),
+    ],
+)
+def test_a_value_the_models_refuse_is_a_bug_raised_with_its_path(field, value, message):
+    with pytest.raises(ShapeError, match=message) as info:
+        _results(**{field: value})
+    assert isinstance(info.value, ValueError)  # agcl run: exit 70, not a user error
+    assert info.value.path == f"$.tasks[0].{field}"
+
+
 def test_a_non_finite_number_in_the_results_is_refused_before_anything_is_written(tmp_path):
+    results, outcomes = _results()
+    broken = dataclasses.replace(results, wall_time_s=math.inf)  # past build_results' check
     with pytest.raises(ValueError, match="not JSON compliant"):
-        write_all(tmp_path, {"tasks": [{"final_success": math.nan}]}, (), {})
+        write_all(tmp_path, broken, ORDER, outcomes)
     assert list(tmp_path.iterdir()) == []  # results.json is strict JSON or absent
