@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
         from solver.compile import compile_path
 
         plan_path = args.out / "plan.json"
-        dump_plan(compile_path(ROOT / "examples" / "pogo_stick.agcl", seed=0).plan, plan_path)
+        dump_plan(compile_path(ROOT / "examples" / "pogo_stick.agcl", seed=0), plan_path)
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     jobs = [(v, s) for s in seeds for v in variants]
     rows = []
