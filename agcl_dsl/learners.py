@@ -95,6 +95,15 @@ _DQN_OPTIONS = (
     Option("plateau_min_delta", "float", 0.05, lo=0, doc="the least gain of the best rolling success"),
     Option("plateau_min_interactions", "int", 20_000, lo=0, doc="no plateau stop before this many"),
     Option(
+        "plateau_min_success",
+        "float",
+        0.0,
+        lo=0,
+        hi=1,
+        doc="no plateau stop while the best rolling success so far is below this: a curve that has not "
+        "left the floor has not begun to learn (0: the rule as without it)",
+    ),
+    Option(
         "drop_failed_sources",
         "bool",
         True,

@@ -77,6 +77,7 @@ class DQNConfig:
     plateau_window: int = _DEFAULTS["plateau_window"]
     plateau_min_delta: float = _DEFAULTS["plateau_min_delta"]
     plateau_min_interactions: int = _DEFAULTS["plateau_min_interactions"]
+    plateau_min_success: float = _DEFAULTS["plateau_min_success"]
     drop_failed_sources: bool = _DEFAULTS["drop_failed_sources"]
     failed_source_floor: float = _DEFAULTS["failed_source_floor"]
 
@@ -166,6 +167,7 @@ _OPTION_RANGES: dict[str, tuple[float, float]] = {
     "plateau_window": (1, 1_000_000),
     "plateau_min_delta": (0.0, 1.0),
     "plateau_min_interactions": (0, 10**12),
+    "plateau_min_success": (0.0, 1.0),
     "failed_source_floor": (0.0, 1.0),
 }
 

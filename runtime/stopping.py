@@ -6,6 +6,10 @@ curve has plateaued at point t when
 
 - the task has spent at least `plateau_min_interactions` interactions (by default the ε decay's length, so a
   curve measured under heavy exploration never counts), and
+- the curve has left the floor: max(s_1 … s_t) ≥ `plateau_min_success` (default 0: always true). A task whose
+  first success takes longer than the minimum (a large sparse world) has a flat curve at 0 that is not yet
+  learning, not done learning; with a floor > 0 it runs on to its threshold or its budget share instead, and
+  the wait is sized by the task's own curve rather than by a count chosen for one world size, and
 - more than W points exist, and
 - max(s_{t−W+1} … s_t) − max(s_1 … s_{t−W}) < `plateau_min_delta`: over the last W points the best rolling
   success rose by less than δ above the best before them.
@@ -30,6 +34,7 @@ class PlateauRule:
     window: int  # curve points
     min_delta: float
     min_interactions: int
+    min_success: float = 0.0
 
     def __post_init__(self) -> None:
         if self.window < 1:
@@ -41,6 +46,8 @@ class PlateauRule:
 def plateaued(successes: Sequence[float], interactions: int, rule: PlateauRule) -> bool:
     """Whether the curve (rolling success per curve point, oldest first) has plateaued (module docstring)."""
     if interactions < rule.min_interactions or len(successes) <= rule.window:
+        return False
+    if max(successes) < rule.min_success:  # still on the floor: not begun to learn
         return False
     recent = max(successes[-rule.window :])
     before = max(successes[: -rule.window])

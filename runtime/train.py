@@ -150,7 +150,12 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     transferred = job.init is not None
     online, init, distill_time = _initial_network(job, env.observation_size, env.num_actions)
     plateau_rule = (
-        PlateauRule(config.plateau_window, config.plateau_min_delta, config.plateau_min_interactions)
+        PlateauRule(
+            config.plateau_window,
+            config.plateau_min_delta,
+            config.plateau_min_interactions,
+            config.plateau_min_success,
+        )
         if job.stop_on_plateau
         else None
     )

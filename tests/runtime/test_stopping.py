@@ -44,6 +44,17 @@ def test_not_before_the_minimum_interactions_or_a_full_window():
     assert not plateaued([0.0] * RULE.window, LATE, RULE)
 
 
+def test_a_curve_still_on_the_floor_has_not_plateaued_under_a_success_floor():
+    floor = PlateauRule(window=5, min_delta=0.05, min_interactions=1_000, min_success=0.1)
+    assert plateaued([0.0] * 40, LATE, RULE)  # without a floor, a flat zero curve stops
+    assert not plateaued([0.0] * 40, LATE, floor)  # with one, it has not begun to learn
+    assert not plateaued([0.0] * 30 + [0.05] * 10, LATE, floor)  # below the floor still
+    assert plateaued([0.0] * 30 + [0.1] * 10, LATE, floor)  # left the floor, then flat: a plateau
+    assert plateaued([0.0] * 20 + [0.3] + [0.0] * 19, LATE, floor)  # it rose once: the best counts
+    rising = [0.02 * i for i in range(30)]
+    assert not any(plateaued(rising[:t], LATE, floor) for t in range(1, len(rising) + 1))
+
+
 def test_the_smallest_gain_that_counts_as_progress():
     base = [0.3] * 10
     assert not plateaued(base + [0.36] + [0.3] * 4, LATE, RULE)
