@@ -22,8 +22,16 @@ to it when every kept path's mean is ≤ η. A selection is returned only when i
 total; the first in lexicographic order among equal totals) of the largest size whose optimum meets η, where
 no S of that size or larger whose optimum breaks η could do better by its lower bound, and where each path
 alone is clearly inside or outside η. Otherwise `best_subdag` returns None and the caller solves the MILP;
-also for task patterns (they couple parameters), continuous parameters, more than `MAX_PATHS` trace paths and
-tables over `TABLE_LIMIT` entries. A parameter whose domain is an interval (`solver.instance.IntRange`, an
+also for task patterns (they couple parameters), continuous parameters, more than `MAX_KEPT_SETS` kept sets
+and tables over `TABLE_LIMIT` entries.
+Which sets S are solved (`kept_sets`): those of at most K used slots, none holding a path whose optimum alone
+breaks η, found depth first by adding paths in index order while the union of their slots stays within K.
+Exact: the union only grows as paths are added, so every S that fits K has all its index-ordered prefixes
+fitting K and is reached, and a branch that breaks K holds no S that fits (no other S can be kept, since
+Σu ≤ K); within a size the sets come in lexicographic order, as `itertools.combinations` gives them, so the
+tie-break among equal totals is that of listing every subset. With chains (`tasks_per_node`) a DFA has many
+paths (45 for examples/ladder/pogo_20_k3.agcl) but few sets of them fit K (315 there), where listing every
+subset would be 2^45. A parameter whose domain is an interval (`solver.instance.IntRange`, an
 integer range too wide to list) is solved per kept set by `solver.intervals.optimise_param` instead of
 elimination (exact under its conditions; where they fail, the MILP).
 `minimise = cost` is always the MILP (its η rows bind by design).
@@ -33,7 +41,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 
@@ -43,7 +50,7 @@ from solver.instance import Config, Instance, IntRange
 from solver.intervals import optimise_param
 from solver.similarity import Scorer
 
-MAX_PATHS = 12  # 2^12 sets of kept paths at most
+MAX_KEPT_SETS = 4096  # sets of kept paths that fit max_tasks (2^12: every set of 12 paths); more: the MILP
 TABLE_LIMIT = 4_000_000  # entries of one elimination table; larger: the MILP
 RANK_WEIGHT = 1e-11  # weight of one unit of rank / domain size in the summed objective
 ETA_MARGIN = 1e-9  # a mean this close to η (either side) is left to the MILP and its tolerances
@@ -172,7 +179,40 @@ def applies(inst: Instance) -> bool:
     """Whether `best_subdag` may answer (otherwise the MILP is the only route)."""
     if inst.require or inst.forbid or inst.is_continuous():
         return False
-    return 0 < len(inst.paths) <= MAX_PATHS
+    return bool(inst.paths)
+
+
+def kept_sets(
+    inst: Instance, candidates: list[int], max_tasks: int, top: int
+) -> dict[int, list[tuple[tuple[int, ...], int]]] | None:
+    """Every set of kept paths drawn from `candidates` (sorted) with at most `top` paths and at most
+    `max_tasks` distinct slots, as (paths, slot count) by size, each size's sets in lexicographic order
+    (the order of `itertools.combinations`); None past `MAX_KEPT_SETS` sets. Depth first over the paths in
+    index order, adding a path only while the union of slots stays within `max_tasks`: a set that breaks it
+    has no subset-closed extension that meets it, since the union only grows."""
+    slots = {i: frozenset(inst.paths[i].slots) for i in candidates}
+    out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
+    count = 0
+
+    def grow(chosen: tuple[int, ...], union: frozenset[int], start: int) -> bool:
+        nonlocal count
+        if len(chosen) >= top:
+            return True
+        for a in range(start, len(candidates)):
+            i = candidates[a]
+            joined = union | slots[i]
+            if len(joined) > max_tasks:
+                continue
+            count += 1
+            if count > MAX_KEPT_SETS:
+                return False
+            here = (*chosen, i)
+            out.setdefault(len(here), []).append((here, len(joined)))
+            if not grow(here, joined, a + 1):
+                return False
+        return True
+
+    return out if grow((), frozenset(), 0) else None
 
 
 def best_subdag(
@@ -191,23 +231,26 @@ def best_subdag(
     layers = {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)}
     n_paths = len(inst.paths)
     top = n_paths if max_paths is None else min(max_paths, n_paths)
+    fits = [i for i in range(n_paths) if len(set(inst.paths[i].slots)) <= max_tasks]  # the others: never kept
+    if len(fits) > MAX_KEPT_SETS:
+        return None
     alone: dict[int, SubdagChoice] = {}
-    for i in range(n_paths):
+    for i in fits:
         got = _solve_kept(inst, scorer, (i,), layers)
         if got is None:
             return None
         alone[i] = got
-    out = {i for i, c in alone.items() if c.total > eta + 1e-6}  # no kept set holds these paths
     if any(eta - ETA_MARGIN < c.total <= eta + 1e-6 for c in alone.values()):
         return None
-    for size in range(top, 0, -1):
+    inside = [i for i, c in alone.items() if c.total <= eta + 1e-6]  # no kept set holds the others
+    by_size = kept_sets(inst, inside, max_tasks, top)
+    if by_size is None:
+        return None
+    for size in sorted(by_size, reverse=True):
         feasible: list[SubdagChoice] = []
         bounds: list[float] = []  # lower bounds of the kept sets of this size whose optimum breaks η
-        for kept in combinations(range(n_paths), size):
-            if out.intersection(kept):
-                continue
-            used = {s for i in kept for s in inst.paths[i].slots}
-            if len(used) > max_tasks or (min_tasks is not None and len(used) < min_tasks):
+        for kept, n_used in by_size[size]:
+            if min_tasks is not None and n_used < min_tasks:
                 continue
             got = alone[kept[0]] if size == 1 else _solve_kept(inst, scorer, kept, layers)
             if got is None:
