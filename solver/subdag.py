@@ -40,11 +40,12 @@ elimination (exact under its conditions; where they fail, the MILP).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from solver.dag import ParamLayer, _layers, _pair
+from solver.dag import _layers, _pair
 from solver.exhaustive import TIE_TOL
 from solver.instance import Config, Instance, IntRange
 from solver.intervals import optimise_param
@@ -85,7 +86,7 @@ def _min_sum(factors: list[Factor], sizes: dict[int, int]) -> dict[int, int] | N
 
     def table_size(v: int, factors: list[Factor]) -> tuple[int, int]:
         near = {u for scope, _ in factors if v in scope for u in scope} | {v}
-        return int(np.prod([sizes[u] for u in near])), v
+        return math.prod(sizes[u] for u in near), v
 
     while remaining:
         v = min(remaining, key=lambda u: table_size(u, factors))
@@ -106,13 +107,47 @@ def _min_sum(factors: list[Factor], sizes: dict[int, int]) -> dict[int, int] | N
     return chosen
 
 
-def _step_factors(
-    inst: Instance, scorer: Scorer, kept: tuple[int, ...], j: int, layers: dict
-) -> list[Factor]:
+@dataclass
+class _Tables:
+    """The per-parameter jump tables of one instance, each computed once and shared by every kept set: a
+    slot → slot step's pair table, the step from path i's origin into its first slot and the step from a
+    slot into the target (unweighted; `_step_factors` weights them by 1/n per path)."""
+
+    inst: Instance
+    scorer: Scorer
+    layers: dict
+    pairs: dict[tuple[int, int, int], np.ndarray] = field(default_factory=dict)
+    starts: dict[tuple[int, int], np.ndarray | None] = field(default_factory=dict)
+    ends: dict[tuple[int, int], np.ndarray] = field(default_factory=dict)
+
+    def pair(self, a: int, b: int, j: int) -> np.ndarray:
+        if (a, b, j) not in self.pairs:
+            self.pairs[(a, b, j)] = _pair(self.scorer, j, self.layers[a][j], self.layers[b][j])
+        return self.pairs[(a, b, j)]
+
+    def start(self, i: int, j: int) -> np.ndarray | None:
+        if (i, j) not in self.starts:
+            origin = self.scorer.origin(i)
+            first = self.layers[self.inst.paths[i].slots[0]][j]
+            self.starts[(i, j)] = (
+                None
+                if origin is None
+                else self.scorer.param_jump(j, origin[0][j], origin[1][j], first.t, first.g)
+            )
+        return self.starts[(i, j)]
+
+    def end(self, s: int, j: int) -> np.ndarray:
+        if (s, j) not in self.ends:
+            last, target = self.layers[s][j], self.layers[None][j]
+            self.ends[(s, j)] = self.scorer.param_jump(j, last.t, last.g, target.t[0], target.g[0])
+        return self.ends[(s, j)]
+
+
+def _step_factors(inst: Instance, kept: tuple[int, ...], j: int, tables: _Tables) -> list[Factor]:
     """Parameter j's terms of Σ_{ζ∈kept} mean_ζ, plus the rank tie-break of each used slot."""
     unary: dict[int, np.ndarray] = {}
     pair: dict[tuple[int, int], np.ndarray] = {}
-    target: ParamLayer = layers[None][j]
+    layers = tables.layers
 
     def add_unary(s: int, vec: np.ndarray) -> None:
         unary[s] = unary.get(s, 0.0) + vec
@@ -122,14 +157,12 @@ def _step_factors(
         if not slots:
             continue
         w = 1.0 / inst.paths[i].num_tasks
-        start = scorer.origin(i)
-        first = layers[slots[0]][j]
+        start = tables.start(i, j)
         if start is not None:
-            add_unary(slots[0], w * scorer.param_jump(j, start[0][j], start[1][j], first.t, first.g))
+            add_unary(slots[0], w * start)
         for a, b in zip(slots, slots[1:], strict=False):
-            pair[(a, b)] = pair.get((a, b), 0.0) + w * _pair(scorer, j, layers[a][j], layers[b][j])
-        last = layers[slots[-1]][j]
-        add_unary(slots[-1], w * scorer.param_jump(j, last.t, last.g, target.t[0], target.g[0]))
+            pair[(a, b)] = pair.get((a, b), 0.0) + w * tables.pair(a, b, j)
+        add_unary(slots[-1], w * tables.end(slots[-1], j))
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     for s in used:
         d = len(layers[s][j].values)
@@ -153,7 +186,10 @@ def _placeholders(inst: Instance) -> Instance:
     return dataclasses.replace(inst, slots=slots)
 
 
-def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: dict) -> SubdagChoice | None:
+def _solve_kept(
+    inst: Instance, scorer: Scorer, kept: tuple[int, ...], tables: _Tables
+) -> SubdagChoice | None:
+    layers = tables.layers
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     picks: dict[int, list[float]] = {s: [] for s in used}
     for j in range(len(inst.params)):
@@ -165,7 +201,7 @@ def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: d
                 picks[s].append(got.values[s])
             continue
         sizes = {s: len(layers[s][j].values) for s in used}
-        chosen = _min_sum(_step_factors(inst, scorer, kept, j, layers), sizes)
+        chosen = _min_sum(_step_factors(inst, kept, j, tables), sizes)
         if chosen is None:
             return None
         for s in used:
@@ -228,7 +264,7 @@ def best_subdag(
     if not applies(inst):
         return None
     listed = _placeholders(inst)
-    layers = {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)}
+    tables = _Tables(inst, scorer, {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)})
     n_paths = len(inst.paths)
     top = n_paths if max_paths is None else min(max_paths, n_paths)
     fits = [i for i in range(n_paths) if len(set(inst.paths[i].slots)) <= max_tasks]  # the others: never kept
@@ -236,7 +272,7 @@ def best_subdag(
         return None
     alone: dict[int, SubdagChoice] = {}
     for i in fits:
-        got = _solve_kept(inst, scorer, (i,), layers)
+        got = _solve_kept(inst, scorer, (i,), tables)
         if got is None:
             return None
         alone[i] = got
@@ -252,7 +288,7 @@ def best_subdag(
         for kept, n_used in by_size[size]:
             if min_tasks is not None and n_used < min_tasks:
                 continue
-            got = alone[kept[0]] if size == 1 else _solve_kept(inst, scorer, kept, layers)
+            got = alone[kept[0]] if size == 1 else _solve_kept(inst, scorer, kept, tables)
             if got is None:
                 return None
             if all(m <= eta - ETA_MARGIN for m in got.means.values()):
