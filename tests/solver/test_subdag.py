@@ -4,13 +4,18 @@ tasks."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import pytest
 
 from agcl_dsl.frontend import load_model
-from solver import search
+from solver import exhaustive, search, subdag
 from solver.compile import DEFAULT_MAX_TASKS, _instance, build_dfa
+from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
+from solver.similarity import Scorer
+from solver.subdag import best_subdag, kept_sets
+from solver.tasks import with_chains
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -52,3 +57,60 @@ def test_min_sum_elimination_equals_brute_force_on_cyclic_graphs():
         got = _min_sum(factors, sizes)
         best = min(value(dict(enumerate(c))) for c in itertools.product(*(range(sizes[v]) for v in range(n))))
         assert got is not None and value(got) == pytest.approx(best, abs=1e-12)
+
+
+def _two_routes() -> Instance:
+    """Two trace paths a → b → c and a → d → c over one parameter w ∈ [0, 6] (target 6), every node's tasks
+    w ∈ {1, 2, 3}; with tasks_per_node = 2 and max_tasks = 5 each path has 7 chains: 14 paths, more than the
+    12 of every subset that `best_subdag` listed before (2^14 subsets, 95 of them fit 5 slots)."""
+    p = ParamSpec("world.w", "int", 0.0, 6.0, 6.0, 6.0)
+    dom = (1.0, 2.0, 3.0)
+
+    def slot(node: int) -> Slot:
+        return Slot(node, (0, node), ("e",), (dom,), (GoalOp(False, 0.0),))
+
+    slots = (slot(1), slot(2), slot(3), slot(4))
+    paths = (PathSpec((0, 1, 2, 3), ("e",) * 3, (0, 1, 2)), PathSpec((0, 1, 4, 3), ("e",) * 3, (0, 3, 2)))
+    return with_chains(Instance((p,), slots, paths, (6.0,), (6.0,), (3,)), 2, max_tasks=5)
+
+
+def test_kept_sets_are_the_subsets_that_fit_in_combinations_order():
+    inst = _two_routes()
+    n = len(inst.paths)
+    assert n == 14
+    got = kept_sets(inst, list(range(n)), 5, n)
+    assert got is not None
+    want: dict[int, list] = {}
+    for size in range(1, n + 1):
+        for kept in itertools.combinations(range(n), size):
+            used = {s for i in kept for s in inst.paths[i].slots}
+            if len(used) <= 5:
+                want.setdefault(size, []).append((kept, len(used)))
+    assert got == want
+    assert sum(len(v) for v in got.values()) == 95
+    some = [1, 4, 9]  # a subset of the paths, at most 2 at a time
+    assert kept_sets(inst, some, 5, 2) == {k: [x for x in want[k] if set(x[0]) <= set(some)] for k in (1, 2)}
+
+
+def test_past_the_kept_set_limit_the_milp_decides(monkeypatch):
+    inst = _two_routes()
+    scorer = Scorer.of(inst, "smooth")
+    assert best_subdag(inst, scorer, float("inf"), 5) is not None
+    monkeypatch.setattr(subdag, "MAX_KEPT_SETS", 94)
+    assert kept_sets(inst, list(range(len(inst.paths))), 5, len(inst.paths)) is None
+    assert best_subdag(inst, scorer, float("inf"), 5) is None
+    assert search.graph(inst, "smooth", None, 5, backend="highs").backend == "scipy/HIGHS"
+
+
+@pytest.mark.parametrize("eta", [None, 0.07])
+def test_a_chained_instance_of_14_paths_is_solved_without_the_milp(eta):
+    inst = _two_routes()
+    fast = search.graph(inst, "smooth", eta, 5)
+    assert fast.backend == "min-plus"
+    brute = exhaustive.best_subdag(inst, "smooth", eta, 5)
+    milp = search.graph(inst, "smooth", eta, 5, backend="highs", method="milp")
+    assert brute is not None
+    assert len(fast.kept) == len(brute.kept) == len(milp.kept)
+    assert fast.objective == pytest.approx(brute.objective, abs=1e-12)
+    assert fast.objective == pytest.approx(milp.objective, abs=1e-9)
+    assert len(fast.configs) <= 5
