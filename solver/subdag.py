@@ -22,18 +22,20 @@ to it when every kept path's mean is ≤ η. A selection is returned only when i
 total; the first in lexicographic order among equal totals) of the largest size whose optimum meets η, where
 no S of that size or larger whose optimum breaks η could do better by its lower bound, and where each path
 alone is clearly inside or outside η. Otherwise `best_subdag` returns None and the caller solves the MILP;
-also for task patterns (they couple parameters), continuous parameters, more than `MAX_KEPT_SETS` kept sets
-and tables over `TABLE_LIMIT` entries.
-Which sets S are solved (`kept_sets`): those of at most K used slots, none holding a path whose optimum alone
-breaks η, found depth first by adding paths in index order while the union of their slots stays within K.
-Exact: the union only grows as paths are added, so every S that fits K has all its index-ordered prefixes
-fitting K and is reached, and a branch that breaks K holds no S that fits (no other S can be kept, since
-Σu ≤ K); within a size the sets come in lexicographic order, as `itertools.combinations` gives them, so the
-tie-break among equal totals is that of listing every subset. With chains (`tasks_per_node`) a DFA has many
-paths (45 for examples/ladder/pogo_20_k3.agcl) but few sets of them fit K (315 there), where listing every
-subset would be 2^45. A parameter whose domain is an interval (`solver.instance.IntRange`, an
-integer range too wide to list) is solved per kept set by `solver.intervals.optimise_param` instead of
-elimination (exact under its conditions; where they fail, the MILP).
+also for task patterns (they couple parameters), continuous parameters, a search for the kept sets that visits
+more than `MAX_KEPT_SETS` of them and tables over `TABLE_LIMIT` entries.
+Which sets S are solved (`kept_sets`): only those of the largest size that qualifies (at most K used slots,
+at least min_tasks, at most max_paths, no path whose optimum alone breaks η), since that size decides (its
+best, or None). They are found depth first, adding paths in index order, so they come in lexicographic order
+(that of `itertools.combinations`). Two prunings, both exact: a branch stops where the union of slots
+exceeds K (the union only grows as paths are added, so every S that fits has all its index-ordered prefixes
+fitting and is reached), and where even all the remaining paths would not reach the largest qualifying size
+found so far (that size only grows, so no set of the final size is cut). With chains (`tasks_per_node`) a DFA
+has many paths (45 for examples/ladder/pogo_20_k3.agcl: 2^45 subsets) but few sets fit K: 306 are visited
+there and 24 sets of 4 paths solved. `MAX_KEPT_SETS` visits cover every subset of 12 paths.
+A parameter whose domain is an interval (`solver.instance.IntRange`, an integer range too wide to list) is
+solved per kept set by `solver.intervals.optimise_param` instead of elimination (exact under its conditions;
+where they fail, the MILP).
 `minimise = cost` is always the MILP (its η rows bind by design).
 """
 
@@ -51,7 +53,7 @@ from solver.instance import Config, Instance, IntRange
 from solver.intervals import optimise_param
 from solver.similarity import Scorer
 
-MAX_KEPT_SETS = 4096  # sets of kept paths that fit max_tasks (2^12: every set of 12 paths); more: the MILP
+MAX_KEPT_SETS = 4096  # sets of kept paths `kept_sets` visits (2^12: all subsets of 12 paths); more: the MILP
 TABLE_LIMIT = 4_000_000  # entries of one elimination table; larger: the MILP
 RANK_WEIGHT = 1e-11  # weight of one unit of rank / domain size in the summed objective
 ETA_MARGIN = 1e-9  # a mean this close to η (either side) is left to the MILP and its tolerances
@@ -219,36 +221,40 @@ def applies(inst: Instance) -> bool:
 
 
 def kept_sets(
-    inst: Instance, candidates: list[int], max_tasks: int, top: int
-) -> dict[int, list[tuple[tuple[int, ...], int]]] | None:
-    """Every set of kept paths drawn from `candidates` (sorted) with at most `top` paths and at most
-    `max_tasks` distinct slots, as (paths, slot count) by size, each size's sets in lexicographic order
-    (the order of `itertools.combinations`); None past `MAX_KEPT_SETS` sets. Depth first over the paths in
-    index order, adding a path only while the union of slots stays within `max_tasks`: a set that breaks it
-    has no subset-closed extension that meets it, since the union only grows."""
-    slots = {i: frozenset(inst.paths[i].slots) for i in candidates}
-    out: dict[int, list[tuple[tuple[int, ...], int]]] = {}
-    count = 0
+    inst: Instance, candidates: list[int], max_tasks: int, top: int, min_tasks: int | None = None
+) -> list[tuple[int, ...]] | None:
+    """The sets of kept paths of the largest size among those that qualify — drawn from `candidates`
+    (sorted), at most `top` paths, at most `max_tasks` distinct slots and at least `min_tasks` — in
+    lexicographic order (that of `itertools.combinations`); [] when none qualifies, None past
+    `MAX_KEPT_SETS` sets visited. Depth first over the paths in index order (module docstring: why no
+    qualifying set is missed)."""
+    slots = [frozenset(inst.paths[i].slots) for i in candidates]
+    best: list[tuple[int, ...]] = []
+    size = 0  # the size of the sets in `best`
+    visited = 0
 
     def grow(chosen: tuple[int, ...], union: frozenset[int], start: int) -> bool:
-        nonlocal count
-        if len(chosen) >= top:
-            return True
+        nonlocal best, size, visited
         for a in range(start, len(candidates)):
-            i = candidates[a]
-            joined = union | slots[i]
+            if len(chosen) + len(candidates) - a < size:  # every path from here on would still be too few
+                return True
+            joined = union | slots[a]
             if len(joined) > max_tasks:
                 continue
-            count += 1
-            if count > MAX_KEPT_SETS:
+            visited += 1
+            if visited > MAX_KEPT_SETS:
                 return False
-            here = (*chosen, i)
-            out.setdefault(len(here), []).append((here, len(joined)))
-            if not grow(here, joined, a + 1):
+            here = (*chosen, candidates[a])
+            if min_tasks is None or len(joined) >= min_tasks:
+                if len(here) > size:
+                    best, size = [], len(here)
+                if len(here) == size:
+                    best.append(here)
+            if len(here) < top and not grow(here, joined, a + 1):
                 return False
         return True
 
-    return out if grow((), frozenset(), 0) else None
+    return best if grow((), frozenset(), 0) else None
 
 
 def best_subdag(
@@ -279,28 +285,23 @@ def best_subdag(
     if any(eta - ETA_MARGIN < c.total <= eta + 1e-6 for c in alone.values()):
         return None
     inside = [i for i, c in alone.items() if c.total <= eta + 1e-6]  # no kept set holds the others
-    by_size = kept_sets(inst, inside, max_tasks, top)
-    if by_size is None:
+    sets = kept_sets(inst, inside, max_tasks, top, min_tasks)
+    if sets is None:
         return None
-    for size in sorted(by_size, reverse=True):
-        feasible: list[SubdagChoice] = []
-        bounds: list[float] = []  # lower bounds of the kept sets of this size whose optimum breaks η
-        for kept, n_used in by_size[size]:
-            if min_tasks is not None and n_used < min_tasks:
-                continue
-            got = alone[kept[0]] if size == 1 else _solve_kept(inst, scorer, kept, tables)
-            if got is None:
-                return None
-            if all(m <= eta - ETA_MARGIN for m in got.means.values()):
-                feasible.append(got)
-            else:
-                bounds.append(got.total)
-        if feasible:
-            least = min(c.total for c in feasible)
-            best = next(c for c in feasible if c.total <= least + TIE_TOL)  # the first of equal totals
-            if any(b < best.total - TIE_TOL for b in bounds):
-                return None
-            return best
-        if bounds:  # a kept set of this size might meet η with other tasks: only the MILP can tell
+    feasible: list[SubdagChoice] = []
+    bounds: list[float] = []  # lower bounds of the kept sets whose optimum breaks η
+    for kept in sets:
+        got = alone[kept[0]] if len(kept) == 1 else _solve_kept(inst, scorer, kept, tables)
+        if got is None:
             return None
-    return None
+        if all(m <= eta - ETA_MARGIN for m in got.means.values()):
+            feasible.append(got)
+        else:
+            bounds.append(got.total)
+    if not feasible:  # none qualifies, or one might meet η with other tasks: only the MILP can tell
+        return None
+    least = min(c.total for c in feasible)
+    best = next(c for c in feasible if c.total <= least + TIE_TOL)  # the first of equal totals
+    if any(b < best.total - TIE_TOL for b in bounds):
+        return None
+    return best

@@ -16,6 +16,7 @@ def instances(
     draw,
     max_params: int = 3,
     max_layers: int = 3,
+    min_layers: int = 1,
     max_width: int = 2,
     max_values: int = 3,
     with_patterns=False,
@@ -28,7 +29,7 @@ def instances(
         target = draw(st.sampled_from([0, hi, draw(st.integers(lo, hi))]))
         goal = draw(st.integers(lo, hi))
         params.append(ParamSpec(f"c{j}.p", "int", float(lo), float(hi), float(target), float(goal)))
-    n_layers = draw(st.integers(1, max_layers))
+    n_layers = draw(st.integers(min_layers, max_layers))
     widths = [draw(st.integers(1, max_width)) for _ in range(n_layers)]
     slots: list[Slot] = []
     layer_slots: list[list[int]] = []

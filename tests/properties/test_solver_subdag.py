@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from solver import exhaustive, search, subdag
 from solver.similarity import Scorer
+from solver.tasks import with_chains
 from tests.properties.test_solver_search import JUMP, instances
 
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -67,3 +68,37 @@ def test_patterns_are_left_to_the_milp(inst):
     assert subdag.best_subdag(inst, scorer, float("inf"), 4) is not None
     forbid = dataclasses.replace(inst, forbid=(((0, ">=", inst.params[0].hi),),))
     assert subdag.best_subdag(forbid, Scorer.of(forbid, "smooth"), float("inf"), 4) is None
+
+
+@st.composite
+def chained(draw):
+    """A small random instance with chains of up to 2 or 3 tasks per node (`with_chains`) and max_tasks
+    k ∈ [3, 6]: a quarter of them have more than the 12 paths whose every subset `best_subdag` once listed."""
+    k = draw(st.integers(3, 6))
+    inst = with_chains(
+        draw(instances(max_params=2, min_layers=3, max_values=2)), draw(st.sampled_from([2, 3])), max_tasks=k
+    )
+    return inst, k
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(chained(), JUMP, st.sampled_from([None, 0.05, 0.15, 0.4]))
+def test_chained_min_plus_equals_the_milp(case, jump, eta):
+    inst, k = case
+    limit = float("inf") if eta is None else eta
+    got = subdag.best_subdag(inst, Scorer.of(inst, jump), limit, k)
+    if eta is None and got is None:  # no η bound: proven unless the search for kept sets was too long
+        fits = [i for i, p in enumerate(inst.paths) if len(set(p.slots)) <= k]
+        assert subdag.kept_sets(inst, fits, k, len(inst.paths)) is None
+    if got is None:
+        return
+    assert len(got.configs) <= k
+    milp = search.graph(inst, jump, eta, k, backend="highs", method="milp")
+    assert len(milp.kept) == len(got.kept)
+    assert abs(milp.objective - got.total) <= 1e-7
+    if milp.kept == got.kept:
+        assert _rank(inst, got.configs) <= _rank(inst, milp.configs) + 1e-9
+    if len(inst.paths) <= 10:  # brute force lists every subset of paths
+        brute = exhaustive.best_subdag(inst, jump, eta, k)
+        assert brute is not None and len(brute.kept) == len(got.kept)
+        assert abs(brute.objective - got.total) <= 1e-7

@@ -62,7 +62,7 @@ def test_min_sum_elimination_equals_brute_force_on_cyclic_graphs():
 def _two_routes() -> Instance:
     """Two trace paths a → b → c and a → d → c over one parameter w ∈ [0, 6] (target 6), every node's tasks
     w ∈ {1, 2, 3}; with tasks_per_node = 2 and max_tasks = 5 each path has 7 chains: 14 paths, more than the
-    12 of every subset that `best_subdag` listed before (2^14 subsets, 95 of them fit 5 slots)."""
+    12 whose every subset `best_subdag` once listed (2^14 subsets, 95 of them fit 5 slots)."""
     p = ParamSpec("world.w", "int", 0.0, 6.0, 6.0, 6.0)
     dom = (1.0, 2.0, 3.0)
 
@@ -74,29 +74,39 @@ def _two_routes() -> Instance:
     return with_chains(Instance((p,), slots, paths, (6.0,), (6.0,), (3,)), 2, max_tasks=5)
 
 
-def test_kept_sets_are_the_subsets_that_fit_in_combinations_order():
+def _largest_qualifying(inst: Instance, candidates, max_tasks: int, top: int, min_tasks) -> list:
+    """Brute force of `kept_sets`: every subset of the candidates, the largest size that qualifies."""
+    for size in range(min(top, len(candidates)), 0, -1):
+        got = []
+        for kept in itertools.combinations(candidates, size):
+            used = {s for i in kept for s in inst.paths[i].slots}
+            if len(used) <= max_tasks and (min_tasks is None or len(used) >= min_tasks):
+                got.append(kept)
+        if got:
+            return got
+    return []
+
+
+def test_kept_sets_are_the_largest_qualifying_subsets_in_combinations_order():
     inst = _two_routes()
     n = len(inst.paths)
     assert n == 14
-    got = kept_sets(inst, list(range(n)), 5, n)
-    assert got is not None
-    want: dict[int, list] = {}
-    for size in range(1, n + 1):
-        for kept in itertools.combinations(range(n), size):
-            used = {s for i in kept for s in inst.paths[i].slots}
-            if len(used) <= 5:
-                want.setdefault(size, []).append((kept, len(used)))
-    assert got == want
-    assert sum(len(v) for v in got.values()) == 95
-    some = [1, 4, 9]  # a subset of the paths, at most 2 at a time
-    assert kept_sets(inst, some, 5, 2) == {k: [x for x in want[k] if set(x[0]) <= set(some)] for k in (1, 2)}
+    cases = 0
+    for max_tasks, top, min_tasks, candidates in itertools.product(
+        (1, 3, 4, 5), (1, 2, 14), (None, 4, 5), (list(range(n)), [1, 4, 9, 12])
+    ):
+        got = kept_sets(inst, candidates, max_tasks, top, min_tasks)
+        assert got == _largest_qualifying(inst, candidates, max_tasks, top, min_tasks)
+        cases += bool(got)
+    assert cases > 20
+    assert len(kept_sets(inst, list(range(n)), 5, n)) == 8  # of 4 paths each: no 5 share 5 slots
 
 
 def test_past_the_kept_set_limit_the_milp_decides(monkeypatch):
     inst = _two_routes()
     scorer = Scorer.of(inst, "smooth")
     assert best_subdag(inst, scorer, float("inf"), 5) is not None
-    monkeypatch.setattr(subdag, "MAX_KEPT_SETS", 94)
+    monkeypatch.setattr(subdag, "MAX_KEPT_SETS", 20)
     assert kept_sets(inst, list(range(len(inst.paths))), 5, len(inst.paths)) is None
     assert best_subdag(inst, scorer, float("inf"), 5) is None
     assert search.graph(inst, "smooth", None, 5, backend="highs").backend == "scipy/HIGHS"
