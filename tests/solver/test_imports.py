@@ -1,6 +1,7 @@
 """Start-up cost: `agclc check`, `fmt` and `dfa` never import cvxpy (nor scipy), and `compile` of a shipped
-example does not either (its graph curriculum is solved by `solver.subdag`; cvxpy is loaded only when a
-problem is handed to the cvxpy backend). Checked in a fresh interpreter with `python -X importtime`."""
+example does not either, chained ones (`tasks_per_node`) included (their graph curricula are solved by
+`solver.subdag`; cvxpy is loaded only when a problem is handed to the cvxpy backend). Checked in a fresh
+interpreter with `python -X importtime`."""
 
 from __future__ import annotations
 
@@ -37,8 +38,9 @@ def test_front_end_commands_never_import_cvxpy(command):
     assert "cvxpy" not in mods and "scipy" not in mods
 
 
-def test_compile_of_an_example_does_not_import_cvxpy(tmp_path):
-    mods = _imported("compile", str(EXAMPLE), "-o", str(tmp_path / "plan.json"))
+@pytest.mark.parametrize("example", [EXAMPLE, ROOT / "examples" / "ladder" / "pogo_20_k3.agcl"])
+def test_compile_of_an_example_does_not_import_cvxpy(tmp_path, example):
+    mods = _imported("compile", str(example), "-o", str(tmp_path / "plan.json"))
     assert "solver" in mods
     assert "cvxpy" not in mods
 

@@ -4,6 +4,7 @@ tasks."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from pathlib import Path
 
@@ -124,3 +125,33 @@ def test_a_chained_instance_of_14_paths_is_solved_without_the_milp(eta):
     assert fast.objective == pytest.approx(brute.objective, abs=1e-12)
     assert fast.objective == pytest.approx(milp.objective, abs=1e-9)
     assert len(fast.configs) <= 5
+
+
+def _rung(name: str):
+    model = load_model(EXAMPLES / "ladder" / name)
+    inst, _ = _instance(model, build_dfa(model), 0, "sample")
+    cur = model.curriculum
+    return inst, (cur.jump, cur.eta, DEFAULT_MAX_TASKS, cur.min_tasks)
+
+
+@pytest.mark.parametrize("name", ["pogo_20_k2.agcl", "pogo_20_k3.agcl"])
+def test_the_chained_rungs_are_solved_without_the_milp(name):
+    inst, (jump, eta, k, lo) = _rung(name)
+    assert len(inst.paths) > 12
+    got = search.graph(inst, jump, eta, k, lo)
+    assert got.backend == "min-plus"
+    assert len(got.configs) <= k and all(v <= eta for v in got.scores.values())
+
+
+@pytest.mark.slow  # the MILP: ~8 s and ~28 s
+@pytest.mark.parametrize("name", ["pogo_20_k2.agcl", "pogo_20_k3.agcl"])
+def test_the_chained_rungs_reach_the_milp_optimum(name):
+    inst, (jump, eta, k, lo) = _rung(name)
+    fast = search.graph(inst, jump, eta, k, lo)
+    milp = search.graph(inst, jump, eta, k, lo, method="milp")
+    assert len(fast.kept) == len(milp.kept)
+    assert fast.objective == pytest.approx(milp.objective, abs=1e-9)
+    # several kept sets tie at the optimum; on the MILP's, elimination picks the MILP's tasks
+    only = dataclasses.replace(inst, paths=tuple(inst.paths[i] for i in milp.kept))
+    again = search.graph(only, jump, eta, k, lo)
+    assert again.backend == "min-plus" and again.configs == milp.configs
