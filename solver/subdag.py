@@ -1,5 +1,5 @@
-"""The graph curriculum without a MILP, where that is provably exact: every set of kept trace paths, each
-solved by min-sum variable elimination per parameter.
+"""The graph curriculum without a MILP, where that is provably exact: the sets of kept trace paths that can
+be chosen, each solved by min-sum variable elimination per parameter.
 
 The model is `solver.formulate.graph_problem` (most kept paths, then the least total mean jump, every kept
 path's mean ≤ η, at most K = max_tasks source tasks) followed by the tie-break of `solver.search.graph` (the
