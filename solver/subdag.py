@@ -1,5 +1,5 @@
-"""The graph curriculum without a MILP, where that is provably exact: every set of kept trace paths, each
-solved by min-sum variable elimination per parameter.
+"""The graph curriculum without a MILP, where that is provably exact: the sets of kept trace paths that can
+be chosen, each solved by min-sum variable elimination per parameter.
 
 The model is `solver.formulate.graph_problem` (most kept paths, then the least total mean jump, every kept
 path's mean ≤ η, at most K = max_tasks source tasks) followed by the tie-break of `solver.search.graph` (the
@@ -22,28 +22,38 @@ to it when every kept path's mean is ≤ η. A selection is returned only when i
 total; the first in lexicographic order among equal totals) of the largest size whose optimum meets η, where
 no S of that size or larger whose optimum breaks η could do better by its lower bound, and where each path
 alone is clearly inside or outside η. Otherwise `best_subdag` returns None and the caller solves the MILP;
-also for task patterns (they couple parameters), continuous parameters, more than `MAX_PATHS` trace paths and
-tables over `TABLE_LIMIT` entries. A parameter whose domain is an interval (`solver.instance.IntRange`, an
-integer range too wide to list) is solved per kept set by `solver.intervals.optimise_param` instead of
-elimination (exact under its conditions; where they fail, the MILP).
+also for task patterns (they couple parameters), continuous parameters, a search for the kept sets that visits
+more than `MAX_KEPT_SETS` of them and tables over `TABLE_LIMIT` entries.
+Which sets S are solved (`kept_sets`): only those of the largest size that qualifies (at most K used slots,
+at least min_tasks, at most max_paths, no path whose optimum alone breaks η), since that size decides (its
+best, or None). They are found depth first, adding paths in index order, so they come in lexicographic order
+(that of `itertools.combinations`). Two prunings, both exact: a branch stops where the union of slots
+exceeds K (the union only grows as paths are added, so every S that fits has all its index-ordered prefixes
+fitting and is reached), and where even all the remaining paths would not reach the largest qualifying size
+found so far (that size only grows, so no set of the final size is cut). With chains (`tasks_per_node`) a DFA
+has many paths (45 for examples/ladder/pogo_20_k3.agcl: 2^45 subsets) but few sets fit K: 306 are visited
+there and 24 sets of 4 paths solved. `MAX_KEPT_SETS` visits cover every subset of 12 paths.
+A parameter whose domain is an interval (`solver.instance.IntRange`, an integer range too wide to list) is
+solved per kept set by `solver.intervals.optimise_param` instead of elimination (exact under its conditions;
+where they fail, the MILP).
 `minimise = cost` is always the MILP (its η rows bind by design).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
-from itertools import combinations
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from solver.dag import ParamLayer, _layers, _pair
+from solver.dag import _layers, _pair
 from solver.exhaustive import TIE_TOL
 from solver.instance import Config, Instance, IntRange
 from solver.intervals import optimise_param
 from solver.similarity import Scorer
 
-MAX_PATHS = 12  # 2^12 sets of kept paths at most
+MAX_KEPT_SETS = 4096  # sets of kept paths `kept_sets` visits (2^12: all subsets of 12 paths); more: the MILP
 TABLE_LIMIT = 4_000_000  # entries of one elimination table; larger: the MILP
 RANK_WEIGHT = 1e-11  # weight of one unit of rank / domain size in the summed objective
 ETA_MARGIN = 1e-9  # a mean this close to η (either side) is left to the MILP and its tolerances
@@ -78,7 +88,7 @@ def _min_sum(factors: list[Factor], sizes: dict[int, int]) -> dict[int, int] | N
 
     def table_size(v: int, factors: list[Factor]) -> tuple[int, int]:
         near = {u for scope, _ in factors if v in scope for u in scope} | {v}
-        return int(np.prod([sizes[u] for u in near])), v
+        return math.prod(sizes[u] for u in near), v
 
     while remaining:
         v = min(remaining, key=lambda u: table_size(u, factors))
@@ -99,13 +109,47 @@ def _min_sum(factors: list[Factor], sizes: dict[int, int]) -> dict[int, int] | N
     return chosen
 
 
-def _step_factors(
-    inst: Instance, scorer: Scorer, kept: tuple[int, ...], j: int, layers: dict
-) -> list[Factor]:
+@dataclass
+class _Tables:
+    """The per-parameter jump tables of one instance, each computed once and shared by every kept set: a
+    slot → slot step's pair table, the step from path i's origin into its first slot and the step from a
+    slot into the target (unweighted; `_step_factors` weights them by 1/n per path)."""
+
+    inst: Instance
+    scorer: Scorer
+    layers: dict
+    pairs: dict[tuple[int, int, int], np.ndarray] = field(default_factory=dict)
+    starts: dict[tuple[int, int], np.ndarray | None] = field(default_factory=dict)
+    ends: dict[tuple[int, int], np.ndarray] = field(default_factory=dict)
+
+    def pair(self, a: int, b: int, j: int) -> np.ndarray:
+        if (a, b, j) not in self.pairs:
+            self.pairs[(a, b, j)] = _pair(self.scorer, j, self.layers[a][j], self.layers[b][j])
+        return self.pairs[(a, b, j)]
+
+    def start(self, i: int, j: int) -> np.ndarray | None:
+        if (i, j) not in self.starts:
+            origin = self.scorer.origin(i)
+            first = self.layers[self.inst.paths[i].slots[0]][j]
+            self.starts[(i, j)] = (
+                None
+                if origin is None
+                else self.scorer.param_jump(j, origin[0][j], origin[1][j], first.t, first.g)
+            )
+        return self.starts[(i, j)]
+
+    def end(self, s: int, j: int) -> np.ndarray:
+        if (s, j) not in self.ends:
+            last, target = self.layers[s][j], self.layers[None][j]
+            self.ends[(s, j)] = self.scorer.param_jump(j, last.t, last.g, target.t[0], target.g[0])
+        return self.ends[(s, j)]
+
+
+def _step_factors(inst: Instance, kept: tuple[int, ...], j: int, tables: _Tables) -> list[Factor]:
     """Parameter j's terms of Σ_{ζ∈kept} mean_ζ, plus the rank tie-break of each used slot."""
     unary: dict[int, np.ndarray] = {}
     pair: dict[tuple[int, int], np.ndarray] = {}
-    target: ParamLayer = layers[None][j]
+    layers = tables.layers
 
     def add_unary(s: int, vec: np.ndarray) -> None:
         unary[s] = unary.get(s, 0.0) + vec
@@ -115,14 +159,12 @@ def _step_factors(
         if not slots:
             continue
         w = 1.0 / inst.paths[i].num_tasks
-        start = scorer.origin(i)
-        first = layers[slots[0]][j]
+        start = tables.start(i, j)
         if start is not None:
-            add_unary(slots[0], w * scorer.param_jump(j, start[0][j], start[1][j], first.t, first.g))
+            add_unary(slots[0], w * start)
         for a, b in zip(slots, slots[1:], strict=False):
-            pair[(a, b)] = pair.get((a, b), 0.0) + w * _pair(scorer, j, layers[a][j], layers[b][j])
-        last = layers[slots[-1]][j]
-        add_unary(slots[-1], w * scorer.param_jump(j, last.t, last.g, target.t[0], target.g[0]))
+            pair[(a, b)] = pair.get((a, b), 0.0) + w * tables.pair(a, b, j)
+        add_unary(slots[-1], w * tables.end(slots[-1], j))
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     for s in used:
         d = len(layers[s][j].values)
@@ -146,7 +188,10 @@ def _placeholders(inst: Instance) -> Instance:
     return dataclasses.replace(inst, slots=slots)
 
 
-def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: dict) -> SubdagChoice | None:
+def _solve_kept(
+    inst: Instance, scorer: Scorer, kept: tuple[int, ...], tables: _Tables
+) -> SubdagChoice | None:
+    layers = tables.layers
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     picks: dict[int, list[float]] = {s: [] for s in used}
     for j in range(len(inst.params)):
@@ -158,7 +203,7 @@ def _solve_kept(inst: Instance, scorer: Scorer, kept: tuple[int, ...], layers: d
                 picks[s].append(got.values[s])
             continue
         sizes = {s: len(layers[s][j].values) for s in used}
-        chosen = _min_sum(_step_factors(inst, scorer, kept, j, layers), sizes)
+        chosen = _min_sum(_step_factors(inst, kept, j, tables), sizes)
         if chosen is None:
             return None
         for s in used:
@@ -172,7 +217,44 @@ def applies(inst: Instance) -> bool:
     """Whether `best_subdag` may answer (otherwise the MILP is the only route)."""
     if inst.require or inst.forbid or inst.is_continuous():
         return False
-    return 0 < len(inst.paths) <= MAX_PATHS
+    return bool(inst.paths)
+
+
+def kept_sets(
+    inst: Instance, candidates: list[int], max_tasks: int, top: int, min_tasks: int | None = None
+) -> list[tuple[int, ...]] | None:
+    """The sets of kept paths of the largest size among those that qualify — drawn from `candidates`
+    (sorted), at most `top` paths, at most `max_tasks` distinct slots and at least `min_tasks` — in
+    lexicographic order (that of `itertools.combinations`); [] when none qualifies, None past
+    `MAX_KEPT_SETS` sets visited. Depth first over the paths in index order (module docstring: why no
+    qualifying set is missed)."""
+    slots = [frozenset(inst.paths[i].slots) for i in candidates]
+    best: list[tuple[int, ...]] = []
+    size = 0  # the size of the sets in `best`
+    visited = 0
+
+    def grow(chosen: tuple[int, ...], union: frozenset[int], start: int) -> bool:
+        nonlocal best, size, visited
+        for a in range(start, len(candidates)):
+            if len(chosen) + len(candidates) - a < size:  # every path from here on would still be too few
+                return True
+            joined = union | slots[a]
+            if len(joined) > max_tasks:
+                continue
+            visited += 1
+            if visited > MAX_KEPT_SETS:
+                return False
+            here = (*chosen, candidates[a])
+            if min_tasks is None or len(joined) >= min_tasks:
+                if len(here) > size:
+                    best, size = [], len(here)
+                if len(here) == size:
+                    best.append(here)
+            if len(here) < top and not grow(here, joined, a + 1):
+                return False
+        return True
+
+    return best if grow((), frozenset(), 0) else None
 
 
 def best_subdag(
@@ -188,40 +270,38 @@ def best_subdag(
     if not applies(inst):
         return None
     listed = _placeholders(inst)
-    layers = {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)}
+    tables = _Tables(inst, scorer, {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)})
     n_paths = len(inst.paths)
     top = n_paths if max_paths is None else min(max_paths, n_paths)
+    fits = [i for i in range(n_paths) if len(set(inst.paths[i].slots)) <= max_tasks]  # the others: never kept
+    if len(fits) > MAX_KEPT_SETS:
+        return None
     alone: dict[int, SubdagChoice] = {}
-    for i in range(n_paths):
-        got = _solve_kept(inst, scorer, (i,), layers)
+    for i in fits:
+        got = _solve_kept(inst, scorer, (i,), tables)
         if got is None:
             return None
         alone[i] = got
-    out = {i for i, c in alone.items() if c.total > eta + 1e-6}  # no kept set holds these paths
     if any(eta - ETA_MARGIN < c.total <= eta + 1e-6 for c in alone.values()):
         return None
-    for size in range(top, 0, -1):
-        feasible: list[SubdagChoice] = []
-        bounds: list[float] = []  # lower bounds of the kept sets of this size whose optimum breaks η
-        for kept in combinations(range(n_paths), size):
-            if out.intersection(kept):
-                continue
-            used = {s for i in kept for s in inst.paths[i].slots}
-            if len(used) > max_tasks or (min_tasks is not None and len(used) < min_tasks):
-                continue
-            got = alone[kept[0]] if size == 1 else _solve_kept(inst, scorer, kept, layers)
-            if got is None:
-                return None
-            if all(m <= eta - ETA_MARGIN for m in got.means.values()):
-                feasible.append(got)
-            else:
-                bounds.append(got.total)
-        if feasible:
-            least = min(c.total for c in feasible)
-            best = next(c for c in feasible if c.total <= least + TIE_TOL)  # the first of equal totals
-            if any(b < best.total - TIE_TOL for b in bounds):
-                return None
-            return best
-        if bounds:  # a kept set of this size might meet η with other tasks: only the MILP can tell
+    inside = [i for i, c in alone.items() if c.total <= eta + 1e-6]  # no kept set holds the others
+    sets = kept_sets(inst, inside, max_tasks, top, min_tasks)
+    if sets is None:
+        return None
+    feasible: list[SubdagChoice] = []
+    bounds: list[float] = []  # lower bounds of the kept sets whose optimum breaks η
+    for kept in sets:
+        got = alone[kept[0]] if len(kept) == 1 else _solve_kept(inst, scorer, kept, tables)
+        if got is None:
             return None
-    return None
+        if all(m <= eta - ETA_MARGIN for m in got.means.values()):
+            feasible.append(got)
+        else:
+            bounds.append(got.total)
+    if not feasible:  # none qualifies, or one might meet η with other tasks: only the MILP can tell
+        return None
+    least = min(c.total for c in feasible)
+    best = next(c for c in feasible if c.total <= least + TIE_TOL)  # the first of equal totals
+    if any(b < best.total - TIE_TOL for b in bounds):
+        return None
+    return best
