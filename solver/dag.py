@@ -20,7 +20,7 @@ import numpy as np
 
 from solver.exhaustive import TIE_TOL, DagEdge, MergedDag, TaskKey, target_key
 from solver.instance import WORK_LIMIT, Config, Instance, LimitExceeded, listed
-from solver.similarity import Scorer, param_scores
+from solver.similarity import Scorer, param_score
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,11 +52,7 @@ def _layers(instance: Instance, slot: int | None) -> tuple[ParamLayer, ...]:
             vals = np.asarray(listed(s.domains[j], "the min-plus pass"), dtype=float)
             op = s.goal[j]
             goals = np.full_like(vals, op.value) if op.is_set else vals + op.value
-        out.append(
-            ParamLayer(
-                vals, param_scores(vals, p.target, p.lo, p.hi), param_scores(goals, p.goal_target, p.lo, p.hi)
-            )
-        )
+        out.append(ParamLayer(vals, param_score(vals, p), param_score(goals, p, True)))
     return tuple(out)
 
 

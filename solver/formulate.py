@@ -84,8 +84,8 @@ def encode_slot(m: LinearModel, inst: Instance, slot: int, costed: bool = False)
                 )
             _encode_range(m, enc, p, dom, op)
             continue
-        ft = [param_score(v, p.target, p.lo, p.hi) for v in dom]
-        fg = [param_score(op.apply(v), p.goal_target, p.lo, p.hi) for v in dom]
+        ft = [param_score(v, p) for v in dom]
+        fg = [param_score(op.apply(v), p, True) for v in dom]
         if costed and p.cost[0] and len(dom) == 1:
             cost_const += term(p, dom[0])
         if s.continuous and s.continuous[j]:
@@ -158,7 +158,7 @@ def _encode_range(m: LinearModel, enc: TaskEncoding, p, dom: IntRange, op) -> No
     for a, b in pieces:
         st, bt = _score_line(a, b, p.target, p)
         if op.is_set:
-            sg, bg = 0.0, param_score(op.value, p.goal_target, p.lo, p.hi)
+            sg, bg = 0.0, param_score(op.value, p, True)
         else:
             sg, bg = _score_line(a + op.value, b + op.value, p.goal_target, p)
             bg += sg * op.value
@@ -191,7 +191,13 @@ def _encode_range(m: LinearModel, enc: TaskEncoding, p, dom: IntRange, op) -> No
 
 
 def _score_line(lo: float, hi: float, target: float, p) -> tuple[float, float]:
-    """(slope, intercept) of f_p on [lo, hi]; it must not straddle a zero target (|v| is not affine there)."""
+    """(slope, intercept) of f_p on [lo, hi]; it must not straddle a zero target (|v| is not affine there),
+    and p must be on the linear scale (log(1 + v) is affine on no interval)."""
+    if p.scale != "linear":
+        raise ValueError(
+            f"{p.ref}: on the {p.scale} scale its score is not affine on an interval, so an integer range or"
+            " a real parameter needs listed values: sample it, or keep its range within the value limit"
+        )
     if target != 0:
         return 1.0 / target, 0.0
     if p.hi == p.lo:
@@ -208,7 +214,7 @@ def _score_line(lo: float, hi: float, target: float, p) -> tuple[float, float]:
 def _goal_score(v: int, dom, p, op) -> Affine:
     """The goal-state score of continuous variable v: f_p(v + c), or f_p(constant) after `=`."""
     if op.is_set:
-        return {}, param_score(op.value, p.goal_target, p.lo, p.hi)
+        return {}, param_score(op.value, p, True)
     a, b = _score_line(dom[0] + op.value, dom[-1] + op.value, p.goal_target, p)
     return {v: a}, b + a * op.value
 
@@ -278,7 +284,9 @@ def jump_bounds(scorer: Scorer) -> tuple[float, float]:
                 for slot in inst.slots:
                     op = slot.goal[i]
                     points.update((op.value,) if op.is_set else (p.lo + op.value, p.hi + op.value))
-            scores = [param_score(v, target, p.lo, p.hi) for v in points]
+            if p.scale == "log":  # it scores values ≥ 0 only (`solver.compile`): 0 bounds a shift below 0
+                points = {max(v, 0.0) for v in points}
+            scores = [param_score(v, p, goal) for v in points]
             spreads.append(max(scores) - min(scores))
     lo = hi = 0.0
     for spread, r in zip(spreads, (*scorer.r_t, *scorer.r_g), strict=True):

@@ -144,6 +144,8 @@ class ParamSpec:
     target: float  # the target's initial value
     goal_target: float  # the target's goal value
     cost: tuple[float, float] = (0.0, 1.0)  # (coef, power): predicted interactions coef·v^power (solver.cost)
+    # the scale its similarity is computed on: "linear" (v) or "log" (log(1 + v); solver.similarity.SCALES)
+    scale: str = "linear"
 
 
 @dataclass(frozen=True, slots=True)

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver.instance import Config, Instance, IntRange
-from solver.similarity import Scorer, param_scores
+from solver.similarity import Scorer, param_score
 
 MAX_VARIABLES = 10  # used slots of one parameter re-optimised together (2^10 moves per round)
 TOL = 1e-15  # improvements smaller than this are floating-point ties
@@ -76,9 +76,7 @@ class _Objective:
         p, j = self.p, self.j
         if who == "target":
             t, g = self.inst.target_initial[j], self.inst.target_goal[j]
-            return float(param_scores(np.array([t]), p.target, p.lo, p.hi)[0]), float(
-                param_scores(np.array([g]), p.goal_target, p.lo, p.hi)[0]
-            )
+            return float(param_score(np.array([t]), p)[0]), float(param_score(np.array([g]), p, True)[0])
         if isinstance(who, tuple):  # a path's origin
             start = self.origins[who[1]]
             assert start is not None
@@ -100,7 +98,7 @@ class _Objective:
             v = xf[:, column[who]] if who in column else np.full(n, self.fixed[who])
             op = self.inst.slots[who].goal[j]
             goal = np.full(n, op.value) if op.is_set else v + op.value
-            return param_scores(v, p.target, p.lo, p.hi), param_scores(goal, p.goal_target, p.lo, p.hi)
+            return param_score(v, p), param_score(goal, p, True)
 
         memo: dict[object, tuple[np.ndarray, np.ndarray]] = {}
         for _, a, b in self.steps:
@@ -115,8 +113,11 @@ class _Objective:
 
 
 def _affine_everywhere(inst: Instance, j: int, boxes: dict[int, tuple[int, int]]) -> bool:
-    """Whether f_j and f^g_j have one slope over all boxes (a zero target: all on one side of 0)."""
+    """Whether f_j and f^g_j have one slope over all boxes (a zero target: all on one side of 0; never on
+    the log scale, where f_j is concave)."""
     p = inst.params[j]
+    if p.scale != "linear":
+        return False
     if p.target == 0 and not (
         all(lo >= 0 for lo, _ in boxes.values()) or all(hi <= 0 for _, hi in boxes.values())
     ):

@@ -3,7 +3,11 @@
 Per parameter p with target value t_p and search range [lo, hi], a value v scores
     f_p(v) = v / t_p                      when t_p ≠ 0 (the paper's ratio),
     f_p(v) = 1 − |v − t_p| / (hi − lo)     when t_p = 0 (the ratio is undefined; 1 at the target, falling
-                                           linearly to 0 one full range away), and 1 when hi = lo.
+                                           linearly to 0 one full range away), and 1 when hi = lo,
+on the parameter's scale (`ParamSpec.scale`, the curriculum's `scale` setting): `linear` as written, `log`
+with v, t_p, lo and hi each replaced by log(1 + v), so equal steps of f_p are equal ratios of 1 + v (a world
+side 6 → 9 → 13 → 20 rather than 6 → 11 → 15 → 20). The log scale is for sizes and counts: it needs every
+value it scores to be ≥ 0 (`param_score` raises otherwise; `agclc compile` refuses such a model first, E105).
 sim_t(x) = mean_p f_p(x_p) over every parameter (distractors included) on initial states, sim_g the same on
 goal states with the target's goal values. The target scores sim_t = sim_g = 1.
 
@@ -26,30 +30,46 @@ registry shared by this module's evaluator, by `solver.dag` and by `solver.formu
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
 from solver.instance import Config, Instance, ParamSpec
 
+SCALES: tuple[str, ...] = ("linear", "log")  # the values of `ParamSpec.scale` (module docstring)
 
-def param_score(v: float, target: float, lo: float, hi: float) -> float:
-    """f_p(v): the per-parameter similarity of value v to the target value (rule in the module docstring)."""
+Value = TypeVar("Value", float, np.ndarray)
+
+
+def _log(x: Value, p: ParamSpec) -> Value:
+    """log(1 + x), for a value or an array; a negative value is refused (module docstring). An array is
+    taken value by value with `math.log1p`, so every search scores a value to the same bits (numpy's
+    vectorised log1p may differ in the last place)."""
+    if isinstance(x, np.ndarray):
+        if x.size and x.min() < 0:
+            raise ValueError(f"{p.ref}: the log scale needs values ≥ 0, not {float(x.min()):g}")
+        return np.fromiter(map(math.log1p, x.ravel().tolist()), float, x.size).reshape(x.shape)
+    if x < 0:
+        raise ValueError(f"{p.ref}: the log scale needs values ≥ 0, not {x:g}")
+    return math.log1p(x)
+
+
+def param_score(v: Value, p: ParamSpec, goal: bool = False) -> Value:
+    """f_p(v): the similarity of value v (a float, or elementwise a numpy array) to the target's initial
+    value (goal False) or goal value (goal True), on p's scale (rule in the module docstring)."""
+    target, lo, hi = (p.goal_target if goal else p.target), p.lo, p.hi
+    if p.scale == "log":
+        v, target, lo, hi = _log(v, p), _log(target, p), _log(lo, p), _log(hi, p)
+    elif p.scale != "linear":
+        raise ValueError(f"{p.ref}: unknown scale {p.scale!r}; known: {', '.join(SCALES)}")
     if target != 0:
         return v / target
     if hi == lo:
-        return 1.0
+        return np.ones_like(v, dtype=float) if isinstance(v, np.ndarray) else 1.0
     return 1.0 - abs(v - target) / (hi - lo)
-
-
-def param_scores(values: np.ndarray, target: float, lo: float, hi: float) -> np.ndarray:
-    """`param_score` on an array of values."""
-    if target != 0:
-        return values / target
-    if hi == lo:
-        return np.ones_like(values, dtype=float)
-    return 1.0 - np.abs(values - target) / (hi - lo)
 
 
 def sim(config: Sequence[float], params: Sequence[ParamSpec], goal: bool) -> float:
@@ -58,17 +78,17 @@ def sim(config: Sequence[float], params: Sequence[ParamSpec], goal: bool) -> flo
         return 1.0
     total = 0.0
     for v, p in zip(config, params, strict=True):
-        total += param_score(v, p.goal_target if goal else p.target, p.lo, p.hi)
+        total += param_score(v, p, goal)
     return total / len(params)
 
 
 def score_extent(p: ParamSpec, goal: bool) -> float:
     """R_p: how far f_p can move over the search range and the target (a noisy range may exclude the
-    target); 1 when it cannot move, so Δ/R stays 0. f_p is monotone or V-shaped: its extremes are at these
-    three points."""
+    target); 1 when it cannot move, so Δ/R stays 0. f_p is monotone or V-shaped on either scale (log(1 + v)
+    is increasing): its extremes are at these three points."""
     target = p.goal_target if goal else p.target
     points = [p.lo, p.hi, target]
-    scores = [param_score(v, target, p.lo, p.hi) for v in points]
+    scores = [param_score(v, p, goal) for v in points]
     extent = max(scores) - min(scores)
     return extent if extent > 0 else 1.0
 
@@ -148,8 +168,8 @@ class Scorer:
             initial, goal = config, inst.slots[slot].goal_of(config)
         ps = inst.params
         return (
-            tuple(param_score(v, p.target, p.lo, p.hi) for v, p in zip(initial, ps, strict=True)),
-            tuple(param_score(v, p.goal_target, p.lo, p.hi) for v, p in zip(goal, ps, strict=True)),
+            tuple(param_score(v, p) for v, p in zip(initial, ps, strict=True)),
+            tuple(param_score(v, p, True) for v, p in zip(goal, ps, strict=True)),
         )
 
     def point(self, slot: int | None, config: Config) -> tuple[float, float]:

@@ -10,16 +10,21 @@ from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
 from solver.similarity import JUMPS, Scorer, jump_score, param_score, score_extent, sim
 
 
+def _p(lo: float, hi: float, target: float, goal: float | None = None) -> ParamSpec:
+    return ParamSpec("a.x", "int", lo, hi, target, target if goal is None else goal)
+
+
 def test_ratio_rule_for_nonzero_target():
-    assert param_score(3.0, 4.0, 0.0, 4.0) == 0.75
-    assert param_score(12.0, 12.0, 6.0, 12.0) == 1.0
+    assert param_score(3.0, _p(0.0, 4.0, 4.0)) == 0.75
+    assert param_score(12.0, _p(6.0, 12.0, 12.0)) == 1.0
+    assert param_score(1.0, _p(0.0, 4.0, 4.0, 2.0), goal=True) == 0.5  # against the target's goal value
 
 
 def test_zero_target_rule_is_one_minus_distance_over_range():
-    assert param_score(0.0, 0.0, 0.0, 4.0) == 1.0
-    assert param_score(1.0, 0.0, 0.0, 4.0) == 0.75
-    assert param_score(4.0, 0.0, 0.0, 4.0) == 0.0
-    assert param_score(3.0, 0.0, 3.0, 3.0) == 1.0  # a degenerate range
+    assert param_score(0.0, _p(0.0, 4.0, 0.0)) == 1.0
+    assert param_score(1.0, _p(0.0, 4.0, 0.0)) == 0.75
+    assert param_score(4.0, _p(0.0, 4.0, 0.0)) == 0.0
+    assert param_score(3.0, _p(3.0, 3.0, 0.0)) == 1.0  # a degenerate range
 
 
 def test_sim_of_the_target_is_one_and_distractors_count():
