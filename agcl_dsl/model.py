@@ -124,6 +124,7 @@ class Curriculum:
     kind: Literal["graph", "sequence"]
     jump: str = "smooth"
     minimise: str = "jump"  # or "cost": least predicted interactions of the sources, mean jump ≤ eta
+    scale: str = "linear"  # or "log": each parameter's similarity on log(1 + v) (solver.similarity)
     eta: float | None = None
     samples_per_node: int = 25
     candidates_fraction: float | None = None  # None: all candidates

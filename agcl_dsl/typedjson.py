@@ -15,12 +15,15 @@ Types, and their JSON:
   `frozenset[T]`: an array, written sorted.
 - `Annotated[tuple[tuple[K, V], ...], AS_OBJECT]`: an object (K a string type), read as its items sorted by
   key: a mapping kept hashable in a frozen dataclass.
-- a dataclass: an object with exactly its fields, all required; its own entry in the schema's `$defs`, with
-  its docstring (when written, not dataclass's generated one) as description.
+- a dataclass: an object with exactly its fields; its own entry in the schema's `$defs`, with its docstring
+  (when written, not dataclass's generated one) as description. A field is required unless it has a default
+  value (`= value`, not a factory): such a field is left out when it holds its default and read as the
+  default when absent, so a field added with a default leaves every existing document's bytes unchanged
+  (the schema states it as optional, with its `default`).
 Constraints ride on `Annotated[T, ...]`: `Range(minimum, maximum)`, `Pattern(regex)`, `MinItems(n)`,
 `OneOf(values)` (an enum given at run time) and `Doc(text)` (the schema's description only).
 
-Simplifications: no defaults (every field is required and always written), no recursive types, dict keys
+Simplifications: defaults only as a field's plain default value (no factories), no recursive types, dict keys
 only from AS_OBJECT fields; a dataclass whose constructor raises ValueError or TypeError on decoded values
 (its own `__post_init__` checks) fails at its path with that message.
 """
@@ -33,7 +36,7 @@ import types
 import typing
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass, fields, is_dataclass
+from dataclasses import MISSING, dataclass, fields, is_dataclass
 from functools import cache
 from typing import Annotated, Any, Literal
 
@@ -291,29 +294,38 @@ class _Object(_Node):
 
 
 class _Record(_Node):
-    """A dataclass: an object with exactly its fields."""
+    """A dataclass: an object with exactly its fields, those with a default written only when they differ."""
 
     def __init__(self, cls: type):
         self.cls = cls
         self.fields: list[tuple[str, _Node]] = []  # filled by _node (after registration: shared nodes)
         self.names: frozenset[str] = frozenset()
+        self.defaults: dict[str, Any] = {}  # field → its default value (the field is optional)
+        self.required: frozenset[str] = frozenset()
 
     def encode(self, x: Any) -> Any:
-        return {
-            name: getattr(x, name) if node.identity else node.encode(getattr(x, name))
-            for name, node in self.fields
-        }
+        out = {}
+        for name, node in self.fields:
+            value = getattr(x, name)
+            if name in self.defaults and value == self.defaults[name]:
+                continue
+            out[name] = value if node.identity else node.encode(value)
+        return out
 
     def decode(self, x: Any) -> Any:
         if not isinstance(x, dict):
             raise ShapeError(f"expected object, not {_json_kind(x)} {_short(x)}")
-        if x.keys() != self.names:
-            missing = sorted(self.names - x.keys())
+        keys = x.keys()
+        if not (self.required <= keys <= self.names):
+            missing = sorted(self.required - keys)
             if missing:
                 raise ShapeError(f"missing key {missing[0]!r}")
-            raise ShapeError(f"unexpected key {min(x.keys() - self.names)!r}")
+            raise ShapeError(f"unexpected key {min(keys - self.names)!r}")
         values = {}
         for name, node in self.fields:
+            if name not in x:
+                values[name] = self.defaults[name]
+                continue
             try:
                 values[name] = node.decode(x[name])
             except ShapeError as e:
@@ -332,8 +344,11 @@ class _Record(_Node):
             doc = _docstring(self.cls)
             if doc:
                 body["description"] = doc
-            body["properties"] = {n: node.schema(defs) for n, node in self.fields}
-            body["required"] = sorted(self.names)
+            props = body["properties"] = {n: node.schema(defs) for n, node in self.fields}
+            for n, node in self.fields:
+                if n in self.defaults:
+                    props[n] = {**props[n], "default": node.encode(self.defaults[n])}
+            body["required"] = sorted(self.required)
             body["additionalProperties"] = False
             defs[name] = body
         return {"$ref": f"#/$defs/{name}"}
@@ -441,6 +456,8 @@ def _node(tp: Any) -> _Node:
             hints = typing.get_type_hints(tp, include_extras=True)
             record.fields = [(f.name, _node(hints[f.name])) for f in fields(tp)]
             record.names = frozenset(name for name, _ in record.fields)
+            record.defaults = {f.name: f.default for f in fields(tp) if f.default is not MISSING}
+            record.required = record.names - record.defaults.keys()
         return _records[tp]
     raise TypeError(f"no JSON form for {tp!r}")
 

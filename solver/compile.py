@@ -37,7 +37,7 @@ from agcl_dsl.plan import (
     Vertex,
 )
 from solver import search
-from solver.instance import VALUE_LIMIT, Config, Instance, LimitExceeded, Pattern
+from solver.instance import VALUE_LIMIT, Config, Instance, IntRange, LimitExceeded, Pattern
 from solver.linear import DEFAULT_BACKEND, TIME_LIMIT
 from solver.linear import time_limit as solver_time_limit
 from solver.physical import CUT_LIMIT
@@ -402,6 +402,61 @@ def _check_cost(model: Model, inst: Instance) -> None:
         )
 
 
+def _lowest_scored(inst: Instance, j: int) -> tuple[float, str]:
+    """The least value parameter j's score is taken at, and what takes it: its search range, the target's
+    initial and goal values, and each source task's goal values (a slot's set value or its least initial
+    value plus its shift, which an effect such as `-= 1` can take below the range)."""
+    p = inst.params[j]
+    found = [
+        (p.lo, f"the low end of its range [{p.lo:g}, {p.hi:g}]"),
+        (p.target, "the target's initial value"),
+        (p.goal_target, "the target's goal value"),
+    ]
+    for slot in inst.slots:
+        op = slot.goal[j]
+        low = op.value if op.is_set else slot.domains[j][0] + op.value
+        found.append((low, f"the goal state of a source task at DFA node {slot.node}"))
+    return min(found, key=lambda f: f[0])
+
+
+def _check_scale(model: Model, inst: Instance) -> None:
+    """`scale = log` scores log(1 + v): every value it scores must be ≥ 0 (a ratio of two sizes or counts;
+    a quantity that can be negative has none), and it is affine on no interval, so every value is listed."""
+    for j, p in enumerate(inst.params):
+        low, what = _lowest_scored(inst, j)
+        if low < 0:
+            raise _error(
+                model,
+                "E105",
+                f"`scale = log` needs values ≥ 0 (it scores log(1 + v)); {p.ref} takes {low:g} ({what})",
+                "curriculum.scale",
+                "use `scale = linear` (the default) for a model whose parameters can be negative",
+            )
+    if inst.is_continuous():
+        raise _error(
+            model,
+            "E105",
+            "`scale = log` needs sampled values, not exact optimisation of real parameters",
+            "curriculum.scale",
+            "drop --continuous exact",
+        )
+    if inst.is_wide():
+        wide = next(
+            (p.ref, len(d))
+            for s in inst.slots
+            for p, d in zip(inst.params, s.domains, strict=True)
+            if isinstance(d, IntRange)
+        )
+        raise _error(
+            model,
+            "E107",
+            f"`scale = log` lists every value, and {wide[0]}'s integer range of {wide[1]:,} values is over"
+            " the value limit",
+            "curriculum.scale",
+            "narrow the range, or raise the limit with `agclc compile --value-limit N`",
+        )
+
+
 def _noise_warning(
     model: Model, plan: Plan, seed: int, backend: str, continuous: str, value_limit: int, cut_limit: int
 ) -> Diagnostic | None:
@@ -459,6 +514,8 @@ def _compile(
     start = time.perf_counter()
     dfa = build_dfa(model)
     inst, before = _instance(model, dfa, seed, continuous, value_limit)
+    if model.curriculum.scale == "log":
+        _check_scale(model, inst)
     scorer = Scorer.of(inst, model.curriculum.jump)
     ids = _vertex_ids(inst)
     if model.curriculum.minimise == "cost":
@@ -549,7 +606,15 @@ def _plan(
             model.environment.id, model.environment.settings, model.environment.events_per_step
         ),
         observe_dfa_state=bool(model.environment.settings_dict().get("observe_dfa_state", True)),
-        curriculum=PlanCurriculum(cur.kind, cur.jump, cur.eta, tuple(vertices), tuple(edges), stages),
+        curriculum=PlanCurriculum(
+            cur.kind,
+            cur.jump,
+            cur.eta,
+            tuple(vertices),
+            tuple(edges),
+            stages,
+            cur.scale,  # type: ignore[arg-type]
+        ),
         training=_training(model),
         solver=SolverInfo(
             sel.backend,

@@ -7,6 +7,12 @@ from solver import dag
 from solver.compile import DEFAULT_MAX_TASKS, Compiled
 from solver.instance import LimitExceeded
 
+# what each scale scores, in the words of the `tasks` header (solver.similarity)
+_SCALE_TEXT = {
+    "linear": "the linear scale, each parameter's f_p on its value v",
+    "log": "the log scale, each parameter's f_p on log(1 + v)",
+}
+
 
 def _config_text(refs: list[str], values: tuple[float, ...]) -> str:
     return ", ".join(f"{r}={v:g}" for r, v in zip(refs, values, strict=True))
@@ -97,6 +103,8 @@ def explain(c: Compiled) -> str:
     lines = [f"task {plan.task_name}: {cur.kind} curriculum, jump = {cur.jump}"]
     if cur.minimise == "cost":
         lines[0] += ", minimise = cost"
+    if cur.scale != "linear":
+        lines[0] += f", scale = {cur.scale}"
     if cur.kind == "graph":
         k = cur.max_tasks if cur.max_tasks is not None else DEFAULT_MAX_TASKS
         default = "" if cur.max_tasks is not None else " (default)"
@@ -123,7 +131,7 @@ def explain(c: Compiled) -> str:
     else:
         lines += _counts(c)
     lines.append("")
-    lines.append("tasks:")
+    lines.append(f"tasks (sim_t, sim_g: {_SCALE_TEXT[cur.scale]}):")
     for v in plan.curriculum.vertices:
         slot, config = c.chosen[v.id]
         if slot is None:

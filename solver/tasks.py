@@ -337,7 +337,9 @@ def build_instance(
 
     costs = cost_terms(model)
     params = tuple(
-        ParamSpec(r, kinds[r], ranges[r][0], ranges[r][1], float(target[r]), float(goal[r]), costs[r])
+        ParamSpec(
+            r, kinds[r], ranges[r][0], ranges[r][1], float(target[r]), float(goal[r]), costs[r], cur.scale
+        )
         for r in refs
     )
 

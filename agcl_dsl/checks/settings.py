@@ -28,6 +28,8 @@ JUMP_SCORES: tuple[str, ...] = ("paper", "smooth")
 CURRICULUM_KINDS: tuple[str, ...] = ("graph", "sequence")
 # What the curriculum search minimises: the jump score, or the predicted interactions of the source tasks.
 MINIMISE: tuple[str, ...] = ("jump", "cost")
+# The scale each parameter's similarity is computed on: the value, or log(1 + value) (the solver's SCALES).
+SCALES: tuple[str, ...] = ("linear", "log")
 NOISE_KINDS: tuple[str, ...] = ("gaussian",)
 METRICS: tuple[str, ...] = ("success", "return")
 # `tasks_per_node`: each node of a path may have a chain of up to this many source tasks; every choice of
@@ -113,6 +115,7 @@ BLOCKS: dict[str, Block] = {
             "eta": Spec("number", lo=0),
             "jump": Spec("name", choices=JUMP_SCORES),
             "minimise": Spec("name", choices=MINIMISE),
+            "scale": Spec("name", choices=SCALES),
             "samples_per_node": Spec("int", lo=1),
             "candidates": Spec("candidates"),
             "max_tasks": Spec("int", lo=1),

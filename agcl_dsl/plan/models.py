@@ -104,6 +104,10 @@ class PlanCurriculum:
     vertices: Annotated[tuple[Vertex, ...], MinItems(1)]
     edges: tuple[PlanEdge, ...]
     stages: Annotated[tuple[Annotated[tuple[str, ...], MinItems(1)], ...], MinItems(1)]
+    scale: Annotated[
+        Literal["linear", "log"],
+        Doc("the scale of every parameter's similarity: the value, or log(1 + value); absent when linear"),
+    ] = "linear"
 
     def vertex(self, vid: str) -> Vertex:
         for v in self.vertices:

@@ -171,3 +171,35 @@ def test_decode_accepts_exactly_what_the_schema_accepts(field, data):
 
 def test_the_schema_is_a_valid_draft_2020_12_schema():
     assert jsonschema.Draft202012Validator.check_schema(json_schema(Outer)) is None
+
+
+@dataclass(frozen=True, slots=True)
+class WithDefaults:
+    name: str
+    mode: Literal["p", "q"] = "p"
+    count: Annotated[int, Range(0, 5)] = 1
+
+
+def test_a_field_with_a_default_is_left_out_when_it_holds_it_and_read_back_as_it():
+    assert encode(WithDefaults("a")) == {"name": "a"}  # adding such a field leaves old documents' bytes
+    assert encode(WithDefaults("a", "q", 2)) == {"name": "a", "mode": "q", "count": 2}
+    assert decode(WithDefaults, {"name": "a"}) == WithDefaults("a")
+    assert decode(WithDefaults, {"name": "a", "mode": "p"}) == WithDefaults("a")  # written anyway: read
+    with pytest.raises(ShapeError) as err:
+        decode(WithDefaults, {"name": "a", "count": 9})
+    assert err.value.path == "$.count"
+    with pytest.raises(ShapeError, match="missing key 'name'"):
+        decode(WithDefaults, {"mode": "q"})
+    with pytest.raises(ShapeError, match="unexpected key 'zzz'"):
+        decode(WithDefaults, {"name": "a", "zzz": 1})
+    schema = json_schema(WithDefaults)
+    assert schema["required"] == ["name"]
+    assert schema["properties"]["mode"] == {"enum": ["p", "q"], "default": "p"}
+    validator = strict_validator(schema)
+    for doc in ({"name": "a"}, {"name": "a", "count": 9}, {"mode": "q"}, {"name": "a", "mode": "r"}):
+        try:
+            decode(WithDefaults, doc)
+            decoded = True
+        except ShapeError:
+            decoded = False
+        assert decoded == validator.is_valid(doc), doc

@@ -45,7 +45,10 @@ def test_the_schema_states_the_models_bounds():
     }
     for name, body in [("Plan", schema), *schema["$defs"].items()]:
         assert body["additionalProperties"] is False, name
-        assert body["required"] == sorted(body["properties"]), name
+        optional = sorted(k for k, v in body["properties"].items() if "default" in v)
+        assert body["required"] == sorted(set(body["properties"]) - set(optional)), name
+        assert optional == (["scale"] if name == "PlanCurriculum" else []), name
+    assert schema["$defs"]["PlanCurriculum"]["properties"]["scale"]["default"] == "linear"
 
 
 @pytest.mark.parametrize("source", EXAMPLES, ids=[f"{p.parent.name}/{p.name}" for p in EXAMPLES])
