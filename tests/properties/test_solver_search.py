@@ -1,14 +1,17 @@
 """The solver against the paper's Algorithm 1 on small random instances (DFA-like layered graphs of slots,
-random OOMDP ranges): same argmin under the stated tie-break, the same η-DAG edge for edge, the same max_tasks
-selection as brute force, and both MILP backends agreeing."""
+random OOMDP ranges, similarity on either scale): same argmin under the stated tie-break, the same η-DAG edge
+for edge, the same max_tasks selection as brute force, and both MILP backends agreeing."""
 
 from __future__ import annotations
+
+import dataclasses
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from solver import dag, exhaustive, search
 from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
+from solver.similarity import SCALES
 
 
 @st.composite
@@ -19,7 +22,11 @@ def instances(
     max_width: int = 2,
     max_values: int = 3,
     with_patterns=False,
+    scales: tuple[str, ...] = SCALES,
 ):
+    """Every parameter on one scale drawn from `scales`; on the log scale no goal value is below 0 (a shift
+    never takes a slot's least value under 0), as `agclc compile` requires."""
+    scale = draw(st.sampled_from(scales))
     n_params = draw(st.integers(1, max_params))
     params = []
     for j in range(n_params):
@@ -27,7 +34,9 @@ def instances(
         hi = lo + draw(st.integers(1, 4))
         target = draw(st.sampled_from([0, hi, draw(st.integers(lo, hi))]))
         goal = draw(st.integers(lo, hi))
-        params.append(ParamSpec(f"c{j}.p", "int", float(lo), float(hi), float(target), float(goal)))
+        params.append(
+            ParamSpec(f"c{j}.p", "int", float(lo), float(hi), float(target), float(goal), scale=scale)
+        )
     n_layers = draw(st.integers(1, max_layers))
     widths = [draw(st.integers(1, max_width)) for _ in range(n_layers)]
     slots: list[Slot] = []
@@ -44,7 +53,7 @@ def instances(
                 goals.append(
                     GoalOp(True, float(draw(st.integers(int(p.lo), int(p.hi)))))
                     if draw(st.booleans()) and draw(st.booleans())
-                    else GoalOp(False, float(draw(st.integers(-1, 1))))
+                    else GoalOp(False, float(draw(st.integers(-1 if scale == "linear" else max(-1, -a), 1))))
                 )
             ids.append(len(slots))
             slots.append(Slot(node, (0, node), (), tuple(domains), tuple(goals)))
@@ -63,10 +72,7 @@ def instances(
         paths.append(PathSpec(nodes, tuple("e" for _ in nodes[1:]), keep))
     paths = list(dict.fromkeys(paths))
     target_initial = tuple(draw(st.integers(int(p.lo), int(p.hi))) * 1.0 for p in params)
-    params = [
-        ParamSpec(p.ref, p.kind, p.lo, p.hi, t, p.goal_target)
-        for p, t in zip(params, target_initial, strict=True)
-    ]
+    params = [dataclasses.replace(p, target=t) for p, t in zip(params, target_initial, strict=True)]
 
     def pattern():
         j = draw(st.integers(0, len(params) - 1))
@@ -160,8 +166,6 @@ def test_max_tasks_selection_equals_brute_force(inst, jump, k, eta):
 @given(instances(max_values=2), st.integers(1, 4))
 def test_paper_graph_with_small_targets_equals_brute_force(inst, k):
     """Targets far below the range make the signed paper scores large: the big-M bounds must still hold."""
-    import dataclasses
-
     params = tuple(dataclasses.replace(p, target=0.25, goal_target=0.25) for p in inst.params)
     inst = dataclasses.replace(
         inst,
@@ -193,8 +197,6 @@ def test_cvxpy_backend_gives_the_same_graph_objective(inst, jump, k):
 @st.composite
 def costed_instances(draw, **kw):
     """Instances whose parameters carry random cost terms coef·v^power (some free)."""
-    import dataclasses
-
     inst = draw(instances(**kw))
     params = tuple(
         dataclasses.replace(
