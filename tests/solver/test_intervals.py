@@ -16,6 +16,7 @@ from solver.similarity import Scorer
 from tests.properties.test_solver_search import JUMP, instances
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+LINEAR = ("linear",)  # intervals are the linear scale's; the log scale lists every value (test_scale.py)
 
 
 def _wide(inst: Instance) -> Instance:
@@ -39,7 +40,7 @@ def test_int_range_is_the_listed_sequence():
 
 
 @SETTINGS
-@given(instances(max_values=5, max_layers=3), JUMP, st.data())
+@given(instances(max_values=5, max_layers=3, scales=LINEAR), JUMP, st.data())
 def test_descent_reaches_the_brute_force_optimum_from_any_start(inst, jump, data):
     wide = _wide(inst)
     scorer = Scorer.of(wide, jump)
@@ -59,7 +60,7 @@ def test_descent_reaches_the_brute_force_optimum_from_any_start(inst, jump, data
 
 
 @SETTINGS
-@given(instances(max_values=4), JUMP)
+@given(instances(max_values=4, scales=LINEAR), JUMP)
 def test_wide_sequence_equals_the_listed_exhaustive_argmin(inst, jump):
     ex = exhaustive.sequence(inst, jump)
     listed = search.sequence(inst, jump)
@@ -72,7 +73,7 @@ def test_wide_sequence_equals_the_listed_exhaustive_argmin(inst, jump):
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(instances(max_values=3), JUMP, st.integers(1, 4))
+@given(instances(max_values=3, scales=LINEAR), JUMP, st.integers(1, 4))
 def test_wide_graph_equals_the_listed_brute_force(inst, jump, k):
     brute = exhaustive.best_subdag(inst, jump, None, k)
     try:
@@ -102,7 +103,7 @@ def _holed(inst: Instance, wide: bool) -> Instance:
 
 
 @SETTINGS
-@given(instances(max_values=5), JUMP)
+@given(instances(max_values=5, scales=LINEAR), JUMP)
 def test_ranges_with_holes_go_to_the_milp_and_keep_its_optimum(inst, jump):
     ex = exhaustive.sequence(_holed(inst, False), jump)
     got = search.sequence(_holed(inst, True), jump, backend="highs")

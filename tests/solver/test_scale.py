@@ -17,7 +17,7 @@ from agcl_dsl.plan import plan_from_json, plan_text
 from solver import exhaustive, search
 from solver.compile import compile_model
 from solver.explain import explain
-from solver.instance import GoalOp, Instance, ParamSpec, PathSpec, Slot
+from solver.instance import GoalOp, Instance, IntRange, ParamSpec, PathSpec, Slot
 from solver.similarity import Scorer, param_score, score_extent
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -85,6 +85,17 @@ def test_a_one_parameter_ladder_is_spaced_geometrically_on_the_log_scale():
     for inst, got in ((_ladder("log"), log), (_ladder("linear"), linear)):
         brute = exhaustive.sequence(inst, "smooth")
         assert brute.configs == got.configs and brute.score == pytest.approx(got.score, abs=1e-12)
+
+
+def test_an_integer_range_kept_as_an_interval_is_refused_on_the_log_scale():
+    inst = _ladder("log")
+    wide = dataclasses.replace(
+        inst, slots=tuple(dataclasses.replace(s, domains=(IntRange.of(6, 20),)) for s in inst.slots)
+    )
+    with pytest.raises(ValueError, match="needs listed values"):
+        search.sequence(wide, "smooth")
+    linear = dataclasses.replace(wide, params=(_side("linear"),))
+    assert search.sequence(linear, "smooth").configs == search.sequence(_ladder("linear"), "smooth").configs
 
 
 def _with(model, **settings):
