@@ -14,7 +14,7 @@ from typing import Annotated, Literal
 
 from agcl_dsl.learners import KNOWN_ALGORITHMS
 from agcl_dsl.ltlf.dfa import DFA
-from agcl_dsl.typedjson import AS_OBJECT, Doc, MinItems, OneOf, Pattern, Range
+from agcl_dsl.typedjson import AS_OBJECT, Doc, MinItems, OneOf, Pattern, Range, optional
 
 PLAN_VERSION = "agcl-plan/1"  # the `version` field's one value (its Literal below)
 
@@ -104,6 +104,10 @@ class PlanCurriculum:
     vertices: Annotated[tuple[Vertex, ...], MinItems(1)]
     edges: tuple[PlanEdge, ...]
     stages: Annotated[tuple[Annotated[tuple[str, ...], MinItems(1)], ...], MinItems(1)]
+    scale: Annotated[
+        Literal["linear", "log"],
+        Doc("the scale of every parameter's similarity: the value, or log(1 + value); absent when linear"),
+    ] = optional("linear")
 
     def vertex(self, vid: str) -> Vertex:
         for v in self.vertices:

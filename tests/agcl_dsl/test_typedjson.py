@@ -24,6 +24,7 @@ from agcl_dsl.typedjson import (
     decode,
     encode,
     json_schema,
+    optional,
     strict_validator,
 )
 
@@ -206,3 +207,42 @@ def test_a_constructors_error_fails_at_the_records_path_with_its_message(pair, m
     with pytest.raises(ShapeError) as info:
         decode(HoldsChecked, {"checked": [{"low": 0, "high": 1}, pair]})
     assert str(info.value) == f"$.checked[1]: {message}"
+
+
+@dataclass(frozen=True, slots=True)
+class WithDefaults:
+    name: str
+    mode: Literal["p", "q"] = optional("p")
+    count: Annotated[int, Range(0, 5)] = optional(1)
+    plain: int = 3  # a plain default: still required and written
+
+
+def test_an_optional_field_is_left_out_when_it_holds_its_default_and_read_back_as_it():
+    assert encode(WithDefaults("a")) == {
+        "name": "a",
+        "plain": 3,
+    }  # optional fields leave old bytes as they were
+    assert encode(WithDefaults("a", "q", 2)) == {"name": "a", "mode": "q", "count": 2, "plain": 3}
+    assert decode(WithDefaults, {"name": "a", "plain": 3}) == WithDefaults("a")
+    assert decode(WithDefaults, {"name": "a", "mode": "p", "plain": 3}) == WithDefaults("a")  # written anyway
+    with pytest.raises(ShapeError) as err:
+        decode(WithDefaults, {"name": "a", "count": 9, "plain": 3})
+    assert err.value.path == "$.count"
+    with pytest.raises(ShapeError, match="missing key 'name'"):
+        decode(WithDefaults, {"mode": "q", "plain": 3})
+    with pytest.raises(ShapeError, match="missing key 'plain'"):  # a plain default is no licence to omit
+        decode(WithDefaults, {"name": "a"})
+    with pytest.raises(ShapeError, match="unexpected key 'zzz'"):
+        decode(WithDefaults, {"name": "a", "plain": 3, "zzz": 1})
+    schema = json_schema(WithDefaults)
+    assert sorted(schema["required"]) == ["name", "plain"]
+    assert schema["properties"]["mode"] == {"enum": ["p", "q"], "default": "p"}
+    validator = strict_validator(schema)
+    docs = ({"name": "a", "plain": 3}, {"name": "a", "count": 9, "plain": 3}, {"mode": "q"}, {"name": "a"})
+    for doc in (*docs, {"name": "a", "mode": "r", "plain": 3}):
+        try:
+            decode(WithDefaults, doc)
+            decoded = True
+        except ShapeError:
+            decoded = False
+        assert decoded == validator.is_valid(doc), doc
