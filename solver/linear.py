@@ -38,7 +38,7 @@ from solver.instance import LimitExceeded
 
 INF = float("inf")
 BACKENDS = ("cvxpy", "highs")
-TIME_LIMIT = 60.0  # seconds of solver time per compile (`agclc compile --time-limit S`)
+TIME_LIMIT = 10.0  # seconds of solver time per compile (`agclc compile --time-limit S`)
 _DEADLINE: ContextVar[tuple[float, float] | None] = ContextVar("deadline", default=None)  # (limit, end)
 
 
