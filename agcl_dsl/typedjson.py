@@ -32,6 +32,7 @@ has one, as a UserError does: not its own located text).
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import types
@@ -520,3 +521,23 @@ def strict_validator(schema: dict[str, Any]) -> Any:
     base = jsonschema.Draft202012Validator
     checker = base.TYPE_CHECKER.redefine_many({"integer": integer, "number": number})
     return jsonschema.validators.extend(base, type_checker=checker)(schema)
+
+
+def first_violation(schema: dict[str, Any], data: Any) -> tuple[str, str] | None:
+    """(message, JSON path such as "$.tasks[0].seed") of the most relevant way `data` breaks `schema` under
+    `strict_validator`, or None when it matches."""
+    import jsonschema
+
+    validator = strict_validator(schema)
+    errors = sorted(validator.iter_errors(data), key=lambda e: (list(map(str, e.absolute_path)), e.message))
+    if not errors:
+        return None
+    best = jsonschema.exceptions.best_match(errors) or errors[0]
+    return best.message, "$" + "".join(
+        f"[{p}]" if isinstance(p, int) else f".{p}" for p in best.absolute_path
+    )
+
+
+def schema_text(schema: dict[str, Any]) -> str:
+    """A schema as a shipped schema file holds it: two-space indent, newline at the end."""
+    return json.dumps(schema, indent=2, ensure_ascii=False) + "\n"

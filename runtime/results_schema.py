@@ -34,8 +34,8 @@ def generated_schema() -> dict[str, Any]:
 
 
 def schema_text() -> str:
-    """The schema as the shipped file holds it: two-space indent, newline at the end."""
-    return json.dumps(generated_schema(), indent=2, ensure_ascii=False) + "\n"
+    """The schema as the shipped file holds it."""
+    return typedjson.schema_text(generated_schema())
 
 
 @cache
@@ -46,14 +46,9 @@ def results_schema() -> dict[str, Any]:
 
 def validate_schema(data: Any, schema: dict[str, Any] | None = None) -> None:
     """Raise ResultsError at the failing JSON path when `data` does not match `schema` (the shipped one)."""
-    import jsonschema
-
-    validator = typedjson.strict_validator(results_schema() if schema is None else schema)
-    errors = sorted(validator.iter_errors(data), key=lambda e: (list(map(str, e.absolute_path)), e.message))
-    if errors:
-        best = jsonschema.exceptions.best_match(errors) or errors[0]
-        path = "$" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in best.absolute_path)
-        raise ResultsError(best.message, path)
+    found = typedjson.first_violation(results_schema() if schema is None else schema, data)
+    if found is not None:
+        raise ResultsError(*found)
 
 
 if __name__ == "__main__":

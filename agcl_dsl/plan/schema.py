@@ -9,7 +9,6 @@ hold the schema and the loader together.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -31,20 +30,15 @@ def plan_schema() -> dict[str, Any]:
 
 
 def schema_text() -> str:
-    """The schema as the shipped file holds it: two-space indent, newline at the end."""
-    return json.dumps(plan_schema(), indent=2, ensure_ascii=False) + "\n"
+    """The schema as the shipped file holds it."""
+    return typedjson.schema_text(plan_schema())
 
 
 def validate_schema(data: Any) -> None:
     """Raise PlanError at the failing JSON path when `data` does not match the generated plan schema."""
-    import jsonschema
-
-    validator = typedjson.strict_validator(plan_schema())
-    errors = sorted(validator.iter_errors(data), key=lambda e: (list(map(str, e.absolute_path)), e.message))
-    if errors:
-        best = jsonschema.exceptions.best_match(errors) or errors[0]
-        path = "$" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in best.absolute_path)
-        raise PlanError(best.message, path)
+    found = typedjson.first_violation(plan_schema(), data)
+    if found is not None:
+        raise PlanError(*found)
 
 
 if __name__ == "__main__":
