@@ -1,10 +1,12 @@
 """Interactions to threshold against the rung of the difficulty ladder, one line per method (log scale).
 
-    .venv/bin/python bench/ladder_plot.py DIR/results.json [DIR2/results.json ...] -o docs/results/ladder.png
+    .venv/bin/python bench/ladder_plot.py DIR/results.json [DIR2 ...] -o docs/results/ladder.png
 
 Reads the `results.json` that `agcl bench scaling` writes (several files are merged, e.g. the reports of
-rungs run with different seeds). Each point is the median over the seeds of a (rung, method); a rung where
-some runs were censored is drawn hollow, since its median is then a lower bound. The rung is the task name's
+rungs run with different seeds), or a benchmark directory itself: then every run's own
+`runs/TASK/METHOD/seed-N/result.json` (runs an older plan key no longer lets the bench report again).
+Each point is the median over the seeds of a (rung, method); a rung where some runs were censored is drawn
+hollow, since its median is then a lower bound. The rung is the task name's
 world side (`pogo_20` → 20), or the one `--side TASK=N` gives it (`--side pogo_stick=12` for the gridworld
 experiment, the same task as the 12×12 rung); other tasks are left out.
 """
@@ -36,6 +38,19 @@ def points(docs: list[dict], sides: dict[str, int]) -> dict[str, list[tuple[int,
     return out
 
 
+def _report(path: Path) -> dict:
+    """A bench report, or the one its directory's per-run files make (censored: not reached)."""
+    if not path.is_dir():
+        return json.loads(path.read_text())
+    runs = []
+    for file in sorted(path.glob("runs/*/*/seed-*/result.json")):
+        job = json.loads(file.read_text())
+        result = job["result"]
+        runs.append({**{k: result[k] for k in ("method", "time_to_threshold")}, "task": job["task"]})
+        runs[-1]["censored"] = not result["reached"]
+    return {"runs": runs}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", type=Path, nargs="+")
@@ -49,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    data = points([json.loads(p.read_text()) for p in args.results], sides)
+    data = points([_report(p) for p in args.results], sides)
     if args.methods:
         data = {m: pts for m, pts in data.items() if m in args.methods.split(",")}
     fig, ax = plt.subplots(figsize=(7, 4.5))
