@@ -29,6 +29,14 @@ def plan_file(tmp_path_factory) -> Path:
     return write_plan_with_options("tree_and_rock", tmp_path_factory.mktemp("plan") / "plan.json", OPTIONS)
 
 
+@pytest.fixture(scope="module")
+def long_plan_file(tmp_path_factory) -> Path:
+    """The pogo-stick plan: stages [n2 n3] [n4 n5] [n6] [n7] [target], so after the second pool stage the
+    workers wait idle through three in-process tasks (tree_and_rock's last two can finish within the moment a
+    signal takes to arrive on an idle machine, and the run then exits 0)."""
+    return write_plan_with_options("pogo_stick", tmp_path_factory.mktemp("plan") / "plan.json", OPTIONS)
+
+
 def _stat(pid: int) -> tuple[str, int] | None:
     """(state, parent pid) from /proc, None once the process is gone."""
     try:
@@ -111,14 +119,15 @@ def test_a_worker_whose_parent_died_while_it_started_ends_at_once():
         assert (done.returncode, done.stdout.strip()) == ((0, "1") if alive else (1, ""))
 
 
-def test_ctrl_c_prints_one_line_and_ends_the_workers(plan_file, tmp_path):
-    proc, children = _start_pool_run(plan_file, tmp_path / "out")
-    stage0 = [tmp_path / "out" / "checkpoints" / f"{v}.pt" for v in ("n1", "n2")]
-    deadline = time.monotonic() + 120
-    while not all(p.exists() for p in stage0) and time.monotonic() < deadline:
+def test_ctrl_c_prints_one_line_and_ends_the_workers(long_plan_file, tmp_path):
+    proc, children = _start_pool_run(long_plan_file, tmp_path / "out")
+    pooled = [tmp_path / "out" / "checkpoints" / f"{v}.pt" for v in ("n2", "n3", "n4", "n5")]
+    deadline = time.monotonic() + 240
+    while not all(p.exists() for p in pooled) and time.monotonic() < deadline:
         time.sleep(0.02)
+    assert all(p.exists() for p in pooled), "the pool's stages did not finish"
     assert proc.poll() is None, "the run ended before it could be interrupted"
-    # the pool's workers now wait idle while n3 trains in this process: where a SIGINT made them print
+    # the pool's workers now wait idle while n6 trains in this process: where a SIGINT made them print
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the whole process group
     _, err = proc.communicate(timeout=60)
     text = err.decode()
