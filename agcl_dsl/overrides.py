@@ -58,26 +58,22 @@ def with_overrides(model: Model, items: Sequence[str]) -> Model:
     """`model` with the `--set` items applied to its training block; raises UsageError."""
     if not items:
         return model
-    settings = parse_overrides(items)
     block = training_block(model.training.algorithm)
-    for setting, item in zip(settings, items, strict=True):
-        for d in check_block("training", (setting,), None, block):
-            raise UsageError(d.message, code=d.code, path=f"--set {item}", hints=d.hints)
-    seen: dict[str, str] = {}
+    first: dict[str, str] = {}  # key → the item that set it
     fields: dict[str, object] = {}
     options = dict(model.training.options)
-    for setting, item in zip(settings, items, strict=True):
+    for setting, item in zip(parse_overrides(items), items, strict=True):
         key = setting.key.text
-        if key in seen:
-            raise UsageError(f"'{key}' is set twice", code="E018", path=f"--set {item}", hints=(seen[key],))
-        seen[key] = f"the first is --set {item}"
+        if key in first:
+            hint = f"the first is --set {first[key]}"
+            raise UsageError(f"'{key}' is set twice", code="E018", path=f"--set {item}", hints=(hint,))
+        first[key] = item
+        for d in check_block("training", (setting,), None, block):
+            raise UsageError(d.message, code=d.code, path=f"--set {item}", hints=d.hints)
         spec = spec_for(block, key)
         assert spec is not None  # check_block refused unknown keys
         value = interpret(key, spec, setting.value)
-        if key in TRAINING_FIELDS:
-            fields[key] = value
-        else:
-            options[key] = value
+        (fields if key in TRAINING_FIELDS else options)[key] = value
     training = dataclasses.replace(model.training, **fields, options=tuple(sorted(options.items())))  # type: ignore[arg-type]
     return dataclasses.replace(model, training=training)
 

@@ -188,10 +188,8 @@ def _placeholders(inst: Instance) -> Instance:
     return dataclasses.replace(inst, slots=slots)
 
 
-def _solve_kept(
-    inst: Instance, scorer: Scorer, kept: tuple[int, ...], tables: _Tables
-) -> SubdagChoice | None:
-    layers = tables.layers
+def _solve_kept(inst: Instance, kept: tuple[int, ...], tables: _Tables) -> SubdagChoice | None:
+    layers, scorer = tables.layers, tables.scorer
     used = sorted({s for i in kept for s in inst.paths[i].slots})
     picks: dict[int, list[float]] = {s: [] for s in used}
     for j in range(len(inst.params)):
@@ -278,7 +276,7 @@ def best_subdag(
         return None
     alone: dict[int, SubdagChoice] = {}
     for i in fits:
-        got = _solve_kept(inst, scorer, (i,), tables)
+        got = _solve_kept(inst, (i,), tables)
         if got is None:
             return None
         alone[i] = got
@@ -291,7 +289,7 @@ def best_subdag(
     feasible: list[SubdagChoice] = []
     bounds: list[float] = []  # lower bounds of the kept sets whose optimum breaks η
     for kept in sets:
-        got = alone[kept[0]] if len(kept) == 1 else _solve_kept(inst, scorer, kept, tables)
+        got = alone[kept[0]] if len(kept) == 1 else _solve_kept(inst, kept, tables)
         if got is None:
             return None
         if all(m <= eta - ETA_MARGIN for m in got.means.values()):

@@ -65,19 +65,16 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def _deferred(target: str) -> Callable[..., Any]:
-    """The callable `module:attr.path`, imported when first called: the PyBullet domains load PyBullet only
-    when one of their envs is built (so `agclc compile`, which asks `runtime.envs.layout` whether a crafting
-    world can be built, and a gridworld run never import it)."""
-    module, _, path = target.partition(":")
+def _deferred(name: str, method: str | None = None) -> Callable[..., Any]:
+    """The class `name` of `_PYBULLET_CLASSES` (or its `method`), imported when first called: the PyBullet
+    domains load PyBullet only when one of their envs is built (so `agclc compile`, which asks
+    `runtime.envs.layout` whether a crafting world can be built, and a gridworld run never import it)."""
 
     def call(*args: Any, **kwargs: Any) -> Any:
-        found: Any = importlib.import_module(module)
-        for name in path.split("."):
-            found = getattr(found, name)
-        return found(*args, **kwargs)
+        found = __getattr__(name)
+        return (found if method is None else getattr(found, method))(*args, **kwargs)
 
-    call.__qualname__ = call.__name__ = target
+    call.__qualname__ = call.__name__ = name if method is None else f"{name}.{method}"
     return call
 
 
@@ -95,15 +92,15 @@ ENVS: dict[str, EnvKind] = {
     CRAFTING_ID: EnvKind(CraftingLayout.from_classes, CraftingVecEnv, CraftingEnv, 150),
     TURTLEBOT_ID: EnvKind(
         CraftingLayout.from_classes,
-        _deferred("runtime.envs.bullet_turtlebot:TurtlebotVecEnv"),
-        _deferred("runtime.envs.bullet_turtlebot:TurtlebotEnv"),
+        _deferred("TurtlebotVecEnv"),
+        _deferred("TurtlebotEnv"),
         300,
     ),
     SURROGATE_ID: EnvKind(CraftingLayout.from_classes, SurrogateTurtlebotVecEnv, SurrogateTurtlebotEnv, 300),
     PANDA_ID: EnvKind(
-        _deferred("runtime.envs.panda:PandaLayout.from_classes"),
-        _deferred("runtime.envs.panda:PandaPickPlaceVecEnv"),
-        _deferred("runtime.envs.panda:PandaPickPlaceEnv"),
+        _deferred("PandaLayout", "from_classes"),
+        _deferred("PandaPickPlaceVecEnv"),
+        _deferred("PandaPickPlaceEnv"),
         100,
     ),
 }
