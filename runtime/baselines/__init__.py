@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -40,7 +41,9 @@ class MethodResult:
     sources, the teacher's source tasks, Alice's episodes); `target_interactions` those spent on the target.
     `curve` is the target's rolling success against the interactions counted so far (all of them, so a
     curriculum's curve starts at its source interactions, as the paper plots it). `wall_time_s` is the
-    seconds the method took, as `run_method` measured them (0 from a method function called directly).
+    seconds the method took and `cpu_time_s` the CPU seconds it used (its process's user + system time and
+    that of the child processes it waited for), as `run_method` measured them (0 from a method function
+    called directly).
     """
 
     method: str
@@ -53,6 +56,7 @@ class MethodResult:
     final_success: float
     curve: tuple[tuple[int, float], ...]
     wall_time_s: float = 0.0
+    cpu_time_s: float = 0.0
     details: dict[str, Any] = field(default_factory=dict)  # method-specific numbers, JSON-able
 
     @property
@@ -91,7 +95,15 @@ def run_method(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    """Runs the method `name`; its result under that name, with the wall time the run took."""
-    start = time.perf_counter()
+    """Runs the method `name`; its result under that name, with the wall and CPU time the run took."""
+    start, cpu = time.perf_counter(), _cpu_seconds()
     result = method_function(name)(plan, out_dir, settings, config, progress)
-    return dataclasses.replace(result, method=name, wall_time_s=time.perf_counter() - start)
+    return dataclasses.replace(
+        result, method=name, wall_time_s=time.perf_counter() - start, cpu_time_s=_cpu_seconds() - cpu
+    )
+
+
+def _cpu_seconds() -> float:
+    """User + system CPU seconds of this process and of its children that have been waited for."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system

@@ -352,3 +352,21 @@ def test_ray_gives_the_numbers_of_the_in_process_run(tmp_path):
         runs = _strict((out / "results.json").read_text())["runs"]
         docs.append([{k: v for k, v in r.items() if k != "wall_time_s"} for r in runs])
     assert docs[0] == docs[1] and len(docs[0]) == 2
+
+
+def test_run_method_measures_cpu_seconds(tmp_path, monkeypatch):
+    """run_method records the CPU seconds the method used (busy work of at least 0.2 s here)."""
+    import time
+
+    import runtime.baselines as baselines
+
+    def busy(plan, out_dir, settings, config, progress=None):
+        end = time.process_time() + 0.2
+        while time.process_time() < end:
+            pass
+        return baselines.MethodResult("x", 0, 1, True, 1, 0, 1, 1.0, ())
+
+    monkeypatch.setattr(baselines, "method_function", lambda name: busy)
+    result = baselines.run_method("scratch", None, tmp_path, None, None)
+    assert result.cpu_time_s >= 0.2
+    assert result.wall_time_s >= 0.2
