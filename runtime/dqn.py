@@ -8,7 +8,7 @@ and Adam's moments are each one tensor (the `nn.Sequential` Q-network's paramete
 and the backward pass of Linear/ReLU/Huber is written out with torch ops, so an update is a few dozen tensor
 operations and no autograd graph. tests/runtime/test_dqn.py checks it against the plain autograd +
 `torch.optim.Adam` update. Everything random is drawn from generators seeded by the caller;
-`configure_torch` pins torch to one thread, as every process that trains must.
+`configure_torch` pins the numeric kernels (`runtime.kernels`), as every process that trains must.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from torch import nn
 
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.learners import LEARNERS
+from runtime import kernels
 
 ADAM_BETAS = (0.9, 0.999)  # torch.optim.Adam's defaults
 ADAM_EPS = 1e-8
@@ -33,8 +34,9 @@ _DEFAULTS: dict[str, Any] = LEARNERS["dqn"].defaults  # the one copy of the defa
 
 
 def configure_torch(seed: int) -> None:
-    """One torch thread per process (small MLPs run faster so on shared cores), seeded global generator."""
-    torch.set_num_threads(1)
+    """The pinned kernels (`runtime.kernels.configure`: one torch thread, as small MLPs run fastest on shared
+    cores, and deterministic algorithms), seeded global generator."""
+    kernels.configure()
     torch.manual_seed(seed)
 
 

@@ -47,6 +47,7 @@ import torch
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.files import write_atomic
 from agcl_dsl.plan import Plan
+from runtime import kernels
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
@@ -274,14 +275,16 @@ class RayBackend:
         import ray
 
         if not ray.is_initialized():
+            pinned = {"runtime_env": {"env_vars": kernels.pinned_env()}}  # workers on other machines too
             if self.address:
-                ray.init(address=self.address, logging_level="ERROR", log_to_driver=False)
+                ray.init(address=self.address, logging_level="ERROR", log_to_driver=False, **pinned)
             else:
                 ray.init(
                     num_cpus=max(1, self.workers),
                     include_dashboard=False,
                     logging_level="ERROR",
                     log_to_driver=False,
+                    **pinned,
                 )
             self._started = True
         return self

@@ -19,6 +19,7 @@ from rich.table import Table
 
 from agcl_dsl.files import write_atomic
 from agcl_dsl.plan import Plan
+from runtime import kernels
 from runtime.dqn import DQNConfig
 from runtime.results_io import check_results, results_text
 from runtime.results_model import (
@@ -52,7 +53,8 @@ def build_results(
     config: DQNConfig,
     wall_time_s: float,
 ) -> Results:
-    """The results.json document; a value its models refuse (a NaN, a negative count) is a bug, raised as
+    """The results.json document, with this process's platform and kernels (its workers inherit them: see
+    `runtime.kernels`); a value its models refuse (a NaN, a negative count) is a bug, raised as
     typedjson.ShapeError (a ValueError) naming its JSON path."""
     tasks: list[TaskRow] = []
     offset = 0
@@ -92,6 +94,7 @@ def build_results(
         ),
         total_interactions=offset,
         wall_time_s=wall_time_s,
+        platform=kernels.platform(),
     )
     check_results(results)
     return results

@@ -22,6 +22,7 @@ from typing import Annotated, Literal
 from agcl_dsl.plan import PlanThreshold
 from agcl_dsl.typedjson import Doc, Pattern, Range
 from runtime.dqn import DQNConfig
+from runtime.kernels import Platform
 from runtime.stopping import StopReason
 from runtime.train import InitKind, SourceUse, TaskResult
 
@@ -152,3 +153,4 @@ class Results:
     target: TargetOutcome
     total_interactions: Count
     wall_time_s: Seconds
+    platform: Annotated[Platform, Doc("the machine, library versions and numeric kernels the run trained on")]

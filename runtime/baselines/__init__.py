@@ -63,6 +63,10 @@ class MethodResult:
     def censored(self) -> bool:
         return not self.reached
 
+    def untimed(self) -> MethodResult:
+        """The result without its wall and CPU times: what two runs of the same seed must agree on."""
+        return dataclasses.replace(self, wall_time_s=0.0, cpu_time_s=0.0)
+
 
 RunMethod = Callable[..., MethodResult]
 

@@ -14,6 +14,7 @@ import multiprocessing
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from runtime import kernels
 from runtime.workers import finished_futures, finished_refs
 
 Outcome = tuple[Any, Any, BaseException | None]  # (job, value, exception)
@@ -65,7 +66,13 @@ def run_ray(
 
     started = False
     if not ray.is_initialized():
-        ray.init(num_cpus=workers, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
+        ray.init(
+            num_cpus=workers,
+            include_dashboard=False,
+            logging_level="ERROR",
+            log_to_driver=False,
+            runtime_env={"env_vars": kernels.pinned_env()},
+        )
         started = True
     q = Queue()
     try:

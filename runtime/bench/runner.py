@@ -21,7 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from agcl_dsl import typedjson
 from agcl_dsl.diagnostics import UserError
+from runtime import kernels
 from runtime.bench.experiment import Experiment, ExperimentError, load_experiment
 from runtime.bench.plans import Job, PlanCheckError, build_jobs
 from runtime.bench.report import Run, json_safe, write_report
@@ -166,6 +168,7 @@ def run_document(job: Job, result: Any) -> dict[str, Any]:
             "plan_sha256": job.plan.sha256,
             "noise_seed": job.noise_seed,
             "result": dataclasses.asdict(result),
+            "platform": typedjson.encode(kernels.platform()),  # of the process that trained
         }
     )
 
@@ -236,6 +239,7 @@ def settings_document(prep: Prepared) -> dict[str, Any]:
         "noise_seed": exp.noise_seed,
         "dqn_overrides": dict(exp.dqn),
         "tasks": tasks,
+        "platform": typedjson.encode(kernels.platform()),  # the driver's; each run file has its worker's
     }
 
 

@@ -115,7 +115,7 @@ def test_gsrs_is_scratchs_run_with_the_shaped_target(tmp_path):
     again = run_method("gsrs", plan, tmp_path / "gsrs2", settings, TINY)
     assert shaped.method == "gsrs" and shaped.source_interactions == 0
     assert shaped.target_interactions == scratch.interactions == 1_600
-    assert dataclasses.replace(shaped, wall_time_s=0.0) == dataclasses.replace(again, wall_time_s=0.0)
+    assert shaped.untimed() == again.untimed()
     shaped_job = target_job(plan, settings, TINY, DistanceShaping(TINY.gamma))
     assert (shaped_job.seed, shaped_job.budget) == (scratch.seed, scratch.budget)
     trained = train_task(shaped_job)  # it learned from other rewards

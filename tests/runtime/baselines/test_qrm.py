@@ -151,7 +151,7 @@ def test_short_run_is_a_well_formed_result_and_deterministic_in_the_seed(tmp_pat
     settings = RunSettings(budget=3_000, seed=2, workers=1)
     a = run_method("qrm", plan, tmp_path / "a", settings, TINY)
     b = run_method("qrm", plan, tmp_path / "b", settings, TINY)
-    assert dataclasses.replace(a, wall_time_s=0.0) == dataclasses.replace(b, wall_time_s=0.0)
+    assert a.untimed() == b.untimed()
     assert a.method == "qrm" and a.seed == 2 and a.budget == 3_000 and a.source_interactions == 0
     assert a.target_interactions == 3_000 - 3_000 % -TINY.num_envs  # rounded up to a whole vectorised step
     assert a.reached or a.time_to_threshold == a.target_interactions

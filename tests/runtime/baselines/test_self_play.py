@@ -142,9 +142,8 @@ def test_a_short_run_is_a_well_formed_result_and_deterministic_in_the_seed(tmp_p
     assert all(0.0 <= s <= 1.0 for _, s in first.curve) and 0.0 <= first.final_success <= 1.0
     assert first.reached or first.time_to_threshold == first.details["interactions"]
     assert (tmp_path / "a" / sp.NETWORKS_FILE).exists()
-    same = dataclasses.replace(again, wall_time_s=first.wall_time_s)
-    assert same == first
-    assert dataclasses.replace(other, wall_time_s=first.wall_time_s, seed=3) != first
+    assert again.untimed() == first.untimed()
+    assert dataclasses.replace(other.untimed(), seed=3) != first.untimed()
 
 
 def test_an_env_without_snapshots_is_a_clear_error(tmp_path, monkeypatch):
