@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 EXAMPLE ?= examples/pogo_stick.agcl
 DEMO    ?= runs/demo
 
-.PHONY: setup demo test test-all lint schema wheel-check bench bench-gridworld clean
+.PHONY: setup demo test test-all lint schema lock wheel-check bench bench-gridworld clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -36,6 +36,15 @@ lint: setup
 schema: setup
 	$(BIN)/python -m agcl_dsl.plan.schema > agcl_dsl/plan/plan.schema.json
 	$(BIN)/python -m runtime.results_schema > runtime/schema/results.schema.json
+
+# constraints.txt, the full lock: the dependency set resolved afresh in a scratch venv (torch held at the CPU
+# build on disk), every extra included; its header comment is kept
+LOCK_VENV ?= /tmp/agcl-lock-venv
+lock:
+	rm -rf $(LOCK_VENV) && $(PY) -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/python -m pip install -q 'torch==2.13.0' '.[test,ray,tensorboard,bench]'
+	{ grep '^#' constraints.txt; $(LOCK_VENV)/bin/python -m pip freeze --exclude agcl | sed 's/+cpu$$//'; } > constraints.txt.new
+	mv constraints.txt.new constraints.txt
 
 # the package as a user gets it: a wheel in a fresh venv, compiling and running outside the source tree
 wheel-check:
