@@ -3,7 +3,7 @@
     description = "The paper's gridworld: ..."
     task = "../pogo_stick.agcl"          # or tasks = ["a.agcl", {file = "b.agcl", budget = 500000}]
     methods = ["agcl-graph", "agcl-sequence", "scratch"]
-    seeds = 5                            # run seeds 0..seeds-1
+    seeds = 10                           # run seeds 0..seeds-1 (default DEFAULT_SEEDS)
     budget = 300000                      # interactions per run; a task entry may give its own
     noise_seed = "per-run"               # optional: run seed s compiles the file with its noise seed set to s
     [dqn]                                # optional: DQN options for every method, over the file's own
@@ -25,6 +25,7 @@ EXPERIMENTS_DIR = Path(__file__).resolve().parents[2] / "examples" / "experiment
 NOISE_SEEDS = ("as-written", "per-run")
 _KEYS = {"description", "task", "tasks", "methods", "seeds", "budget", "noise_seed", "dqn"}
 _TASK_KEYS = {"file", "name", "budget"}
+DEFAULT_SEEDS = 10  # enough for a Kaplan–Meier median with a CI and a log-rank test to say something
 
 
 class ExperimentError(Exception):
@@ -122,7 +123,7 @@ def _experiment(path: Path, data: dict[str, Any]) -> Experiment:
         description=description,
         tasks=tasks,
         methods=tuple(methods),
-        seeds=_positive(data, "seeds", 1),
+        seeds=_positive(data, "seeds", DEFAULT_SEEDS),
         noise_seed=noise,
         dqn=tuple(sorted(dqn.items())),
     )
