@@ -1,15 +1,22 @@
-"""What a benchmark reports, as pure functions of its runs: per-method statistics, the Welch t-test, table.md,
-the results.json document and curves.png.
+"""What a benchmark reports, as pure functions of its runs: per-method statistics, the comparison of the best
+AGCL variant with the best other method of each task, table.md, the results.json document, curves.png and
+survival.png. The statistics themselves are `runtime.bench.survival`'s (definitions there).
 
-Censoring: a run that never reached the threshold enters every statistic at its bound (the interactions it
-spent, `MethodResult.time_to_threshold`), a lower bound of its true time; a method with any censored run has
-its mean and median marked "≥" and each censored run "*". The t-test compares the best AGCL variant with the
-best other method of a task (best: lowest mean time to threshold, censored runs at their bound) with Welch's
-test (`scipy.stats.ttest_ind(equal_var=False)`), on those same censored-at-bound values, so it understates
-the difference when the slower method censors. Curves: the target's success against every interaction
-counted, each seed interpolated onto a common grid (held at its last value to the budget) and averaged over
-the seeds from the first grid point where every seed's curve has begun (a curriculum's begins after its
-source tasks, as in the paper's Fig. 3).
+Time to threshold is censored data: a run that never reached the threshold (marked "*") stops at its bound,
+the interactions it spent, a lower bound of its true time. The primary numbers treat it as such: per
+(task, method) the Kaplan–Meier median time to threshold with its 95 % log-log CI (None: not reached /
+unbounded), and per task the log-rank test of the best AGCL variant against the best other method (best:
+lowest KM median; ties broken by more seeds reached, then the mean time, then the name). Final success (the
+target's rolling success at the end of the budget) is summarised by its IQM over the seeds with a
+percentile-bootstrap CI, compared by the probability of improvement P(AGCL > other) + ½ P(=) with its
+bootstrap CI, and aggregated over tasks (two or more) by a stratified bootstrap. Secondary, kept for
+continuity: the mean, std and median of the censored-at-bound times and Welch's t-test on them
+(`scipy.stats.ttest_ind(equal_var=False)`), which understates a difference when the slower method censors.
+CPU time: per run (mean) and per cell (the sum over its seeds). Curves: the target's success against every
+interaction counted, each seed interpolated onto a common grid (held at its last value to the budget) and
+averaged over the seeds from the first grid point where every seed's curve has begun (a curriculum's begins
+after its source tasks, as in the paper's Fig. 3); survival.png: the fraction of seeds that reached the
+threshold against interactions, 1 − KM.
 """
 
 from __future__ import annotations
@@ -18,17 +25,23 @@ import dataclasses
 import io
 import math
 import statistics
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from runtime.baselines import MethodResult
+from runtime.bench import survival
+from runtime.bench.survival import Interval
 
 AGCL_PREFIX = "agcl-"
 CENSORED_MARK = "*"
-BOUND_MARK = "≥ "
+NOT_REACHED = "not reached"
+UNBOUNDED = "∞"
+ALPHA = 0.05  # the log-rank test's level for the verdict
 GRID_POINTS = 301
+SCHEMA = "agcl-bench/2"
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,41 +56,77 @@ class Run:
 
 @dataclass(frozen=True, slots=True)
 class MethodStats:
+    """One (task, method) cell over its seeds; per-seed tuples in seed order."""
+
     task: str
     method: str
     runs: int
     reached: int
-    times: tuple[int, ...]  # time to threshold per seed (censored at the bound), seed order
+    seeds: tuple[int, ...]
+    times: tuple[int, ...]  # time to threshold per seed (censored runs: the interactions they spent)
     censored: tuple[bool, ...]
+    km_median: float | None  # Kaplan–Meier median time to threshold; None: not reached
+    km_ci: Interval  # its 95 % CI (log-log); a None end is unbounded
+    final_successes: tuple[float, ...]  # per seed (a non-finite value as 0)
+    iqm: float | None  # interquartile mean of final success
+    iqm_ci: Interval  # its 95 % percentile-bootstrap CI
+    final_success: float  # mean success at the end of the budget
+    cpu_time_s: float  # mean CPU seconds per run
+    cell_cpu_time_s: float  # CPU seconds of all the cell's runs
+    wall_time_s: float  # mean
+    # secondary: the times with censored runs at their bound
     mean: float
     std: float  # sample standard deviation (0 with one seed)
     median: float
-    final_success: float  # mean success at the end of the budget
-    wall_time_s: float  # mean
+
+
+@dataclass(frozen=True, slots=True)
+class Aggregate:
+    """One method's final success over every task it ran (two or more tasks): IQM of all its runs, CI from
+    the stratified bootstrap (seeds resampled within each task)."""
+
+    method: str
+    tasks: int
+    runs: int
+    iqm: float | None
+    iqm_ci: Interval
 
 
 @dataclass(frozen=True, slots=True)
 class Comparison:
-    """Welch's t-test of the best AGCL variant against the best other method of one task."""
+    """The best AGCL variant against the best other method of one task: the log-rank test of their times to
+    threshold (primary), the probability of improvement of final success, Welch's t-test (secondary)."""
 
     task: str
     agcl: str
     other: str
-    agcl_mean: float
+    agcl_km_median: float | None
+    other_km_median: float | None
+    agcl_reached: int
+    other_reached: int
+    logrank_z: float | None  # > 0: the AGCL variant reaches the threshold sooner; z² is the χ² statistic
+    logrank_p: float | None  # None: undefined (no run reached the threshold, or no variance)
+    improvement: float | None  # P(AGCL's final success > other's) + ½ P(=)
+    improvement_ci: Interval
+    agcl_mean: float  # secondary: censored runs at their bound
     other_mean: float
-    t: float | None  # None: undefined (fewer than two runs a side, or no variance on either side)
-    p: float | None
-    df: float | None
-    note: str
+    welch_t: float | None  # None: undefined (fewer than two runs a side, or no variance on either side)
+    welch_p: float | None
+    welch_df: float | None
+    welch_note: str
 
     @property
     def verdict(self) -> str:
-        if self.agcl_mean == self.other_mean:
-            return f"{self.agcl} and {self.other} tie on the mean"
-        faster, slower = (
-            (self.agcl, self.other) if self.agcl_mean < self.other_mean else (self.other, self.agcl)
-        )
-        return f"{faster} needs fewer interactions than {slower}"
+        if self.logrank_p is None or self.logrank_z is None:
+            why = (
+                "no run reached the threshold" if not self.agcl_reached + self.other_reached else "undefined"
+            )
+            return f"no log-rank test ({why})"
+        p = _p(self.logrank_p)
+        if self.logrank_p >= ALPHA:
+            return f"no significant difference (log-rank p = {p})"
+        faster, slower = (self.agcl, self.other) if self.logrank_z > 0 else (self.other, self.agcl)
+        return f"{faster} reaches the threshold sooner than {slower} (log-rank p = {p})"
 
 
 def method_stats(runs: Sequence[Run]) -> list[MethodStats]:
@@ -89,28 +138,46 @@ def method_stats(runs: Sequence[Run]) -> list[MethodStats]:
     for (task, method), results in groups.items():
         results = sorted(results, key=lambda r: r.seed)
         times = tuple(r.time_to_threshold for r in results)
+        censored = tuple(r.censored for r in results)
+        finals = tuple(_finite(r.final_success, 0.0) for r in results)
+        km = survival.kaplan_meier(times, censored)
+        iqm = survival.iqm_estimate(finals)
         rows.append(
             MethodStats(
                 task=task,
                 method=method,
                 runs=len(results),
                 reached=sum(r.reached for r in results),
+                seeds=tuple(r.seed for r in results),
                 times=times,
-                censored=tuple(r.censored for r in results),
+                censored=censored,
+                km_median=km.median,
+                km_ci=km.ci,
+                final_successes=finals,
+                iqm=iqm.value,
+                iqm_ci=iqm.ci,
+                final_success=statistics.fmean(finals),
+                cpu_time_s=statistics.fmean(r.cpu_time_s for r in results),
+                cell_cpu_time_s=math.fsum(r.cpu_time_s for r in results),
+                wall_time_s=statistics.fmean(r.wall_time_s for r in results),
                 mean=statistics.fmean(times),
                 std=statistics.stdev(times) if len(times) > 1 else 0.0,
                 median=float(statistics.median(times)),
-                final_success=statistics.fmean(_finite(r.final_success, 0.0) for r in results),
-                wall_time_s=statistics.fmean(r.wall_time_s for r in results),
             )
         )
     return rows
 
 
-def compare(stats: Sequence[MethodStats]) -> list[Comparison]:
-    """Per task with both an AGCL variant and another method: the best of each side, Welch's t-test."""
-    from scipy import stats as scipy_stats
+def best(stats: Sequence[MethodStats]) -> MethodStats:
+    """The lowest KM median (not reached: last); then more seeds reached, the lower mean, the name."""
+    return min(
+        stats,
+        key=lambda s: (s.km_median if s.km_median is not None else math.inf, -s.reached, s.mean, s.method),
+    )
 
+
+def compare(stats: Sequence[MethodStats]) -> list[Comparison]:
+    """Per task with both an AGCL variant and another method: the best of each side, compared."""
     out = []
     for task in dict.fromkeys(s.task for s in stats):
         mine = [s for s in stats if s.task == task]
@@ -118,30 +185,97 @@ def compare(stats: Sequence[MethodStats]) -> list[Comparison]:
         other = [s for s in mine if not s.method.startswith(AGCL_PREFIX)]
         if not agcl or not other:
             continue
-        a = min(agcl, key=lambda s: (s.mean, s.method))
-        b = min(other, key=lambda s: (s.mean, s.method))
-        t = p = df = None
-        if a.runs < 2 or b.runs < 2:
-            note = "needs at least two seeds per method"
-        elif a.std == 0.0 and b.std == 0.0:
-            note = "no variance on either side"
-        else:
-            res = scipy_stats.ttest_ind(a.times, b.times, equal_var=False)
-            t, p = _finite(float(res.statistic)), _finite(float(res.pvalue))
-            df = _finite(float(res.df)) if hasattr(res, "df") else None
-            censored = any(a.censored) or any(b.censored)
-            note = "Welch's t-test" + (", censored runs at their bound" if censored else "")
-        out.append(Comparison(task, a.method, b.method, a.mean, b.mean, t, p, df, note))
+        a, b = best(agcl), best(other)
+        test = survival.logrank(a.times, a.censored, b.times, b.censored)
+        poi = survival.probability_of_improvement(a.final_successes, b.final_successes)
+        t, p, df, note = _welch(a, b)
+        out.append(
+            Comparison(
+                task=task,
+                agcl=a.method,
+                other=b.method,
+                agcl_km_median=a.km_median,
+                other_km_median=b.km_median,
+                agcl_reached=a.reached,
+                other_reached=b.reached,
+                logrank_z=test.statistic,
+                logrank_p=test.p,
+                improvement=poi.value,
+                improvement_ci=poi.ci,
+                agcl_mean=a.mean,
+                other_mean=b.mean,
+                welch_t=t,
+                welch_p=p,
+                welch_df=df,
+                welch_note=note,
+            )
+        )
     return out
 
 
+def _welch(a: MethodStats, b: MethodStats) -> tuple[float | None, float | None, float | None, str]:
+    """Welch's t-test on the censored-at-bound times: t, p, df and a note."""
+    from scipy import stats as scipy_stats
+
+    if a.runs < 2 or b.runs < 2:
+        return None, None, None, "needs at least two seeds per method"
+    if a.std == 0.0 and b.std == 0.0:
+        return None, None, None, "no variance on either side"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # one side constant: "precision loss" in its moments
+        res = scipy_stats.ttest_ind(a.times, b.times, equal_var=False)
+    t, p = _finite(float(res.statistic)), _finite(float(res.pvalue))
+    df = _finite(float(res.df)) if hasattr(res, "df") else None
+    censored = any(a.censored) or any(b.censored)
+    return t, p, df, "censored runs at their bound" if censored else "no censored runs"
+
+
+def aggregate(stats: Sequence[MethodStats]) -> list[Aggregate]:
+    """Per method, over the tasks it ran, when the stats cover two or more tasks (else nothing)."""
+    if len({s.task for s in stats}) < 2:
+        return []
+    out = []
+    for method in dict.fromkeys(s.method for s in stats):
+        cells = [s for s in stats if s.method == method]
+        est = survival.iqm_stratified([s.final_successes for s in cells])
+        out.append(Aggregate(method, len(cells), sum(s.runs for s in cells), est.value, est.ci))
+    return out
+
+
+def _p(p: float) -> str:
+    return f"{p:.3g}"
+
+
+def _count(x: float | None, none: str = UNBOUNDED) -> str:
+    return none if x is None else f"{x:,.0f}"
+
+
+def _fraction(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.2f}"
+
+
+def km_text(median: float | None, ci: Interval) -> str:
+    """'12,000 [9,000–20,000]'; 'not reached' for no median, '∞' for an unbounded end."""
+    return f"{_count(median, NOT_REACHED)} [{_count(ci[0])}–{_count(ci[1])}]"
+
+
+def estimate_text(value: float | None, ci: Interval) -> str:
+    return f"{_fraction(value)} [{_fraction(ci[0])}–{_fraction(ci[1])}]"
+
+
 def comparison_line(c: Comparison) -> str:
-    numbers = f"t = {c.t:.3f}, p = {c.p:.4g}" if c.t is not None and c.p is not None else "t, p undefined"
-    if c.df is not None:
-        numbers += f", df = {c.df:.1f}"
+    if c.welch_t is not None and c.welch_p is not None:
+        welch = f"t = {c.welch_t:.3f}, p = {_p(c.welch_p)}"
+        if c.welch_df is not None:
+            welch += f", df = {c.welch_df:.1f}"
+        welch += f" ({c.welch_note})"
+    else:
+        welch = f"undefined ({c.welch_note})"
     return (
-        f"{c.task}: best AGCL {c.agcl} (mean {c.agcl_mean:,.0f}) vs best other {c.other} "
-        f"(mean {c.other_mean:,.0f}): {c.verdict}; {numbers} ({c.note})"
+        f"{c.task}: best AGCL {c.agcl} (KM median {_count(c.agcl_km_median, NOT_REACHED)}) vs best other "
+        f"{c.other} (KM median {_count(c.other_km_median, NOT_REACHED)}): {c.verdict}; "
+        f"P({c.agcl} final success > {c.other}) = {estimate_text(c.improvement, c.improvement_ci)}; "
+        f"secondary, Welch's t-test on the times: {welch}"
     )
 
 
@@ -156,27 +290,45 @@ def table_markdown(
         where = f", threshold {th['metric']} ≥ {th['value']} over {th['window']} episodes" if th else ""
         lines += [f"## {task}", "", f"budget {info.get('budget', 0):,} interactions{where}", ""]
         lines += [
-            "| method | reached | interactions to threshold (mean ± std) | median | per seed "
-            "| final success | wall time (s) |",
+            "| method | reached | KM median [95 % CI] | per seed | IQM final success [95 % CI] "
+            "| CPU s per run | CPU s per cell |",
             "|---|---|---|---|---|---|---|",
         ]
         for s in (s for s in stats if s.task == task):
-            bound = BOUND_MARK if any(s.censored) else ""
             per_seed = ", ".join(
                 f"{t:,}{CENSORED_MARK if c else ''}" for t, c in zip(s.times, s.censored, strict=True)
             )
             lines.append(
-                f"| {s.method} | {s.reached}/{s.runs} | {bound}{s.mean:,.0f} ± {s.std:,.0f} "
-                f"| {bound}{s.median:,.0f} | {per_seed} | {s.final_success:.2f} | {s.wall_time_s:.1f} |"
+                f"| {s.method} | {s.reached}/{s.runs} | {km_text(s.km_median, s.km_ci)} | {per_seed} "
+                f"| {estimate_text(s.iqm, s.iqm_ci)} | {s.cpu_time_s:,.1f} | {s.cell_cpu_time_s:,.1f} |"
             )
         lines.append("")
         lines += [f"{comparison_line(c)}" for c in comparisons if c.task == task]
         lines.append("")
+    overall = aggregate(stats)
+    if overall:
+        lines += [
+            "## all tasks",
+            "",
+            "| method | tasks | runs | IQM final success [95 % CI, stratified] |",
+            "|---|---|---|---|",
+        ]
+        lines += [
+            f"| {a.method} | {a.tasks} | {a.runs} | {estimate_text(a.iqm, a.iqm_ci)} |" for a in overall
+        ]
+        lines.append("")
     lines.append(
-        f"{CENSORED_MARK} censored: the run never reached the threshold within the budget and is entered at "
-        f"its bound (the interactions it spent). {BOUND_MARK.strip()} the mean or median includes censored "
-        "runs, so it is a lower bound. Final success: the target's rolling success at the end of the run, "
-        "averaged over seeds."
+        f"{CENSORED_MARK} censored: the run never reached the threshold within the budget; its number is the "
+        "interactions it spent, a lower bound. KM median: the Kaplan–Meier estimate of the interactions by "
+        "which half the seeds reach the threshold, censored runs counted as still on their way "
+        f"({NOT_REACHED}: fewer than half got there); its 95 % CI is read off the curve's log-log band, "
+        f"{UNBOUNDED} where the band never falls to one half. IQM final success: the mean of the middle 50 % "
+        "of the seeds' success at the end of the run, with a 95 % percentile-bootstrap CI "
+        f"({survival.BOOTSTRAP_RESAMPLES:,} resamples of the seeds; over all tasks resampled within each "
+        "task). The comparison's log-rank test accounts for censoring and is the primary test; P(A > B) is "
+        "the probability that a seed of A ends with higher success than one of B (ties ½); Welch's t-test "
+        "takes censored runs at their bound and is secondary. CPU s: per run (mean) and per cell (the sum "
+        "over its seeds)."
     )
     return "\n".join(lines) + "\n"
 
@@ -196,6 +348,7 @@ def run_record(run: Run) -> dict[str, Any]:
         "target_interactions": r.target_interactions,
         "final_success": r.final_success,
         "wall_time_s": r.wall_time_s,
+        "cpu_time_s": r.cpu_time_s,
         "noise_seed": run.noise_seed,
         "plan": run.plan,
     }
@@ -211,11 +364,12 @@ def results_document(
     ordered = sorted(runs, key=lambda r: (r.task, r.result.method, r.result.seed))
     return json_safe(
         {
-            "schema": "agcl-bench/1",
+            "schema": SCHEMA,
             "settings": dict(settings),
             "runs": [run_record(r) for r in ordered],
             "summary": [dataclasses.asdict(s) for s in stats],
             "comparisons": [{**dataclasses.asdict(c), "verdict": c.verdict} for c in comparisons],
+            "aggregate": [dataclasses.asdict(a) for a in aggregate(stats)],
         }
     )
 
@@ -299,14 +453,55 @@ def plot_curves(runs: Sequence[Run], tasks: Mapping[str, Mapping[str, Any]]) -> 
     return buf.getvalue()
 
 
+def plot_survival(runs: Sequence[Run], tasks: Mapping[str, Mapping[str, Any]]) -> bytes:
+    """survival.png: one panel per task, each method's fraction of seeds that reached the threshold (1 − KM)
+    against the interactions counted (sources included), up to the budget."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(dict.fromkeys(r.task for r in runs))
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 4.5 * len(names)), squeeze=False)
+    for ax, task in zip(axes[:, 0], names, strict=True):
+        info = tasks.get(task, {})
+        mine = [r for r in runs if r.task == task]
+        budget = int(info.get("budget") or max(r.result.budget for r in mine))
+        for i, method in enumerate(dict.fromkeys(r.result.method for r in mine)):
+            results = [r.result for r in mine if r.result.method == method]
+            curve = survival.reached_curve(
+                [r.time_to_threshold for r in results], [r.censored for r in results], until=budget
+            )
+            ax.step(
+                curve.x,
+                curve.fraction,
+                where="post",
+                color=f"C{i}",
+                linewidth=2,
+                label=f"{method} ({curve.n} seeds)",
+            )
+        ax.axhline(0.5, color="0.3", linestyle=":", linewidth=1, label="half the seeds (KM median)")
+        ax.set_xlim(0, budget)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_xlabel("interactions (source tasks included)")
+        ax.set_ylabel("fraction of seeds that reached the threshold")
+        ax.set_title(task)
+        ax.legend(loc="best")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    return buf.getvalue()
+
+
 def write_report(
     out_dir: Path,
     settings: Mapping[str, Any],
     runs: Sequence[Run],
     tasks: Mapping[str, Mapping[str, Any]],
 ) -> tuple[str, list[Comparison]]:
-    """Writes results.json, table.md and curves.png (atomically); returns the table and the comparisons.
-    Tables and panels follow the order of `runs` (tasks and methods as first seen)."""
+    """Writes results.json, table.md, curves.png and survival.png (atomically); returns the table and the
+    comparisons. Tables and panels follow the order of `runs` (tasks and methods as first seen)."""
     import json
 
     from runtime.results import atomic_write_bytes, atomic_write_text
@@ -320,4 +515,5 @@ def write_report(
     )
     atomic_write_text(out_dir / "table.md", table)
     atomic_write_bytes(out_dir / "curves.png", plot_curves(runs, tasks))
+    atomic_write_bytes(out_dir / "survival.png", plot_survival(runs, tasks))
     return table, comparisons

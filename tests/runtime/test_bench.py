@@ -231,6 +231,15 @@ def test_resume_trains_nothing_and_gives_the_same_results(tmp_path, monkeypatch,
     table = (out / "table.md").read_text()
     assert "| agcl-graph |" in table and "| scratch |" in table
     assert "best AGCL agcl-graph" in table and "vs best other scratch" in table
+    assert "KM median [95 % CI]" in table and "log-rank" in table
+    assert (out / "survival.png").read_bytes().startswith(b"\x89PNG")
+    summary = {s["method"]: s for s in doc["summary"]}
+    assert {"km_median", "km_ci", "iqm", "iqm_ci", "cpu_time_s", "cell_cpu_time_s"} <= set(summary["scratch"])
+    assert summary["scratch"]["cell_cpu_time_s"] == pytest.approx(
+        sum(r["cpu_time_s"] for r in doc["runs"] if r["method"] == "scratch")
+    )
+    (comparison,) = doc["comparisons"]
+    assert {"logrank_p", "improvement", "improvement_ci"} <= set(comparison)
 
     assert _bench(out, "--workers", "1", "--budget", "2000") == EXIT_USER
     err = capsys.readouterr().err
@@ -255,7 +264,7 @@ def _result(method: str, seed: int, time: int, reached: bool, final: float = 0.5
     )
 
 
-def test_table_enters_censored_runs_at_their_bound_and_marks_them():
+def test_table_marks_censored_runs_and_gives_km_medians():
     runs = [
         Run("t", _result("scratch", 0, 1000, True)),
         Run("t", _result("scratch", 1, 5000, False)),
@@ -263,25 +272,31 @@ def test_table_enters_censored_runs_at_their_bound_and_marks_them():
         Run("t", _result("agcl-graph", 1, 1200, True)),
     ]
     stats = {s.method: s for s in method_stats(runs)}
-    assert stats["scratch"].mean == 3000 and stats["scratch"].reached == 1
+    assert stats["scratch"].mean == 3000 and stats["scratch"].reached == 1  # secondary, at the bound
     assert stats["agcl-graph"].mean == 1000 and stats["agcl-graph"].median == 1000
+    # KM: half of scratch's seeds reached by 1,000 (S = 1/2), half of agcl-graph's by 800
+    assert (stats["scratch"].km_median, stats["scratch"].km_ci) == (1000, (1000, None))
+    assert (stats["agcl-graph"].km_median, stats["agcl-graph"].km_ci) == (800, (800, None))
     table = table_markdown(list(stats.values()), [], {"t": {"budget": 5000}})
     rows = {line.split("|")[1].strip(): line for line in table.splitlines() if line.startswith("| ")}
-    assert "≥ 3,000" in rows["scratch"] and "5,000*" in rows["scratch"] and "1/2" in rows["scratch"]
-    assert "≥" not in rows["agcl-graph"] and "*" not in rows["agcl-graph"]
-    assert "censored" in table  # the legend
+    assert "5,000*" in rows["scratch"] and "1/2" in rows["scratch"] and "1,000 [1,000–∞]" in rows["scratch"]
+    assert "*" not in rows["agcl-graph"] and "800 [800–∞]" in rows["agcl-graph"]
+    assert "censored" in table and "Kaplan–Meier" in table and "IQM" in table  # the legend
 
 
-def test_welch_test_compares_the_best_of_each_side():
+def test_the_comparison_takes_the_best_of_each_side():
     times = {"agcl-graph": [100, 120, 110], "agcl-sequence": [400, 420, 410], "scratch": [300, 310, 290]}
     times["gsrs"] = [900, 950, 1000]
     runs = [Run("t", _result(m, s, t, True)) for m, ts in times.items() for s, t in enumerate(ts)]
     (c,) = compare(method_stats(runs))
     assert (c.agcl, c.other) == ("agcl-graph", "scratch")
-    assert c.t is not None and c.t < 0 and c.p is not None and c.p < 0.01
-    assert c.verdict == "agcl-graph needs fewer interactions than scratch"
+    assert (c.agcl_km_median, c.other_km_median) == (110, 300)
+    assert c.logrank_z is not None and c.logrank_z > 0 and c.logrank_p == pytest.approx(0.0246, abs=1e-4)
+    assert c.welch_t is not None and c.welch_t < 0 and c.welch_p is not None and c.welch_p < 0.01
+    assert c.verdict == "agcl-graph reaches the threshold sooner than scratch (log-rank p = 0.0246)"
     (tied,) = compare(method_stats([Run("t", _result(m, s, 100, True)) for m in times for s in range(2)]))
-    assert tied.t is None and tied.p is None
+    assert tied.logrank_p is None and tied.welch_t is None and tied.welch_p is None
+    assert tied.verdict == "no log-rank test (undefined)"
 
 
 def test_results_document_is_strict_json():
@@ -334,6 +349,7 @@ def test_every_shipped_experiment_loads():
     assert {"gridworld", "distractor", "noisy", "subset", "scaling"} <= set(names)
     for name in names:
         exp = load_experiment(name)
+        assert exp.seeds >= 10, name  # enough seeds for the KM medians and the log-rank test
         assert exp.tasks and all(t.file.is_file() for t in exp.tasks)
         assert {"agcl-graph", "scratch"} <= set(exp.methods)
         assert set(exp.methods) <= set(METHODS)
@@ -350,7 +366,7 @@ def test_ray_gives_the_numbers_of_the_in_process_run(tmp_path):
         argv = ["bench", str(TINY), "--methods", "scratch", "--budget", "2000", "--out", str(out)]
         assert main([*argv, "--executor", executor, "--workers", workers]) == 0
         runs = _strict((out / "results.json").read_text())["runs"]
-        docs.append([{k: v for k, v in r.items() if k != "wall_time_s"} for r in runs])
+        docs.append([{k: v for k, v in r.items() if k not in ("wall_time_s", "cpu_time_s")} for r in runs])
     assert docs[0] == docs[1] and len(docs[0]) == 2
 
 
