@@ -384,5 +384,5 @@ def test_run_method_measures_cpu_seconds(tmp_path, monkeypatch):
 
     monkeypatch.setattr(baselines, "method_function", lambda name: busy)
     result = baselines.run_method("scratch", None, tmp_path, None, None)
-    assert result.cpu_time_s >= 0.2
+    assert result.cpu_time_s >= 0.2 - 0.02  # os.times counts 10 ms ticks: user and system may each lose one
     assert result.wall_time_s > 0.15
