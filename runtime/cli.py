@@ -397,14 +397,17 @@ def _bench(args: argparse.Namespace) -> int:
         raise Interrupted(f"{exc}; {again}") from exc
     except OSError as exc:
         raise Interrupted(f"cannot write to {prep.out_dir}: {exc}; {again}") from exc
-    print(table, end="")  # the t-test lines are part of it
+    print(table, end="")  # the comparison lines (log-rank first) are part of it
     skipped = len(prep.jobs) - trained
     print(
         f"{len(prep.jobs)} runs ({trained} trained now, {skipped} found finished) in "
         f"{time.perf_counter() - start:.1f} s"
     )
     out = prep.out_dir
-    print(f"results: {out / 'results.json'}  table: {out / 'table.md'}  plot: {out / 'curves.png'}")
+    print(
+        f"results: {out / 'results.json'}  table: {out / 'table.md'}  plots: {out / 'curves.png'}, "
+        f"{out / 'survival.png'}"
+    )
     return EXIT_OK
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import sys
+import sysconfig
 from importlib import metadata
 from pathlib import Path
 
@@ -44,7 +45,9 @@ def test_the_makefile_and_ci_install_through_the_lock():
 )
 def test_the_installed_environment_is_the_lock():
     pins = _locked()
-    installed = {_canonical(d.metadata["Name"]): d.version for d in metadata.distributions()}
+    site = sorted({sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]})
+    # the venv's own packages (not what a package vendors onto sys.path at run time, as Ray does)
+    installed = {_canonical(d.metadata["Name"]): d.version for d in metadata.distributions(path=site)}
     unlocked = sorted(set(installed) - set(pins) - NOT_LOCKED)
     assert not unlocked, f"installed but not in constraints.txt (run `make lock`): {unlocked}"
     differ = {n: (v, pins[n]) for n, v in installed.items() if n in pins and v.split("+")[0] != pins[n]}
