@@ -52,6 +52,8 @@ class Run:
     result: MethodResult
     noise_seed: int | None = None  # the noise seed its plan was compiled with (None: no noise)
     plan: str | None = None  # the plan file, relative to the benchmark directory
+    source_commit: str | None = None  # the code it trained with (its run file's platform; None: not recorded)
+    kernels: str | None = None  # the fingerprint of the numeric kernels it trained on (runtime.kernels)
 
 
 @dataclass(frozen=True, slots=True)
@@ -279,16 +281,38 @@ def comparison_line(c: Comparison) -> str:
     )
 
 
+def provenance(runs: Sequence[Run]) -> dict[str, str]:
+    """Per task, the code and kernels its runs trained with and how many runs each: "trained at e9b3d72,
+    kernels 47a97c83b5b9b1ac (30 runs)"; several entries when the runs were made apart."""
+    groups: dict[str, dict[tuple[str, str], int]] = {}
+    for run in runs:
+        key = (
+            run.source_commit[:7] if run.source_commit else "an unrecorded commit",
+            run.kernels or "unrecorded",
+        )
+        counts = groups.setdefault(run.task, {})
+        counts[key] = counts.get(key, 0) + 1
+    return {
+        task: "; ".join(f"trained at {c}, kernels {k} ({n} runs)" for (c, k), n in sorted(counts.items()))
+        for task, counts in groups.items()
+    }
+
+
 def table_markdown(
-    stats: Sequence[MethodStats], comparisons: Sequence[Comparison], tasks: Mapping[str, Mapping[str, Any]]
+    stats: Sequence[MethodStats],
+    comparisons: Sequence[Comparison],
+    tasks: Mapping[str, Mapping[str, Any]],
+    origins: Mapping[str, str] | None = None,
 ) -> str:
-    """table.md: per task and method; `tasks` maps a task name to its `budget` and `threshold` dict."""
+    """table.md: per task and method; `tasks` maps a task name to its `budget` and `threshold` dict,
+    `origins` a task to where its runs come from (`provenance`)."""
     lines = []
     for task in dict.fromkeys(s.task for s in stats):
         info = tasks.get(task, {})
         th = info.get("threshold")
         where = f", threshold {th['metric']} ≥ {th['value']} over {th['window']} episodes" if th else ""
-        lines += [f"## {task}", "", f"budget {info.get('budget', 0):,} interactions{where}", ""]
+        origin = f"; {origins[task]}" if origins and task in origins else ""
+        lines += [f"## {task}", "", f"budget {info.get('budget', 0):,} interactions{where}{origin}", ""]
         lines += [
             "| method | reached | KM median [95 % CI] | per seed | IQM final success [95 % CI] "
             "| CPU s per run | CPU s per cell |",
@@ -509,7 +533,7 @@ def write_report(
     stats = method_stats(runs)
     comparisons = compare(stats)
     doc = results_document(settings, runs, stats, comparisons)
-    table = table_markdown(stats, comparisons, tasks)
+    table = table_markdown(stats, comparisons, tasks, provenance(runs))
     atomic_write_text(
         out_dir / "results.json", json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n"
     )

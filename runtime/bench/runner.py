@@ -137,14 +137,27 @@ def stored_run(out_dir: Path, job: Job) -> Run | str | None:
         return None
     try:
         doc = json.loads(path.read_text())
-        result = result_from_json(doc["result"])
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+        run = run_from_document(job.task, doc, str(job.plan.path))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
         return f"unreadable {RUN_RESULT} ({exc})"
     if doc.get("plan_sha256") != job.plan.sha256:
         return "another plan (the task file, the experiment's options or the compiler changed)"
     if doc.get("budget") != job.budget:
         return f"budget {doc.get('budget')} instead of {job.budget}"
-    return Run(job.task, result, doc.get("noise_seed"), str(job.plan.path))
+    return run
+
+
+def run_from_document(task: str, doc: dict[str, Any], plan: str) -> Run:
+    """A run file's run, with the commit and kernels it trained with (absent from older run files)."""
+    platform = doc.get("platform") or {}
+    return Run(
+        task,
+        result_from_json(doc["result"]),
+        doc.get("noise_seed"),
+        plan,
+        platform.get("source_commit"),
+        (platform.get("kernels") or {}).get("fingerprint"),
+    )
 
 
 def result_from_json(data: dict[str, Any]) -> Any:
@@ -263,7 +276,7 @@ def execute_bench(
             failed.append(job)
             on_error(job, "".join(traceback.format_exception(exc)))
             continue
-        runs[job.key] = Run(job.task, result_from_json(doc["result"]), doc["noise_seed"], doc["plan"])
+        runs[job.key] = run_from_document(job.task, doc, doc["plan"])
     if failed:
         names = ", ".join(f"{j.task}/{j.method}/seed-{j.seed}" for j in failed)
         raise JobsFailed(f"{len(failed)} run(s) failed: {names}; the others are kept in {prep.out_dir}")

@@ -186,3 +186,18 @@ def test_write_report_draws_the_survival_curves(tmp_path):
     table, comparisons = write_report(tmp_path, {}, runs, {"t": {"budget": BUDGET}})
     assert {p.name for p in tmp_path.iterdir()} >= {"results.json", "table.md", "curves.png", "survival.png"}
     assert (tmp_path / "table.md").read_text() == table and len(comparisons) == 1
+
+
+def test_the_table_says_which_commit_and_kernels_its_runs_trained_with():
+    from runtime.bench.report import provenance
+
+    runs = [
+        Run("t", _result("scratch", 0, 100, 1.0), source_commit="e9b3d7269833", kernels="47a97c83b5b9b1ac"),
+        Run("t", _result("scratch", 1, 100, 1.0), source_commit="e9b3d7269833", kernels="47a97c83b5b9b1ac"),
+        Run("t", _result("gsrs", 0, 100, 1.0)),
+    ]
+    origin = provenance(runs)["t"]
+    assert "trained at e9b3d72, kernels 47a97c83b5b9b1ac (2 runs)" in origin
+    assert "trained at an unrecorded commit, kernels unrecorded (1 runs)" in origin
+    stats = method_stats(runs)
+    assert origin in table_markdown(stats, compare(stats), {}, provenance(runs))
