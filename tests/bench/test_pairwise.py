@@ -1,0 +1,33 @@
+"""bench/pairwise.py: every pair of methods of a bench directory, KM medians and log-rank p."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _write(d: Path, method: str, times: list[int], budget: int = 1000) -> None:
+    for seed, t in enumerate(times):
+        run = d / "runs" / "t" / method / f"seed-{seed}"
+        run.mkdir(parents=True)
+        result = {"time_to_threshold": min(t, budget), "reached": t < budget}
+        (run / "result.json").write_text(json.dumps({"task": "t", "method": method, "result": result}))
+
+
+def test_every_pair_with_its_km_medians_and_logrank(tmp_path):
+    _write(tmp_path, "fast", [100, 110, 120, 130, 140])
+    _write(tmp_path, "slow", [500, 600, 700, 2000, 3000])  # two censored at the budget
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "bench" / "pairwise.py"), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    (row,) = [line for line in out.splitlines() if line.startswith("| fast | slow")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2:4] == ["120 (5/5)", "700 (3/5)"]
+    assert float(cells[4]) < 0.01  # every fast run reached before any slow one
