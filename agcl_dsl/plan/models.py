@@ -56,7 +56,10 @@ class PlanEnvironment:
 
     id: str
     settings: Settings
-    events_per_step: Annotated[int, Range(minimum=0)] | None
+    events_per_step: Annotated[
+        Annotated[int, Range(minimum=1)] | None,
+        Doc("the most events one step may carry, at least 1 (null: any number)"),
+    ]
 
     def settings_dict(self) -> dict[str, Scalar]:
         return dict(self.settings)

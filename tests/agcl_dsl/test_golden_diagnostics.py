@@ -143,6 +143,14 @@ CASES = [
     ("E027", "eta = 0.3;", "eta = -0.3;", 13, 26, "'eta' must be at least 0, not -0.3"),
     (
         "E027",
+        "max_steps = 150;",
+        "max_steps = 150; events_per_step = 0;",
+        12,
+        69,
+        "'events_per_step' must be at least 1, not 0",
+    ),
+    (
+        "E027",
         "success 0.8",
         "success 1.5",
         14,

@@ -73,6 +73,7 @@ CASES = [
     ("id .", _rename_n1("."), "$.curriculum.vertices[0].id"),
     ("id ..", _rename_n1(".."), "$.curriculum.vertices[0].id"),
     ("bool seed", _set("seed", value=True), "$.seed"),
+    ("events_per_step 0", _set("environment", "events_per_step", value=0), "$.environment.events_per_step"),
 ]
 
 

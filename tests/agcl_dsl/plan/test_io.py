@@ -74,6 +74,7 @@ def _write(tmp_path, data) -> Path:
         (lambda d: d["dfa"].__setitem__("accepting", [-1]), "$.dfa.accepting[0]"),
         (lambda d: d["environment"]["settings"].__setitem__("size", [3]), "$.environment.settings.size"),
         (lambda d: d["solver"].__setitem__("time_s", -1.0), "$.solver.time_s"),
+        (lambda d: d["environment"].__setitem__("events_per_step", 0), "$.environment.events_per_step"),
     ],
 )
 def test_shape_errors_name_the_path_and_the_schema_agrees(plan, tmp_path, corrupt, where):
