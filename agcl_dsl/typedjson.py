@@ -3,7 +3,8 @@
 One walker over the type hints gives the three things a file format needs, so they cannot disagree:
 `encode(value)` (JSON data, ready for `json.dumps`), `decode(cls, data)` (strict: the instance, or a
 `ShapeError` naming the JSON path of the first wrong value) and `json_schema(cls)` (JSON Schema 2020-12;
-`strict_validator` checks data against it with jsonschema under the same JSON types decode uses).
+`strict_validator` checks data against it with jsonschema under the same JSON types decode uses). `loads`
+reads JSON text as `json.loads` does, but refuses an object with a key written twice (at its JSON path).
 
 Types, and their JSON:
 - `str`, `bool`, `None`: string, boolean, null. `int`: a JSON integer (never a boolean, 2.0 or 1e30);
@@ -536,6 +537,64 @@ def first_violation(schema: dict[str, Any], data: Any) -> tuple[str, str] | None
     return best.message, "$" + "".join(
         f"[{p}]" if isinstance(p, int) else f".{p}" for p in best.absolute_path
     )
+
+
+def loads(text: str) -> Any:
+    """`json.loads`, refusing an object that writes a key twice: JSON leaves which value counts to the reader
+    (Python's keeps the last, silently). ShapeError at the JSON path of the first such object (by where it
+    starts), naming the key; json's own errors (JSONDecodeError, RecursionError, ValueError) as they are."""
+    repeats: list[_Repeats] = []
+
+    def pairs_hook(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        obj = dict(pairs)
+        if len(obj) == len(pairs):
+            return obj
+        repeated = _Repeats(obj, _first_repeated(pairs))
+        repeats.append(repeated)
+        return repeated
+
+    data = json.loads(text, object_pairs_hook=pairs_hook)
+    if repeats:
+        parts, key = _find_repeats(data)
+        error = ShapeError(f"the key {key!r} is written twice (JSON readers differ on which one counts)")
+        error._parts = list(reversed(parts))
+        raise error
+    return data
+
+
+class _Repeats(dict):  # type: ignore[type-arg]
+    """An object read with a key written more than once; `repeated` is the first such key."""
+
+    def __init__(self, items: dict[str, Any], repeated: str):
+        super().__init__(items)
+        self.repeated = repeated
+
+
+def _first_repeated(pairs: list[tuple[str, Any]]) -> str:
+    seen: set[str] = set()
+    for key, _ in pairs:
+        if key in seen:
+            return key
+        seen.add(key)
+    raise AssertionError("no key is repeated")
+
+
+def _find_repeats(data: Any) -> tuple[tuple[str | int, ...], str]:
+    """(the path parts, the key) of the first `_Repeats` object in `data`, depth first in document order
+    (iterative: as deep as json reads)."""
+    stack: list[tuple[Any, tuple[str | int, ...]]] = [(data, ())]
+    while stack:
+        node, parts = stack.pop()
+        if isinstance(node, _Repeats):
+            return parts, node.repeated
+        if isinstance(node, dict):
+            children: list[tuple[str | int, Any]] = list(node.items())
+        elif isinstance(node, list):
+            children = list(enumerate(node))
+        else:
+            continue
+        stack.extend((value, (*parts, key)) for key, value in reversed(children))
+    raise AssertionError("no object with a repeated key")
 
 
 def schema_text(schema: dict[str, Any]) -> str:

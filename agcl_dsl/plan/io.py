@@ -5,8 +5,9 @@ and seed give the same bytes; `dump_plan` checks the plan's integrity and writes
 `agcl_dsl.files.write_atomic` (atomically, a new file with the umask's mode). `load_plan` reads, checks the
 version (E204), decodes with the models' strict types and bounds (`agcl_dsl.typedjson`; E203), then
 `check_integrity` (E203), and raises `PlanError` naming the file and the failing JSON path (E201
-unreadable, E202 not JSON or nested too deeply). Both directions are the one generic walker over the
-models' type hints; nothing here names a field but `version`.
+unreadable, E202 not JSON or nested too deeply; an object that writes a key twice is E203 at its path).
+Both directions are the one generic walker over the models' type hints; nothing here names a field but
+`version`.
 """
 
 from __future__ import annotations
@@ -63,7 +64,9 @@ def load_plan(path: Path) -> Plan:
         except (OSError, UnicodeDecodeError) as e:
             raise PlanError(f"cannot read the plan ({e})", "", code="E201") from None
         try:
-            data = json.loads(text)
+            data = typedjson.loads(text)
+        except typedjson.ShapeError as e:  # a key written twice
+            raise PlanError(e.message, e.path) from None
         except json.JSONDecodeError as e:
             raise PlanError(
                 f"not JSON: {e.msg} at line {e.lineno} column {e.colno}", "", code="E202"

@@ -24,6 +24,7 @@ from agcl_dsl.typedjson import (
     decode,
     encode,
     json_schema,
+    loads,
     optional,
     strict_validator,
 )
@@ -246,3 +247,24 @@ def test_an_optional_field_is_left_out_when_it_holds_its_default_and_read_back_a
         except ShapeError:
             decoded = False
         assert decoded == validator.is_valid(doc), doc
+
+
+@pytest.mark.parametrize(
+    ("text", "where", "key"),
+    [
+        ('{"a": 1, "a": 2}', "$", "a"),
+        ('{"a": 1, "b": [{"c": 1}, {"d": 2, "e": 0, "d": 3}]}', "$.b[1]", "d"),
+        ('[0, {"k": {"z": 0, "y": 1, "z": 2}}, {"q": 1, "q": 1}]', "$[1].k", "z"),  # the first by its start
+        ('{"x": {"v": 1, "v": 2}, "x": 3}', "$", "x"),  # the outer object starts first
+    ],
+)
+def test_loads_refuses_a_key_written_twice_at_the_objects_path(text, where, key):
+    with pytest.raises(ShapeError, match=f"the key '{key}' is written twice") as err:
+        loads(text)
+    assert err.value.path == where
+
+
+def test_loads_reads_what_json_reads():
+    text = '{"a": [1, 2.5, {"b": null, "c": "x"}], "d": {}, "e": true}'
+    assert loads(text) == json.loads(text)
+    assert type(loads(text)["d"]) is dict

@@ -115,6 +115,12 @@ def test_a_hostile_value_is_refused_before_anything_is_written(
     assert where in err, err
 
 
+def test_a_key_written_twice_is_refused_at_its_objects_path(plan_data, tmp_path, capsys):
+    text = json.dumps(plan_data).replace('"max_steps":', '"max_steps": 5, "max_steps":', 1)
+    err = _refused(text, tmp_path, capsys)
+    assert "E203" in err and "$.environment.settings" in err and "'max_steps' is written twice" in err, err
+
+
 def test_deep_nesting_is_a_user_error(tmp_path, capsys):
     err = _refused("[" * 100_000 + "]" * 100_000, tmp_path, capsys)
     assert "nested too deeply" in err and "E202" in err

@@ -105,6 +105,25 @@ def test_a_guard_outside_the_alphabet_is_refused_by_the_dfa(plan, tmp_path):
     assert err.value.path == "$.dfa"
 
 
+@pytest.mark.parametrize(
+    ("key", "first", "where"),
+    [
+        ("budget", "5", "$.training"),
+        ("goal_reward", "1e308", "$.environment.settings"),
+        ("version", '"x"', "$"),
+    ],
+)
+def test_a_key_written_twice_is_refused_at_its_objects_path(plan, tmp_path, key, first, where):
+    """Python's json keeps the last of two values silently, another reader the first: neither is read."""
+    text = plan_text(plan)
+    assert text.count(f'"{key}":') == 1
+    path = tmp_path / "twice.json"
+    path.write_text(text.replace(f'"{key}":', f'"{key}": {first}, "{key}":'), encoding="utf-8")
+    with pytest.raises(PlanError, match=f"the key '{key}' is written twice") as err:
+        load_plan(path)
+    assert (err.value.code, err.value.path) == ("E203", where)
+
+
 def test_another_version_is_refused_as_such(plan, tmp_path):
     data = plan_to_json(plan) | {"version": "agcl-plan/0"}
     with pytest.raises(PlanError, match=PLAN_VERSION) as err:
