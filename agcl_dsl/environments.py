@@ -17,6 +17,8 @@ from importlib import resources
 from pathlib import Path
 
 LANGUAGE_SETTINGS: tuple[str, ...] = ("events_per_step",)
+DEFAULT_STEP_REWARD = -1.0  # `step_reward` when the settings do not say (every environment)
+DEFAULT_GOAL_REWARD = 1000.0  # `goal_reward`, the env × DFA product's, when the settings do not say
 
 
 @dataclass(frozen=True, slots=True)
@@ -26,6 +28,7 @@ class EnvironmentEntry:
     prefixes: tuple[str, ...] = ()  # families of keys it accepts (`recipe.` for `recipe.<class>`)
     summary: str = ""
     example: str = ""  # the shipped example (in examples/) whose target is the paper's target task
+    max_steps: int = 150  # the episode's length when the settings do not say (`max_steps`)
 
     def accepts(self, key: str) -> bool:
         return key in self.settings or key in LANGUAGE_SETTINGS or key.startswith(self.prefixes)
@@ -47,6 +50,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             ("recipe.",),
             "Crafter-Turtlebot in PyBullet",
             "turtlebot.agcl",
+            300,
         ),
         EnvironmentEntry(
             "agcl/TurtlebotSurrogate-v0",
@@ -54,6 +58,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             ("recipe.",),
             "the kinematic surrogate of agcl/Turtlebot-v0 (no physics engine)",
             "turtlebot.agcl",
+            300,
         ),
         EnvironmentEntry(
             "agcl/PandaPickPlace-v0",
@@ -61,6 +66,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             (),
             "a Panda arm reaching, picking and placing, in PyBullet",
             "panda.agcl",
+            100,
         ),
     )
 }

@@ -3,7 +3,8 @@
 Each `KEY=VALUE` is read exactly as `KEY = VALUE;` inside `training { }` would be: the same parser, the same
 table of keys and values (`agcl_dsl.checks.settings`, the learner registry of the model's algorithm), the
 same diagnostics (E019 with a did-you-mean for an unknown key, E026/E027 for a value of the wrong kind or out
-of range, E018 for a key given twice). A setting of the training block's own (`budget`, `threshold`, ...)
+of range, E018 for a key given twice; E027 too for a `reward_scale` that takes the file's rewards over their
+bound, `agcl_dsl.rewards`). A setting of the training block's own (`budget`, `threshold`, ...)
 replaces the file's; an option of the algorithm is merged over the file's options. `algorithm` cannot be set
 here: the options the file was checked against are the algorithm's. Errors name the `--set` item they come
 from (code E301's location style: `--set KEY=VALUE: message`).
@@ -21,6 +22,7 @@ from agcl_dsl.checks.settings import TRAINING_FIELDS, check_block, interpret, sp
 from agcl_dsl.clitools import UsageError
 from agcl_dsl.model import Model
 from agcl_dsl.parser import parse_section
+from agcl_dsl.rewards import reward_excess
 
 _PREFIX = "training { "
 _WRITTEN = 'values are written as in the file: 0.001, true, "64,64", success 0.8 over 40 episodes'
@@ -75,7 +77,20 @@ def with_overrides(model: Model, items: Sequence[str]) -> Model:
         value = interpret(key, spec, setting.value)
         (fields if key in TRAINING_FIELDS else options)[key] = value
     training = dataclasses.replace(model.training, **fields, options=tuple(sorted(options.items())))  # type: ignore[arg-type]
-    return dataclasses.replace(model, training=training)
+    changed = dataclasses.replace(model, training=training)
+    _check_rewards(changed, first)
+    return changed
+
+
+def _check_rewards(model: Model, first: dict[str, str]) -> None:
+    """The rewards' bound (`agcl_dsl.rewards`) under the new options: a `--set reward_scale=...` can break it
+    for a file that keeps it (UsageError E027 naming the item)."""
+    env = model.environment
+    excess = reward_excess(env.id, env.settings_dict(), dict(model.training.options))
+    if excess is not None:
+        item = first.get(excess.key)
+        where = "--set" if item is None else f"--set {item}"
+        raise UsageError(excess.message, code="E027", path=where, hints=(excess.hint,))
 
 
 def with_noise_seed(model: Model, seed: int) -> Model:

@@ -1,5 +1,7 @@
-"""Pass: the environment id is one the runtime knows (W002; a warning, the runtime may register more), and
-a known environment accepts each of its settings (E019; the catalogue `agcl_dsl.environments`)."""
+"""Passes: the environment id is one the runtime knows (W002; a warning, the runtime may register more), a
+known environment accepts each of its settings (E019; the catalogue `agcl_dsl.environments`), and its
+rewards, with the training block's `reward_scale`, are within the learner's float32 bound (E027,
+`agcl_dsl.rewards`)."""
 
 from __future__ import annotations
 
@@ -7,8 +9,10 @@ from collections.abc import Iterator
 
 from agcl_dsl import ast
 from agcl_dsl.checks.context import Context, did_you_mean, error, warning
+from agcl_dsl.checks.settings import values
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.environments import ENVIRONMENTS, KNOWN_ENVIRONMENTS
+from agcl_dsl.rewards import SCALE_OPTION, reward_excess
 
 
 def check_environment(ctx: Context) -> Iterator[Diagnostic]:
@@ -32,3 +36,19 @@ def check_environment(ctx: Context) -> Iterator[Diagnostic]:
                     *did_you_mean(s.key.text, entry.settings),
                     f"its settings: {entry.describe_settings()}",
                 )
+
+
+def check_rewards(ctx: Context) -> Iterator[Diagnostic]:
+    """E027 at the value of the setting to blame when the first environment block's rewards, summed over an
+    episode and times the first training block's `reward_scale`, exceed the bound (values that are not
+    numbers or out of their own ranges are other passes' errors and left at their defaults here)."""
+    env, training = ctx.first(ast.Environment), ctx.first(ast.Training)
+    if env is None:
+        return
+    options = values("training", training.settings) if training is not None else {}
+    excess = reward_excess(env.id.value, values("environment", env.settings), options)
+    if excess is None:
+        return
+    block = training if excess.key == SCALE_OPTION and training is not None else env
+    setting = next((s for s in block.settings if s.key.text == excess.key), None)
+    yield error("E027", excess.message, setting.value if setting is not None else block, excess.hint)

@@ -2,8 +2,9 @@
 
 `check_integrity(plan)` runs on a well-typed `Plan` (as `agcl_dsl.plan.io` decodes or the compiler builds
 one) and raises `PlanError` at the failing JSON path: the DFA's indices within it, a success threshold in
-[0, 1], initial and goal entries naming declared parameters, vertex ids unique, one target vertex with the
-id "target", edges naming known vertices, the β into each vertex summing to 1, and the stages a partition of
+[0, 1], initial and goal entries naming declared parameters, the environment's rewards within the bound of
+the learner's float32 values (`agcl_dsl.rewards`), vertex ids unique, one target vertex with the id
+"target", edges naming known vertices, the β into each vertex summing to 1, and the stages a partition of
 the vertices in topological order (hence an acyclic graph) ending with ["target"]. The runtime relies on
 the last: it trains the stages as they are written.
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.plan.models import Plan
+from agcl_dsl.rewards import SCALE_OPTION, reward_excess
 
 BETA_TOL = 1e-9
 TARGET_ID = "target"
@@ -33,6 +35,7 @@ def check_integrity(plan: Plan) -> None:
     """Raise PlanError at the first inconsistency (see the module docstring), checked in a fixed order."""
     _check_dfa(plan.dfa)
     _check_values(plan)
+    _check_rewards(plan)
     _check_curriculum(plan)
 
 
@@ -78,6 +81,18 @@ def _check_values(plan: Plan) -> None:
                     f"{unknown[0]!r} is not a parameter of a declared class",
                     f"$.curriculum.vertices[{i}].{key}.{unknown[0]}",
                 )
+
+
+def _check_rewards(plan: Plan) -> None:
+    """The environment's rewards, summed over an episode and scaled for the learner, fit its float32 values
+    (`agcl_dsl.rewards`): refused at the setting (or the `reward_scale` option) to blame."""
+    env = plan.environment
+    excess = reward_excess(env.id, env.settings_dict(), dict(plan.training.options))
+    if excess is None:
+        return
+    block = "training.options" if excess.key == SCALE_OPTION else "environment.settings"
+    where = f"$.{block}.{excess.key}"
+    raise PlanError(excess.message, where).with_hints(excess.hint)
 
 
 def _check_curriculum(plan: Plan) -> None:

@@ -15,10 +15,10 @@ The env is the environment alone: the objective's DFA, the goal reward and the t
 to the env × DFA product (`runtime.product`), which `agcl run` builds around it.
 
 The settings each accepts are declared in `agcl_dsl.environments` (what `agclc check` reads); an undeclared
-one is refused here too. Read here: `max_steps` (default 150 on the grid, 300 for the Turtlebot, 100 for the
-Panda) and `step_reward` (default −1); the crafting worlds' `recipe.<class>`, `craft_station` and
-`beam_encoding` (see `runtime.envs.layout`), the Panda's `max_objects` (`runtime.envs.panda`); `goal_reward`
-belongs to the env × DFA product and is accepted here unread.
+one is refused here too. Read here: `max_steps` (the catalogue's default: 150 on the grid, 300 for the
+Turtlebot, 100 for the Panda) and `step_reward` (default −1); the crafting worlds' `recipe.<class>`,
+`craft_station` and `beam_encoding` (see `runtime.envs.layout`), the Panda's `max_objects`
+(`runtime.envs.panda`); `goal_reward` belongs to the env × DFA product and is accepted here unread.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from agcl_dsl.environments import ENVIRONMENTS, unknown_settings
+from agcl_dsl.environments import DEFAULT_STEP_REWARD, ENVIRONMENTS, unknown_settings
 from agcl_dsl.plan import PlanClass
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
@@ -80,28 +80,26 @@ def _deferred(name: str, method: str | None = None) -> Callable[..., Any]:
 
 @dataclass(frozen=True, slots=True)
 class EnvKind:
-    """How one id is built: its layout from the plan's classes, its vectorised and its single form."""
+    """How one id is built: its layout from the plan's classes, its vectorised and its single form (its
+    default episode length is the catalogue's, `agcl_dsl.environments`)."""
 
     layout: Callable[[tuple[PlanClass, ...], Mapping[str, Any]], Layout]
     vec: Callable[..., VecEnv]  # (layout, config, num_envs, seed, max_steps, step_reward)
     single: Callable[..., SingleEnv]  # (layout=, config=, max_steps=, step_reward=, seed=, stream=, ...)
-    default_steps: int  # max_steps when the settings do not say
 
 
 ENVS: dict[str, EnvKind] = {
-    CRAFTING_ID: EnvKind(CraftingLayout.from_classes, CraftingVecEnv, CraftingEnv, 150),
+    CRAFTING_ID: EnvKind(CraftingLayout.from_classes, CraftingVecEnv, CraftingEnv),
     TURTLEBOT_ID: EnvKind(
         CraftingLayout.from_classes,
         _deferred("TurtlebotVecEnv"),
         _deferred("TurtlebotEnv"),
-        300,
     ),
-    SURROGATE_ID: EnvKind(CraftingLayout.from_classes, SurrogateTurtlebotVecEnv, SurrogateTurtlebotEnv, 300),
+    SURROGATE_ID: EnvKind(CraftingLayout.from_classes, SurrogateTurtlebotVecEnv, SurrogateTurtlebotEnv),
     PANDA_ID: EnvKind(
         _deferred("PandaLayout", "from_classes"),
         _deferred("PandaPickPlaceVecEnv"),
         _deferred("PandaPickPlaceEnv"),
-        100,
     ),
 }
 KNOWN_ENVIRONMENTS = tuple(ENVS)  # the language's catalogue lists the same ids (a test checks)
@@ -120,18 +118,19 @@ def _kind(env_id: str) -> EnvKind:
     return ENVS[env_id]
 
 
-def _steps_and_reward(env_id: str, settings: Mapping[str, Any], default_steps: int) -> tuple[int, float]:
-    """`max_steps` and `step_reward` of `settings`, after refusing the settings `env_id` does not declare."""
+def _steps_and_reward(env_id: str, settings: Mapping[str, Any]) -> tuple[int, float]:
+    """`max_steps` and `step_reward` of `settings` (the catalogue's defaults when they do not say), after
+    refusing the settings `env_id` does not declare."""
     unknown = unknown_settings(env_id, settings)
     if unknown:
         raise EnvironmentConfigError(
             f"{env_id} has no setting {', '.join(map(repr, unknown))} "
             f"(settings: {ENVIRONMENTS[env_id].describe_settings()})"
         )
-    max_steps = _number(settings, "max_steps", default_steps)
+    max_steps = _number(settings, "max_steps", ENVIRONMENTS[env_id].max_steps)
     if max_steps < 1 or max_steps != int(max_steps):
         raise EnvironmentConfigError(f"max_steps must be a positive integer, got {settings['max_steps']!r}")
-    return int(max_steps), _number(settings, "step_reward", -1.0)
+    return int(max_steps), _number(settings, "step_reward", DEFAULT_STEP_REWARD)
 
 
 def make_vec_env(
@@ -144,7 +143,7 @@ def make_vec_env(
 ) -> VecEnv:
     """The vectorised env `env_id` for one task (config = its OOMDP initial state)."""
     kind = _kind(env_id)
-    max_steps, step_reward = _steps_and_reward(env_id, settings, kind.default_steps)
+    max_steps, step_reward = _steps_and_reward(env_id, settings)
     return kind.vec(kind.layout(classes, settings), config, num_envs, seed, max_steps, step_reward)
 
 
@@ -159,7 +158,7 @@ def make_env(
         return kind.single(**kwargs)
     spec: EnvTask = example_task(env_id) if plan is None else plan_task(plan, task or "target")
     settings = dict(spec.settings)
-    max_steps, step_reward = _steps_and_reward(env_id, settings, kind.default_steps)
+    max_steps, step_reward = _steps_and_reward(env_id, settings)
     built = {
         "layout": kind.layout(spec.classes, settings),
         "config": dict(spec.initial),
@@ -176,7 +175,12 @@ def _number(settings: Mapping[str, Any], key: str, default: float) -> float:
     value = settings.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise EnvironmentConfigError(f"setting {key} must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an integer of more digits than a float holds
+        raise EnvironmentConfigError(
+            f"setting {key} is too large a number ({len(str(value))} digits)"
+        ) from None
 
 
 __all__ = [

@@ -151,6 +151,25 @@ CASES = [
     ),
     (
         "E027",
+        "max_steps = 150;",
+        "max_steps = 1000000; step_reward = -1e13;",
+        12,
+        69,
+        "step_reward = -1e+13 makes an episode's return too large for the learner's float32 values: "
+        "max_steps × |step_reward| + |goal_reward| = 1e+06 × 1e+13 + 1000 = 1e+19, over the bound of 1e+18",
+    ),
+    (
+        "E027",
+        "training { th",
+        "training { reward_scale = 1e15; th",
+        14,
+        27,
+        "reward_scale = 1e+15 is too large for these rewards: the learner sees an episode's return, up to "
+        "max_steps × |step_reward| + |goal_reward| = 150 × 1 + 1000 = 1150, times 1e+15: 1.15e+18, over the "
+        "bound of 1e+18",
+    ),
+    (
+        "E027",
         "success 0.8",
         "success 1.5",
         14,

@@ -45,6 +45,7 @@ def test_options_merge_over_the_file_and_fields_replace_it(pogo):
         ("num_envs=2.7", "E026", "expects an integer, not 2.7"),
         ('double_dqn="false"', "E026", "expects true or false"),
         ("threshold=success 2 over 40 episodes", "E027", "at most 1"),
+        ("reward_scale=1e15", "E027", "reward_scale = 1e+15 is too large for these rewards"),
         ("algorithm=ppo", "E301", "cannot be set on the command line"),
         ("lr", "E301", "expected KEY=VALUE"),
         ("lr=0.1; budget = 3", "E301", "cannot read it as"),

@@ -44,6 +44,7 @@ def _rename_n1(new: str) -> Callable[[dict], None]:
 
 NAN, INF = math.nan, math.inf
 V0 = ("curriculum", "vertices", 0)
+SETTINGS = ("environment", "settings")
 # (case, edit of the plan's JSON data, what the message must name)
 CASES = [
     ("nan beta", _set("curriculum", "edges", 0, "beta", value=NAN), "$.curriculum.edges[0].beta"),
@@ -74,6 +75,19 @@ CASES = [
     ("id ..", _rename_n1(".."), "$.curriculum.vertices[0].id"),
     ("bool seed", _set("seed", value=True), "$.seed"),
     ("events_per_step 0", _set("environment", "events_per_step", value=0), "$.environment.events_per_step"),
+    ("goal reward 1e308", _set(*SETTINGS, "goal_reward", value=1e308), "$.environment.settings.goal_reward"),
+    (
+        "goal reward 3.5e38",
+        _set(*SETTINGS, "goal_reward", value=3.5e38),
+        "$.environment.settings.goal_reward",
+    ),
+    (
+        "step reward -1e308",
+        _set(*SETTINGS, "step_reward", value=-1e308),
+        "$.environment.settings.step_reward",
+    ),
+    ("max_steps 1e19", _set(*SETTINGS, "max_steps", value=10**19), "$.environment.settings.max_steps"),
+    ("reward_scale 1e16", _set("training", "options", "reward_scale", value=1e16), "options.reward_scale"),
 ]
 
 

@@ -107,6 +107,7 @@ def test_seed_changes_nothing_without_sampling(tmp_path):
         ("eta = 0.3;", "eta = 0.01;", "E104", "eta = 0.01;"),
         ("trees.env = 4;", "trees.env = 1;", "E103", "target {"),
         ("eta = 0.3;", "eta = 0.3; max_tasks = 2;", "E105", "max_tasks = 2;"),
+        ("150;\n  step_reward = -1;", "10000;\n  step_reward = -1e15;", "E027", "step_reward = -1e15;"),
     ],
 )
 def test_user_mistakes_exit_2_and_write_nothing(tmp_path, capsys, old, new, code, at):

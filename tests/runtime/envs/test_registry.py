@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agcl_dsl.environments import ENVIRONMENTS
+from agcl_dsl.environments import DEFAULT_GOAL_REWARD, DEFAULT_STEP_REWARD, ENVIRONMENTS
 from runtime.envs import (
     CRAFTING_ID,
     ENVS,
@@ -51,6 +51,7 @@ def test_unknown_environment():
         ({"max_steps": 0}, "positive integer"),
         ({"max_steps": 10.5}, "positive integer"),
         ({"step_reward": "low"}, "must be a number"),
+        ({"max_steps": 10**400}, "too large a number"),
         ({"beam_encoding": "log"}, "beam_encoding must be one of"),
     ],
 )
@@ -62,6 +63,15 @@ def test_bad_settings(settings, message):
 def test_the_runtime_ships_what_the_language_catalogue_declares():
     assert set(KNOWN_ENVIRONMENTS) == set(ENVIRONMENTS) == set(ENVS)
     assert all(env_id in gym.registry for env_id in KNOWN_ENVIRONMENTS)
+
+
+def test_the_reward_bound_reads_the_defaults_the_runtime_uses():
+    """`agcl_dsl.rewards` judges unset settings by the catalogue's defaults, the runtime's own."""
+    from runtime import train
+
+    assert train.DEFAULT_GOAL_REWARD == DEFAULT_GOAL_REWARD
+    env = make_vec_env(CRAFTING_ID, POGO_CLASSES, TARGET, 1, 0, {})
+    assert (env.max_steps, env.step_reward) == (ENVIRONMENTS[CRAFTING_ID].max_steps, DEFAULT_STEP_REWARD)
 
 
 @pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
