@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import hashlib
-import json
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -37,8 +36,7 @@ from agcl_dsl.clitools import (
     run_command,
 )
 from agcl_dsl.diagnostics import UserError
-
-MANIFEST = "run.json"
+from runtime.manifest import MANIFEST, read_manifest, write_manifest
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -174,8 +172,8 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
         "budget": settings.budget,
         "scratch": settings.scratch,
     }
-    if args.resume is not None and previous != manifest:
-        diff = sorted(k for k in manifest if previous.get(k) != manifest[k])
+    diff = sorted(k for k in manifest if previous.get(k) != manifest[k])
+    if args.resume is not None and diff:
         shown = ", ".join(
             f"{k} {previous.get(k)!r} (now {manifest[k]!r})" for k in diff if k != "plan_sha256"
         )
@@ -250,13 +248,10 @@ def _given(value: Any, resumed: Any, default: Any) -> Any:
 
 
 def _previous_run(out_dir: Path) -> dict[str, Any]:
-    """DIR/run.json of the run to resume: its plan hash, seed, budget and --scratch."""
-    try:
-        previous = json.loads((out_dir / MANIFEST).read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-        previous = None
+    """DIR/run.json of the run to resume: its plan hash, seed, budget and --scratch (`runtime.manifest`)."""
+    previous = read_manifest(out_dir)
     fields = {"plan_sha256": str, "seed": int, "budget": int, "scratch": bool}
-    if not isinstance(previous, dict) or any(not isinstance(previous.get(k), t) for k, t in fields.items()):
+    if previous is None or any(not isinstance(previous.get(k), t) for k, t in fields.items()):
         raise ResumeError(
             f"no run to resume ({MANIFEST} missing or unreadable)",
             file=out_dir,
@@ -280,15 +275,15 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from runtime.executor import CHECKPOINT_DIR, RunInterrupted, execute
-    from runtime.results import atomic_write_text, build_results, summary_table, write_all
+    from runtime.results import build_results, summary_table, write_all
     from runtime.results_model import RunInfo
 
     console = Console(stderr=True)
     start = time.perf_counter()
     try:
-        if args.resume is None:
+        if args.resume is None:  # a resume keeps DIR's manifest: the same run, its checkpoints' digests
             _clear_previous(out_dir, CHECKPOINT_DIR)
-        atomic_write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+            write_manifest(out_dir, manifest)
         with _progress(console) as report:
             outcome = execute(
                 plan,

@@ -19,7 +19,9 @@ stops when plan.training.threshold holds. `scratch=True` trains the target alone
 
 Seeds: each task's seed is derived from (run seed, vertex id) by SHA-256, never from execution order, so a
 stage's tasks may finish in any order and `resume` gives the same numbers as an uninterrupted run. After each
-finished task, DIR/checkpoints/<vertex>.pt (network + result) is written atomically (temp file + os.replace).
+finished task, DIR/checkpoints/<vertex>.pt (network + result) is written atomically (temp file + os.replace),
+its sha256 recorded in DIR/run.json first (`runtime.manifest`); a resume retrains a task whose file does
+not hash to it.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ from agcl_dsl.diagnostics import UserError
 from agcl_dsl.files import write_atomic
 from agcl_dsl.plan import Plan
 from runtime.dqn import DQNConfig, network_from_state, network_state
+from runtime.manifest import MANIFEST, record_checkpoint, recorded_digests
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
 from runtime.workers import RunInterrupted, finished_futures, finished_refs
@@ -123,54 +126,87 @@ def checkpoint_path(out_dir: Path, vertex_id: str) -> Path:
     return out_dir / CHECKPOINT_DIR / f"{safe}.pt"
 
 
-def atomic_torch_save(obj: Any, path: Path) -> None:
-    """torch.save to `path` atomically and durably (`agcl_dsl.files.write_atomic`, the umask's mode)."""
+def torch_bytes(obj: Any) -> bytes:
     buf = io.BytesIO()
     torch.save(obj, buf)
+    return buf.getvalue()
+
+
+def atomic_torch_save(obj: Any, path: Path) -> None:
+    """torch.save to `path` atomically and durably (`agcl_dsl.files.write_atomic`, the umask's mode)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, buf.getvalue(), durable=True)
+    write_atomic(path, torch_bytes(obj), durable=True)
 
 
 def save_checkpoint(out_dir: Path, outcome: TaskOutcome) -> None:
+    """DIR/checkpoints/<vertex>.pt, its sha256 recorded in DIR/run.json before the file is put in place."""
     result = dataclasses.asdict(outcome.result)
     states = None if outcome.states is None else torch.tensor(outcome.states)  # a copy: Ray's are read-only
-    atomic_torch_save(
-        {"result": result, "network": outcome.network, "states": states},
-        checkpoint_path(out_dir, result["vertex_id"]),
-    )
+    data = torch_bytes({"result": result, "network": outcome.network, "states": states})
+    record_checkpoint(out_dir, result["vertex_id"], hashlib.sha256(data).hexdigest())
+    path = checkpoint_path(out_dir, result["vertex_id"])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(path, data, durable=True)
 
 
-def load_checkpoint(path: Path) -> TaskOutcome:
-    data = torch.load(path, weights_only=True)
-    res = dict(data["result"])
+class UnverifiedCheckpoint(Exception):
+    """A checkpoint whose bytes do not hash to the sha256 recorded for it, or without one (`str`: what is
+    wrong with it, as the warning says it)."""
+
+
+def verified_bytes(path: Path, digest: str | None) -> bytes:
+    """The file's bytes when they hash to `digest`; UnverifiedCheckpoint otherwise."""
+    data = path.read_bytes()
+    if digest is None:
+        raise UnverifiedCheckpoint(f"is not verified ({MANIFEST} records no sha256 for it)")
+    if hashlib.sha256(data).hexdigest() != digest:
+        raise UnverifiedCheckpoint(
+            f"is damaged (its sha256 is not the one {MANIFEST} recorded when it was written)"
+        )
+    return data
+
+
+def load_checkpoint(path: Path, data: bytes | None = None) -> TaskOutcome:
+    """The outcome a checkpoint holds (read from `data`, the file's bytes, when given)."""
+    saved = torch.load(path if data is None else io.BytesIO(data), weights_only=True)
+    res = dict(saved["result"])
     res["curve"] = tuple(CurvePoint(**p) for p in res["curve"])
     res["sources"] = tuple(SourceUse(**u) for u in res.get("sources", ()))
-    states = data.get("states")
-    return TaskOutcome(TaskResult(**res), data["network"], None if states is None else states.numpy())
+    states = saved.get("states")
+    return TaskOutcome(TaskResult(**res), saved["network"], None if states is None else states.numpy())
 
 
 def load_finished(
     out_dir: Path, vertex_ids: Sequence[str], warn: Callable[[str], None] | None = None
 ) -> dict[str, TaskOutcome]:
-    """The checkpointed tasks among `vertex_ids`. A checkpoint that cannot be read (truncated, random
-    bytes) or whose contents are not that task's is reported through `warn`, removed, and retrained."""
+    """The checkpointed tasks among `vertex_ids`. A checkpoint whose bytes do not hash to the sha256 that
+    DIR/run.json recorded for it (a flipped byte, overwritten weights, truncated, random bytes, another
+    task's file), that cannot be read or that holds another task is reported through `warn`, removed, and
+    retrained."""
     found = {}
+    digests = recorded_digests(out_dir)
     for vid in vertex_ids:
         path = checkpoint_path(out_dir, vid)
         if not path.exists():
             continue
         try:
-            outcome = load_checkpoint(path)
+            outcome = load_checkpoint(path, verified_bytes(path, digests.get(vid)))
             if outcome.result.vertex_id != vid or not isinstance(outcome.network, dict):
                 raise ValueError(f"it holds task {outcome.result.vertex_id!r}")
         except Exception as exc:  # any way a damaged file fails to load (pickle, zip, EOF, wrong fields)
             if warn is not None:
-                why = (str(exc).strip().splitlines() or [""])[0][:120]
-                warn(f"checkpoint {path} is damaged ({type(exc).__name__}: {why}); task {vid!r} is retrained")
+                warn(f"checkpoint {path} {_problem(exc)}; task {vid!r} is retrained")
             path.unlink(missing_ok=True)
             continue
         found[vid] = outcome
     return found
+
+
+def _problem(exc: Exception) -> str:
+    """What is wrong with a checkpoint that `exc` kept from loading, as the warning says it."""
+    if isinstance(exc, UnverifiedCheckpoint):
+        return str(exc)
+    return f"is damaged ({type(exc).__name__}: {(str(exc).strip().splitlines() or [''])[0][:120]})"
 
 
 # --- backends: run a stage's jobs, yield outcomes as they finish --------------------------------------------

@@ -26,6 +26,7 @@ from runtime.executor import (
     task_seed,
     task_specs,
 )
+from runtime.manifest import MANIFEST
 from runtime.results import build_results
 from runtime.results_model import RunInfo
 from runtime.train import TaskJob, train_task
@@ -83,6 +84,7 @@ def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, 
     path = checkpoint_path(tmp_path / "full", first)
     checkpoint_path(partial_dir, first).parent.mkdir(parents=True)
     checkpoint_path(partial_dir, first).write_bytes(path.read_bytes())
+    _copy_manifest(tmp_path / "full", partial_dir)  # with the digests of the checkpoints written
     trained: list[str] = []
 
     def recording_train_task(job, progress=None):
@@ -95,6 +97,10 @@ def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, 
     assert first not in trained and len(trained) == len(full.outcomes) - 1
     for vid, outcome in full.outcomes.items():
         assert resumed.outcomes[vid].result.numbers() == outcome.result.numbers()
+
+
+def _copy_manifest(src, dst) -> None:
+    (dst / MANIFEST).write_bytes((src / MANIFEST).read_bytes())
 
 
 def test_a_killed_worker_process_interrupts_the_run():
@@ -246,6 +252,7 @@ def test_resume_gives_the_same_distilled_networks(tmp_path, monkeypatch):
     for vid in ("n1", "n2"):  # the first stage finished before the crash
         checkpoint_path(partial, vid).parent.mkdir(parents=True, exist_ok=True)
         checkpoint_path(partial, vid).write_bytes(checkpoint_path(tmp_path / "full", vid).read_bytes())
+    _copy_manifest(tmp_path / "full", partial)
     resumed = execute(plan, partial, settings, config, resume=True)
     assert resumed.resumed == ("n1", "n2")
     for vid, outcome in full.outcomes.items():

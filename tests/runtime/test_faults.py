@@ -3,6 +3,7 @@ damaged checkpoint is retrained on resume, and a fresh run does not leave an old
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import signal
@@ -12,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 
 import runtime.executor
 from agcl_dsl.clitools import EXIT_INTERRUPTED
@@ -168,6 +170,61 @@ def test_a_damaged_checkpoint_is_reported_and_retrained(plan_file, tmp_path, cap
         "n3",
         "target",
     ]
+
+
+def _weights_overwritten(path: Path) -> None:
+    """A well-formed checkpoint of the same task whose every weight is 1e30."""
+    saved = torch.load(path, weights_only=True)
+    for weight in saved["network"]["weights"].values():
+        weight.fill_(1e30)
+    torch.save(saved, path)
+
+
+def _two_bytes_flipped_in_a_replay_state(path: Path) -> None:
+    """The checkpoint's bytes with two bytes of its first kept replay state inverted (it still loads)."""
+    saved = torch.load(path, weights_only=True)
+    first = saved["states"][0]
+    data = path.read_bytes()
+    at = data.index(first.numpy().tobytes())  # the tensor's storage, stored uncompressed
+    path.write_bytes(data[:at] + bytes(b ^ 0xFF for b in data[at : at + 2]) + data[at + 2 :])
+    assert not torch.equal(torch.load(path, weights_only=True)["states"][0], first)
+
+
+def test_a_checkpoint_that_loads_but_is_not_what_was_written_is_retrained(plan_file, tmp_path, capsys):
+    """Each checkpoint's sha256 is in run.json from when it was written: a resume retrains a task whose
+    file hashes otherwise (or has no digest), with one warning naming the task and the file, and ends
+    with the numbers of a clean run."""
+    assert main(_args(plan_file, tmp_path)) == 0
+    reference = json.loads((tmp_path / "results.json").read_text())
+    digests = json.loads((tmp_path / "run.json").read_text()).get("checkpoint_sha256", {})
+    ckpt = tmp_path / "checkpoints"
+    n1, n2, n3 = (ckpt / f"{v}.pt" for v in ("n1", "n2", "n3"))
+    clean = torch.load(n1, weights_only=True)["network"]["weights"]
+    _weights_overwritten(n1)
+    _two_bytes_flipped_in_a_replay_state(n2)
+    manifest = json.loads((tmp_path / "run.json").read_text())
+    manifest.get("checkpoint_sha256", {}).pop("n3", None)  # as if the file had been put there by hand
+    (tmp_path / "run.json").write_text(json.dumps(manifest))
+    capsys.readouterr()
+    assert main(["run", str(plan_file), "--resume", str(tmp_path), "--workers", "1"]) == 0
+    warnings = [line for line in capsys.readouterr().err.splitlines() if line.startswith("agcl: warning:")]
+    assert warnings == [
+        f"agcl: warning: checkpoint {n1} is damaged (its sha256 is not the one run.json recorded when it was "
+        "written); task 'n1' is retrained",
+        f"agcl: warning: checkpoint {n2} is damaged (its sha256 is not the one run.json recorded when it was "
+        "written); task 'n2' is retrained",
+        f"agcl: warning: checkpoint {n3} is not verified (run.json records no sha256 for it); task 'n3' is "
+        "retrained",
+    ]
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert doc["run"]["resumed"] == ["target"]
+    assert _numbers(doc) == _numbers(reference)  # retrained with the same seeds
+    retrained = torch.load(n1, weights_only=True)["network"]["weights"]
+    assert all(torch.equal(retrained[k], w) for k, w in clean.items())
+    recorded = json.loads((tmp_path / "run.json").read_text())["checkpoint_sha256"]
+    assert sorted(recorded) == sorted(digests) == ["n1", "n2", "n3", "target"]
+    assert recorded["target"] == digests["target"]  # resumed, not rewritten
+    assert all(hashlib.sha256((ckpt / f"{v}.pt").read_bytes()).hexdigest() == d for v, d in recorded.items())
 
 
 def test_a_fresh_run_removes_the_old_runs_results_first(plan_file, tmp_path, monkeypatch):
