@@ -275,7 +275,7 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from runtime.executor import CHECKPOINT_DIR, RunInterrupted, execute
-    from runtime.results import build_results, summary_table, write_all
+    from runtime.results import build_results, print_summary, summary_table, write_all
     from runtime.results_model import RunInfo
 
     console = Console(stderr=True)
@@ -322,7 +322,7 @@ def _run(args: argparse.Namespace) -> int:
         raise Interrupted(f"{exc}; {_how_to_continue(args)}") from exc
     except OSError as exc:
         raise Interrupted(f"cannot write to {out_dir}: {exc}; {_how_to_continue(args)}") from exc
-    Console().print(summary_table(results))
+    print_summary(summary_table(results))
     print(f"results: {out_dir / 'results.json'}  plot: {out_dir / 'learning_curve.png'}")
     if args.tensorboard:
         print(f"tensorboard: tensorboard --logdir {out_dir / 'tensorboard'}")

@@ -14,7 +14,10 @@ from __future__ import annotations
 import csv
 import io
 from pathlib import Path
+from typing import IO
 
+from rich.console import Console
+from rich.measure import Measurement
 from rich.table import Table
 
 from agcl_dsl.files import write_atomic
@@ -221,3 +224,16 @@ def summary_table(results: Results) -> Table:
         f"(curriculum {results.curriculum_interactions:,})"
     )
     return table
+
+
+UNBOUNDED = 100_000  # columns: wider than any table, for measuring one's natural width
+
+
+def print_summary(table: Table, file: IO[str] | None = None) -> None:
+    """Print the summary table to `file` (default stdout). Where that is not a terminal (a log file, CI),
+    rich would fit it to 80 columns and cut headers and cells to "…": there it gets its natural width."""
+    console = Console(file=file)
+    if not console.is_terminal:
+        natural = Measurement.get(console, console.options.update_width(UNBOUNDED), table).maximum
+        console = Console(file=file, width=max(console.width, natural))
+    console.print(table)

@@ -103,6 +103,25 @@ def test_the_strict_reader_reads_a_run_back_to_its_bytes(reference_file, capsys)
     assert "stop" in header and "handed on" in header
 
 
+def test_the_summary_is_printed_whole_where_stdout_is_not_a_terminal(
+    plan_file, tmp_path, capsys, monkeypatch
+):
+    """In a log file or CI (here: pytest's capture) rich would fit the table to 80 columns, "inter…"."""
+    monkeypatch.delenv("COLUMNS", raising=False)
+    assert main(["run", str(plan_file), "--out", str(tmp_path), "--budget", "2000", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "…" not in out, out
+    lines = out.splitlines()
+    header = next(line for line in lines if "task" in line and "stage" in line)
+    for name in ("interactions", "episodes", "success", "stop", "start", "handed on", "time (s)"):
+        assert name in header, out
+    doc = json.loads((tmp_path / "results.json").read_text())
+    for task in doc["tasks"]:
+        row = next(line for line in lines if line.startswith(f"│ {task['vertex_id']} "))
+        assert task["stop_reason"] in row and task["init"] in row and (task["handoff"] or "—") in row, out
+    assert max(len(line) for line in lines) > 80
+
+
 def _set(doc: dict, path: tuple, value: object) -> dict:
     *parents, last = path
     inner = doc
