@@ -44,6 +44,7 @@ def _rename_n1(new: str) -> Callable[[dict], None]:
 
 NAN, INF = math.nan, math.inf
 V0 = ("curriculum", "vertices", 0)
+SETTINGS = ("environment", "settings")
 # (case, edit of the plan's JSON data, what the message must name)
 CASES = [
     ("nan beta", _set("curriculum", "edges", 0, "beta", value=NAN), "$.curriculum.edges[0].beta"),
@@ -73,6 +74,20 @@ CASES = [
     ("id .", _rename_n1("."), "$.curriculum.vertices[0].id"),
     ("id ..", _rename_n1(".."), "$.curriculum.vertices[0].id"),
     ("bool seed", _set("seed", value=True), "$.seed"),
+    ("events_per_step 0", _set("environment", "events_per_step", value=0), "$.environment.events_per_step"),
+    ("goal reward 1e308", _set(*SETTINGS, "goal_reward", value=1e308), "$.environment.settings.goal_reward"),
+    (
+        "goal reward 3.5e38",
+        _set(*SETTINGS, "goal_reward", value=3.5e38),
+        "$.environment.settings.goal_reward",
+    ),
+    (
+        "step reward -1e308",
+        _set(*SETTINGS, "step_reward", value=-1e308),
+        "$.environment.settings.step_reward",
+    ),
+    ("max_steps 1e19", _set(*SETTINGS, "max_steps", value=10**19), "$.environment.settings.max_steps"),
+    ("reward_scale 1e16", _set("training", "options", "reward_scale", value=1e16), "options.reward_scale"),
 ]
 
 
@@ -112,6 +127,12 @@ def test_a_hostile_value_is_refused_before_anything_is_written(
     edit(data)
     err = _refused(json.dumps(data), tmp_path, capsys)  # NaN/Infinity as Python's json writes them
     assert where in err, err
+
+
+def test_a_key_written_twice_is_refused_at_its_objects_path(plan_data, tmp_path, capsys):
+    text = json.dumps(plan_data).replace('"max_steps":', '"max_steps": 5, "max_steps":', 1)
+    err = _refused(text, tmp_path, capsys)
+    assert "E203" in err and "$.environment.settings" in err and "'max_steps' is written twice" in err, err
 
 
 def test_deep_nesting_is_a_user_error(tmp_path, capsys):

@@ -74,6 +74,7 @@ def _write(tmp_path, data) -> Path:
         (lambda d: d["dfa"].__setitem__("accepting", [-1]), "$.dfa.accepting[0]"),
         (lambda d: d["environment"]["settings"].__setitem__("size", [3]), "$.environment.settings.size"),
         (lambda d: d["solver"].__setitem__("time_s", -1.0), "$.solver.time_s"),
+        (lambda d: d["environment"].__setitem__("events_per_step", 0), "$.environment.events_per_step"),
     ],
 )
 def test_shape_errors_name_the_path_and_the_schema_agrees(plan, tmp_path, corrupt, where):
@@ -102,6 +103,25 @@ def test_a_guard_outside_the_alphabet_is_refused_by_the_dfa(plan, tmp_path):
     with pytest.raises(PlanError, match="'zz'") as err:
         load_plan(_write(tmp_path, data))
     assert err.value.path == "$.dfa"
+
+
+@pytest.mark.parametrize(
+    ("key", "first", "where"),
+    [
+        ("budget", "5", "$.training"),
+        ("goal_reward", "1e308", "$.environment.settings"),
+        ("version", '"x"', "$"),
+    ],
+)
+def test_a_key_written_twice_is_refused_at_its_objects_path(plan, tmp_path, key, first, where):
+    """Python's json keeps the last of two values silently, another reader the first: neither is read."""
+    text = plan_text(plan)
+    assert text.count(f'"{key}":') == 1
+    path = tmp_path / "twice.json"
+    path.write_text(text.replace(f'"{key}":', f'"{key}": {first}, "{key}":'), encoding="utf-8")
+    with pytest.raises(PlanError, match=f"the key '{key}' is written twice") as err:
+        load_plan(path)
+    assert (err.value.code, err.value.path) == ("E203", where)
 
 
 def test_another_version_is_refused_as_such(plan, tmp_path):
