@@ -64,7 +64,9 @@ def load_results(path: Path) -> Results:
         except (OSError, UnicodeDecodeError) as e:
             raise ResultsError(f"cannot read the results ({e})", "") from None
         try:
-            data = json.loads(text)
+            data = typedjson.loads(text)
+        except typedjson.ShapeError as e:  # a key written twice (a ValueError: before the clause below)
+            raise ResultsError(e.message, e.path) from None
         except json.JSONDecodeError as e:
             raise ResultsError(f"not JSON: {e.msg} at line {e.lineno} column {e.colno}", "") from None
         except (RecursionError, ValueError) as e:  # nested too deeply; more digits than Python converts

@@ -26,6 +26,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from torch import nn
 
+from agcl_dsl import environments
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.plan import PlanClass, PlanProposition, PlanThreshold
 from agcl_dsl.typedjson import Doc
@@ -46,8 +47,6 @@ from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
 from runtime.transfer import distill, needs_distillation
-
-DEFAULT_GOAL_REWARD = 1000.0
 
 # a task's initial network: fresh, its sources' Σβ·Q as is, or Σβ·Q distilled to the base width first
 InitKind = Literal["scratch", "transfer", "distilled"]
@@ -133,7 +132,7 @@ def make_product_env(spec: TaskSpec, num_envs: int, seed: int) -> ProductVecEnv 
     With `spec.shaping`, its reward carries the shaping term (runtime/shaping.py); nothing else changes."""
     settings = dict(spec.settings)
     env = make_vec_env(spec.env_id, spec.classes, dict(spec.initial), num_envs, seed, settings)
-    goal_reward = float(settings.get("goal_reward", DEFAULT_GOAL_REWARD))
+    goal_reward = float(settings.get("goal_reward", environments.DEFAULT_GOAL_REWARD))
     product = ProductVecEnv(
         env, spec.dfa, frozenset(spec.accepting), spec.propositions, goal_reward, spec.observe_dfa_state
     )

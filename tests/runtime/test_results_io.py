@@ -18,8 +18,9 @@ from runtime.results_io import ResultsError, load_results, results_from_json
         (b"[" * 100_000, "not JSON that can be read: RecursionError"),
         (b"[]", "expected object, not array"),
         (json.dumps({"schema": "agcl-results/9"}).encode(), "unsupported results version 'agcl-results/9'"),
+        (b'{"target": {"reached": true, "reached": false}}', "$.target: the key 'reached' is written twice"),
     ],
-    ids=["not-json", "not-utf8", "too-deep", "not-an-object", "version"],
+    ids=["not-json", "not-utf8", "too-deep", "not-an-object", "version", "key-twice"],
 )
 def test_unusable_files_are_refused_naming_the_file(tmp_path, text, message):
     path = tmp_path / "results.json"

@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agcl_dsl.environments import DEFAULT_GOAL_REWARD, DEFAULT_STEP_REWARD, ENVIRONMENTS
+from agcl_dsl.environments import DEFAULT_STEP_REWARD, ENVIRONMENTS
 from runtime.envs import (
     CRAFTING_ID,
     ENVS,
@@ -67,9 +67,6 @@ def test_the_runtime_ships_what_the_language_catalogue_declares():
 
 def test_the_reward_bound_reads_the_defaults_the_runtime_uses():
     """`agcl_dsl.rewards` judges unset settings by the catalogue's defaults, the runtime's own."""
-    from runtime import train
-
-    assert train.DEFAULT_GOAL_REWARD == DEFAULT_GOAL_REWARD
     env = make_vec_env(CRAFTING_ID, POGO_CLASSES, TARGET, 1, 0, {})
     assert (env.max_steps, env.step_reward) == (ENVIRONMENTS[CRAFTING_ID].max_steps, DEFAULT_STEP_REWARD)
 
