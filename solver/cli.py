@@ -3,12 +3,16 @@
     agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
                   [--backend cvxpy|highs] [--time] [--kind graph|sequence] [--jump paper|smooth]
                   [--continuous sample|exact] [--value-limit N] [--cut-limit N] [--time-limit S]
-                  [--set KEY=VALUE ...] [--noise-seed N]
+                  [--set KEY=VALUE ...] [--noise-seed N] [--cost-model FILE]
+    agclc calibrate RUN_DIR... [-o cost_model.json]
 The plan is written atomically (the umask's mode) and only after the search succeeded. Standard output
 carries `--emit`'s drawing (or the plan's JSON) and nothing else; `--explain`'s account (`solver.explain`),
 warnings and the summary line go to standard error, so `agclc compile t.agcl --emit dot --explain | dot -Tsvg`
 works. User mistakes exit 2 with a diagnostic and write nothing; `--emit svg` without Graphviz is refused
 before the search when there is no `-o`, and after writing the plan when there is (exit 2 all the same).
+`calibrate` fits the total-cost model (`solver.total_cost`) to the runs of `agcl bench` / `agcl run` folders
+(`solver.calibrate`), prints the fit on stdout and writes the model with `-o`; `compile --cost-model FILE`
+predicts with it instead of the shipped one (solver/data/cost_model.json).
 """
 
 from __future__ import annotations
@@ -83,6 +87,12 @@ def _arguments(p: argparse.ArgumentParser) -> None:
         metavar="S",
         help=f"seconds the search's MILP/LP solves may take in all before E107 (default {TIME_LIMIT:g})",
     )
+    p.add_argument(
+        "--cost-model",
+        type=Path,
+        metavar="FILE",
+        help="the total-cost model to predict with (`agclc calibrate -o FILE`; default: the shipped one)",
+    )
 
 
 def _seconds(text: str) -> float:
@@ -118,6 +128,11 @@ def _run(args: argparse.Namespace) -> int:
     model = with_overrides(load_model(args.file, args.state_limit), args.set)
     if args.noise_seed is not None:
         model = with_noise_seed(model, args.noise_seed)
+    cost_model = None
+    if args.cost_model is not None:
+        from solver.total_cost import load_model as load_cost_model
+
+        cost_model = load_cost_model(args.cost_model)
     overrides = {k: v for k, v in (("kind", args.kind), ("jump", args.jump)) if v is not None}
     if overrides:
         model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **overrides))
@@ -130,6 +145,7 @@ def _run(args: argparse.Namespace) -> int:
         args.value_limit,
         args.cut_limit,
         args.time_limit,
+        cost_model=cost_model,
     )
     if compiled.warnings:
         print(render_all(compiled.warnings), file=sys.stderr)
@@ -173,11 +189,49 @@ def _run(args: argparse.Namespace) -> int:
 COMPILE = Command("compile", "compute a task's curriculum and write plan.json", _arguments, _run)
 
 
+def _calibrate_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "dirs", type=Path, nargs="+", metavar="RUN_DIR", help="`agcl bench --out` or `agcl run --out` folders"
+    )
+    p.add_argument("-o", "--output", type=Path, help="where to write the fitted model (folders are created)")
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from solver.calibrate import calibrate, summary
+    from solver.total_cost import model_text
+
+    model, reading = calibrate(args.dirs)
+    sys.stdout.write(summary(model, reading))
+    if args.output is None:
+        print("nothing written (give -o cost_model.json)", file=sys.stderr)
+        return EXIT_OK
+    from agcl_dsl.files import write_atomic
+
+    try:
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(args.output, model_text(model))
+    except OSError as e:
+        raise AgclError(
+            [Diagnostic("E106", "error", f"cannot write {args.output}: {e.strerror}", None)]
+        ) from None
+    print(f"{args.output}: cost model of {len(reading.runs)} runs", file=sys.stderr)
+    return EXIT_OK
+
+
+CALIBRATE = Command(
+    "calibrate",
+    "fit the total-cost model to measured runs and write it",
+    _calibrate_arguments,
+    _calibrate,
+    checks=False,
+)
+
+
 def main(argv: list[str] | None = None) -> int:
-    return agclc_main(argv, extra_commands=(COMPILE,))
+    return agclc_main(argv, extra_commands=(COMPILE, CALIBRATE))
 
 
-__all__ = ["COMPILE", "EXIT_USER", "main"]
+__all__ = ["CALIBRATE", "COMPILE", "EXIT_USER", "main"]
 
 if __name__ == "__main__":
     sys.exit(main())

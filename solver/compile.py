@@ -43,6 +43,7 @@ from solver.linear import time_limit as solver_time_limit
 from solver.physical import CUT_LIMIT
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
+from solver.total_cost import CostModel, Prediction, Shape, shipped_model
 
 DEFAULT_MAX_TASKS = 6
 PRECHECK_LIMIT = 50_000  # configurations of one slot asked of the environment before the search
@@ -63,6 +64,8 @@ class Compiled:
     warnings: tuple[Diagnostic, ...]
     cut: tuple[Config, ...] = ()  # source tasks the environment cannot build, excluded (forbid) and re-solved
     slot_ids: dict[int, str] = dataclasses.field(default_factory=dict)  # chosen slot → its vertex id
+    prediction: Prediction | None = None  # the total-cost model's (solver.total_cost); None: no model applies
+    cost_model: CostModel | None = None  # the model that made it
 
 
 def _error(model: Model, code: str, message: str, key: str, *hints: str) -> AgclError:
@@ -463,7 +466,14 @@ def _noise_warning(
     """W102 when the noisy description selects the same tasks and edges as the declared ranges."""
     try:
         plain = compile_model(
-            dataclasses.replace(model, noise=None), seed, backend, False, continuous, value_limit, cut_limit
+            dataclasses.replace(model, noise=None),
+            seed,
+            backend,
+            False,
+            continuous,
+            value_limit,
+            cut_limit,
+            predict=False,
         )
     except AgclError:
         return None
@@ -496,16 +506,73 @@ def compile_model(
     value_limit: int = VALUE_LIMIT,
     cut_limit: int = CUT_LIMIT,
     time_limit: float = TIME_LIMIT,
+    *,
+    cost_model: CostModel | None = None,
+    predict: bool = True,
 ) -> Compiled:
     """Compile a checked model; raises AgclError for a user's mistake (nothing is written here). A limit
     (`value_limit`, `cut_limit`, the work limits of `solver.instance`) is E107 or E103, before the work;
-    the solver's time over all of the search's solves is held to `time_limit` seconds (E107 past it)."""
+    the solver's time over all of the search's solves is held to `time_limit` seconds (E107 past it).
+    With `predict`, the total-cost model (`cost_model`, else the shipped one) predicts the curriculum's cost
+    (`Compiled.prediction`) and W103 warns when it is not below the target alone's; the plan is the same
+    bytes either way."""
     try:
         with solver_time_limit(time_limit):
-            return _compile(model, seed, backend, timed, continuous, value_limit, cut_limit)
+            c = _compile(model, seed, backend, timed, continuous, value_limit, cut_limit)
     except LimitExceeded as e:
         hints = (e.hint,) if e.hint else ()
         raise _error(model, "E107", f"over a limit: {e}", e.setting, *hints) from None
+    if not predict:
+        return c
+    cm = cost_model if cost_model is not None else shipped_model()
+    prediction = cm.predict(Shape.of_plan(c.plan))
+    verdict = _cost_warning(model, prediction, cm)
+    warnings = c.warnings + ((verdict,) if verdict is not None else ())
+    return dataclasses.replace(c, prediction=prediction, cost_model=cm, warnings=warnings)
+
+
+# what the target-only baselines of `agcl bench` are, for W103's hint
+METHOD_WORDS = {
+    "gsrs": "reward shaping",
+    "qrm": "reward machines",
+    "teacher-student": "a teacher over the plan's tasks",
+    "self-play": "asymmetric self-play",
+}
+
+
+def _fitted_on(cm: CostModel) -> str:
+    runs = cm.fit.get("runs") or {}
+    tasks = sorted({k.split("/")[0] for k in runs})
+    n = sum(runs.values())
+    if not runs:
+        return "a model whose fit data are not recorded"
+    return f"{n} runs of {len(tasks)} task{'s' * (len(tasks) != 1)} ({', '.join(tasks)})"
+
+
+def _cost_warning(model: Model, p: Prediction | None, cm: CostModel) -> Diagnostic | None:
+    """W103 when the curriculum's predicted total (median) is not below the target alone's."""
+    if p is None or not p.costs_more:
+        return None
+    assert p.sources is not None
+    msg = (
+        f"the curriculum is predicted to cost more than training the target alone: {p.total.median:,.0f}"
+        f" interactions (sources {p.sources.median:,.0f}, target after transfer {p.target.median:,.0f})"
+        f" against {p.alone.median:,.0f} from scratch (medians of the cost model)"
+    )
+    cheaper = [
+        f"{m}{f' ({METHOD_WORDS[m]})' if m in METHOD_WORDS else ''} {q.median:,.0f}"
+        for m, q in p.methods
+        if q.median < p.total.median
+    ]
+    hints = ["training the target alone (`agcl run plan.json --scratch`) is predicted cheaper"]
+    if cheaper:
+        hints.append(f"so are these target-only methods (`agcl bench`): {', '.join(cheaper)}")
+    hints.append(
+        f"the cost model was fitted on {_fitted_on(cm)}; `--explain` prints each prediction with its"
+        " uncertainty, `agclc calibrate RUN_DIR... -o FILE` refits it and `--cost-model FILE` uses that"
+    )
+    span = model.span("curriculum") or model.span("task")
+    return Diagnostic("W103", "warning", msg, span, tuple(hints))
 
 
 def _compile(

@@ -6,6 +6,7 @@ from __future__ import annotations
 from solver import dag
 from solver.compile import DEFAULT_MAX_TASKS, Compiled
 from solver.instance import LimitExceeded
+from solver.total_cost import LogNormal
 
 # what each scale scores, in the words of the `tasks` header (solver.similarity)
 _SCALE_TEXT = {
@@ -73,7 +74,11 @@ def _costs(c: Compiled) -> list[str]:
     inst, cur = c.instance, c.model.curriculum
     if not has_cost(inst.params):
         return []
-    lines = ["", "predicted interactions (solver.cost: world side³ law, 35k at 12×12; counts not modelled):"]
+    lines = [
+        "",
+        "predicted interactions of the stated law `minimise = cost` uses (solver.cost: world side³, 35k at"
+        " 12×12; counts not modelled; not fitted):",
+    ]
     total = 0.0
     for vid, (slot, config) in c.chosen.items():
         if slot is None:
@@ -92,6 +97,52 @@ def _costs(c: Compiled) -> list[str]:
     if c.cut:
         lines.append(
             f"  {len(c.cut)} chosen task(s) the environment cannot build were cut and the search rerun"
+        )
+    return lines
+
+
+def _range(p: LogNormal) -> str:
+    return f"{p.median:10,.0f}  [{p.low:8,.0f} – {p.high:9,.0f}]"
+
+
+def _total(c: Compiled) -> list[str]:
+    """The total-cost model's predictions (solver.total_cost) and its verdict."""
+    from solver.compile import _fitted_on
+
+    p, cm = c.prediction, c.cost_model
+    if cm is None:
+        return []
+    env = c.plan.environment.id
+    if p is None:
+        why = f"it has no parts for {env}" if env == cm.environment else f"it covers {cm.environment} only"
+        return ["", f"predicted total cost: no prediction ({why}; solver/total_cost.py)"]
+    lines = [
+        "",
+        f"predicted total cost (solver.total_cost, fitted on {_fitted_on(cm)}): median [16th – 84th"
+        " percentile], log-normal",
+    ]
+    for vid, q in p.tasks:
+        lines.append(f"  {vid:22s} {_range(q)}")
+    if p.sources is not None:
+        lines.append(f"  {'sources':22s} {_range(p.sources)}")
+        ins = c.plan.curriculum.in_edges("target")
+        acc = set(c.plan.dfa.accepting)
+        by = {v.id: v for v in c.plan.curriculum.vertices}
+        frm = ", ".join(
+            f"{e.src}{' (accepting node)' if by[e.src].dfa_node in acc else ''} β {e.beta:.2f} J {e.jump:.3f}"
+            for e in ins
+        )
+        lines.append(f"  {'target after transfer':22s} {_range(p.target)}   from {frm}")
+        lines.append(f"  {'total':22s} {_range(p.total)}")
+    lines.append(f"  {'target alone (scratch)':22s} {_range(p.alone)}")
+    for m, q in p.methods:
+        lines.append(f"  {m + ' (target only)':22s} {_range(q)}")
+    if p.sources is not None:
+        rel = "≥" if p.costs_more else "<"
+        what = "is predicted to cost more than" if p.costs_more else "is predicted to cost less than"
+        lines.append(
+            f"  verdict: the curriculum {what} the target alone (predicted medians {p.total.median:,.0f}"
+            f" {rel} {p.alone.median:,.0f})"
         )
     return lines
 
@@ -169,6 +220,7 @@ def explain(c: Compiled) -> str:
     if c.tie:
         lines.append("  (other candidates tie with this one; the lexicographically smallest was chosen)")
     lines += _costs(c)
+    lines += _total(c)
     lines.append("")
     lines.append(f"stages: {' | '.join(', '.join(s) for s in plan.curriculum.stages)}")
     sv = plan.solver

@@ -60,7 +60,8 @@ def test_svg_without_graphviz_writes_the_plan_then_exits_2(tmp_path, monkeypatch
     out = tmp_path / "plan.json"
     assert main(["compile", str(EXAMPLE), "-o", str(out), "--emit", "svg"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error[E302]: --emit svg: SVG output needs Graphviz's `dot` program")
+    # after the warnings of the compile (W103: the cost model's verdict, tests/solver/test_explain.py)
+    assert "\nerror[E302]: --emit svg: SVG output needs Graphviz's `dot` program" in err
     assert "apt-get install graphviz" in err and f"the plan is written all the same: {out}" in err
     assert load_plan(out).curriculum.vertices  # the computed plan is kept
 

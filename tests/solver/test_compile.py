@@ -148,7 +148,7 @@ def test_sequence_on_a_small_model_equals_the_exhaustive_argmin(model):
 def test_paper_jump_warns_about_the_tie(model):
     paper = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, jump="paper"))
     c = compile_model(paper)
-    assert [d.code for d in c.warnings] == ["W101"]
+    assert [d.code for d in c.warnings if d.code != "W103"] == ["W101"]  # W103: test_explain.py
     assert c.warnings[0].span == model.span("curriculum.jump")
     assert Scorer.of(c.instance, "paper").jump.name == "paper"
 

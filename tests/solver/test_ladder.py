@@ -29,7 +29,8 @@ def test_rung_checks_and_compiles_to_buildable_growing_tasks(path: Path):
     assert result.diagnostics == ()
     model = result.model
     c = compile_model(model, backend="highs")
-    assert c.warnings == ()
+    # W103, the total-cost model's verdict, depends on the fitted model: tests/solver/test_explain.py
+    assert [w for w in c.warnings if w.code != "W103"] == []
     target = dict(model.target.initial)
     side = target["world_size.width"]
     for v in c.plan.curriculum.vertices:
