@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -221,6 +222,12 @@ def test_resume_trains_nothing_and_gives_the_same_results(tmp_path, monkeypatch,
     assert "0 trained now, 4 found finished" in capsys.readouterr().out
     assert [p.stat().st_mtime_ns for p in stored] == mtimes
     assert (out / "results.json").read_text() == first
+
+    moved = tmp_path / "elsewhere" / "copy"  # a copy at another path, run from another folder
+    shutil.copytree(out, moved)
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    assert _bench(moved, "--workers", "1") == 0
+    assert "0 trained now, 4 found finished" in capsys.readouterr().out
 
     doc = _strict(first)
     assert len(doc["runs"]) == 4
