@@ -26,7 +26,7 @@ import io
 import math
 import statistics
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -439,8 +439,15 @@ def mean_curve(
     return grid, mean, std
 
 
-def plot_curves(runs: Sequence[Run], tasks: Mapping[str, Mapping[str, Any]]) -> bytes:
-    """curves.png: one panel per task, mean ± std over seeds of each method's target success."""
+def _task_panels(
+    runs: Sequence[Run],
+    tasks: Mapping[str, Mapping[str, Any]],
+    ylabel: str,
+    draw: Callable[[Any, str, Sequence[MethodResult], int, int, Mapping[str, Any]], None],
+    legend: str,
+) -> bytes:
+    """A PNG with one panel per task (first-seen order); `draw(ax, method, results, colour index, budget,
+    task info)` draws each method's seeds of the task, and each panel spans the task's budget."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -453,69 +460,58 @@ def plot_curves(runs: Sequence[Run], tasks: Mapping[str, Mapping[str, Any]]) -> 
         mine = [r for r in runs if r.task == task]
         budget = int(info.get("budget") or max(r.result.budget for r in mine))
         for i, method in enumerate(dict.fromkeys(r.result.method for r in mine)):
-            curves = [r.result.curve for r in mine if r.result.method == method]
-            grid, mean, std = mean_curve(curves, budget)
-            ax.plot(grid, mean, color=f"C{i}", linewidth=2, label=f"{method} ({len(curves)} seeds)")
-            ax.fill_between(
-                grid, (mean - std).clip(0, 1), (mean + std).clip(0, 1), color=f"C{i}", alpha=0.2, linewidth=0
-            )
-        th = info.get("threshold")
-        if th and th["metric"] == "success":
-            ax.axhline(
-                th["value"], color="0.3", linestyle="--", linewidth=1, label=f"threshold {th['value']}"
-            )
+            draw(ax, method, [r.result for r in mine if r.result.method == method], i, budget, info)
         ax.set_xlim(0, budget)
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("interactions (source tasks included)")
-        ax.set_ylabel("target success rate")
+        ax.set_ylabel(ylabel)
         ax.set_title(task)
-        ax.legend(loc="lower right")
+        ax.legend(loc=legend)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     return buf.getvalue()
+
+
+def plot_curves(runs: Sequence[Run], tasks: Mapping[str, Mapping[str, Any]]) -> bytes:
+    """curves.png: one panel per task, mean ± std over seeds of each method's target success."""
+
+    def draw(ax: Any, method: str, results: Sequence[MethodResult], i: int, budget: int, info: Any) -> None:
+        grid, mean, std = mean_curve([r.curve for r in results], budget)
+        ax.plot(grid, mean, color=f"C{i}", linewidth=2, label=f"{method} ({len(results)} seeds)")
+        ax.fill_between(
+            grid, (mean - std).clip(0, 1), (mean + std).clip(0, 1), color=f"C{i}", alpha=0.2, linewidth=0
+        )
+        th = info.get("threshold")
+        if i == 0 and th and th["metric"] == "success":
+            ax.axhline(
+                th["value"], color="0.3", linestyle="--", linewidth=1, label=f"threshold {th['value']}"
+            )
+
+    return _task_panels(runs, tasks, "target success rate", draw, "lower right")
 
 
 def plot_survival(runs: Sequence[Run], tasks: Mapping[str, Mapping[str, Any]]) -> bytes:
     """survival.png: one panel per task, each method's fraction of seeds that reached the threshold (1 − KM)
     against the interactions counted (sources included), up to the budget."""
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    def draw(ax: Any, method: str, results: Sequence[MethodResult], i: int, budget: int, info: Any) -> None:
+        curve = survival.reached_curve(
+            [r.time_to_threshold for r in results], [r.censored for r in results], until=budget
+        )
+        ax.step(
+            curve.x,
+            curve.fraction,
+            where="post",
+            color=f"C{i}",
+            linewidth=2,
+            label=f"{method} ({curve.n} seeds)",
+        )
+        if i == 0:
+            ax.axhline(0.5, color="0.3", linestyle=":", linewidth=1, label="half the seeds (KM median)")
 
-    names = list(dict.fromkeys(r.task for r in runs))
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 4.5 * len(names)), squeeze=False)
-    for ax, task in zip(axes[:, 0], names, strict=True):
-        info = tasks.get(task, {})
-        mine = [r for r in runs if r.task == task]
-        budget = int(info.get("budget") or max(r.result.budget for r in mine))
-        for i, method in enumerate(dict.fromkeys(r.result.method for r in mine)):
-            results = [r.result for r in mine if r.result.method == method]
-            curve = survival.reached_curve(
-                [r.time_to_threshold for r in results], [r.censored for r in results], until=budget
-            )
-            ax.step(
-                curve.x,
-                curve.fraction,
-                where="post",
-                color=f"C{i}",
-                linewidth=2,
-                label=f"{method} ({curve.n} seeds)",
-            )
-        ax.axhline(0.5, color="0.3", linestyle=":", linewidth=1, label="half the seeds (KM median)")
-        ax.set_xlim(0, budget)
-        ax.set_ylim(-0.02, 1.02)
-        ax.set_xlabel("interactions (source tasks included)")
-        ax.set_ylabel("fraction of seeds that reached the threshold")
-        ax.set_title(task)
-        ax.legend(loc="best")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    return buf.getvalue()
+    return _task_panels(runs, tasks, "fraction of seeds that reached the threshold", draw, "best")
 
 
 def write_report(
