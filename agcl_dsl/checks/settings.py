@@ -20,7 +20,7 @@ from agcl_dsl.checks.context import Context, did_you_mean, error
 from agcl_dsl.checks.types import fmt_number
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.environments import ENVIRONMENTS
-from agcl_dsl.learners import DEFAULT_ALGORITHM, KNOWN_ALGORITHMS, LEARNERS, Option, parse_widths
+from agcl_dsl.learners import DEFAULT_ALGORITHM, KNOWN_ALGORITHMS, LEARNERS, Option, OptionValueError
 from agcl_dsl.model import Threshold
 
 # Jump-score variants the curriculum search implements (the solver extends this list).
@@ -62,6 +62,7 @@ class Spec:
     lo_open: bool = False  # `lo` itself is out of bounds (the value must be greater)
     choices: tuple[str, ...] = ()  # for names
     required: bool = False
+    option: Option | None = None  # a learner's option: its value is checked by `Option.check`
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,7 +86,7 @@ _OPTION_KINDS: dict[str, Kind] = {"int": "int", "float": "number", "bool": "bool
 
 
 def option_spec(option: Option) -> Spec:
-    return Spec(_OPTION_KINDS[option.kind], lo=option.lo, hi=option.hi, lo_open=option.lo_open)
+    return Spec(_OPTION_KINDS[option.kind], lo=option.lo, hi=option.hi, lo_open=option.lo_open, option=option)
 
 
 def training_block(algorithm: str) -> Block:
@@ -141,6 +142,8 @@ class _Bad(Exception):
 def interpret(key: str, spec: Spec, value: ast.Value) -> object:
     """The model's value for `key = value` under `spec`; raises `_Bad` with the diagnostic otherwise."""
     kind = spec.kind
+    if spec.option is not None:
+        return _option_value(key, spec.option, value)
     if kind in ("number", "int") and isinstance(value, ast.Number):
         return _number(f"'{key}'", spec, value)
     if kind == "name" and isinstance(value, ast.Ident):
@@ -176,12 +179,6 @@ def interpret(key: str, spec: Spec, value: ast.Value) -> object:
         return _number(f"'{key}'", Spec("int", lo=1), value)
     if kind == "bool" and isinstance(value, ast.Ident) and value.text in ("true", "false"):
         return value.text == "true"
-    if kind == "widths" and isinstance(value, ast.String | ast.Number):
-        text = fmt_number(value.value) if isinstance(value, ast.Number) else value.value
-        try:
-            return ",".join(str(w) for w in parse_widths(text))
-        except ValueError:
-            pass
     if kind == "scalar" and isinstance(value, ast.Number):
         return int(value.value) if value.is_int else value.value
     if kind == "scalar" and isinstance(value, ast.String):
@@ -189,6 +186,39 @@ def interpret(key: str, spec: Spec, value: ast.Value) -> object:
     if kind == "scalar" and isinstance(value, ast.Ident):
         return {"true": True, "false": False}.get(value.text, value.text)
     raise _Bad(error("E026", f"'{key}' expects {_EXPECTS[kind]}, not {_describe(value)}", value))
+
+
+def _option_value(key: str, option: Option, value: ast.Value) -> object:
+    """The model's value of a learner's option written `key = value`: the written value read as the option's
+    kind (a number, `true`/`false`, layer widths as text), then checked by `Option.check`, the check the
+    runtime's `DQNConfig` makes too; E026 or E027 otherwise."""
+    kind = _OPTION_KINDS[option.kind]
+    candidate: object = None
+    if option.kind in ("int", "float") and isinstance(value, ast.Number):
+        number = value.value
+        candidate = int(number) if option.kind == "int" and number.is_integer() else number
+    elif option.kind == "bool" and isinstance(value, ast.Ident) and value.text in ("true", "false"):
+        candidate = value.text == "true"
+    elif option.kind == "widths" and isinstance(value, ast.String | ast.Number):
+        text = fmt_number(value.value) if isinstance(value, ast.Number) else value.value
+        try:
+            candidate = option.parse(text)
+        except OptionValueError:
+            candidate = None
+    try:
+        held = option.check(candidate)
+    except OptionValueError as exc:
+        if exc.code == "E027" and isinstance(value, ast.Number):
+            raise _Bad(_out_of_range(f"'{key}'", value, exc.bound)) from None
+        if option.kind == "int" and isinstance(value, ast.Number):
+            message = f"'{key}' expects an integer, not {fmt_number(value.value)}"
+            raise _Bad(error("E026", message, value)) from None
+        raise _Bad(
+            error("E026", f"'{key}' expects {_EXPECTS[kind]}, not {_describe(value)}", value)
+        ) from None
+    if isinstance(held, tuple):
+        return ",".join(str(w) for w in held)
+    return held
 
 
 def _number(what: str, spec: Spec, value: ast.Number) -> float | int:

@@ -160,13 +160,30 @@ CASES = [
     ),
     (
         "E027",
+        "max_steps = 150; }\ncurriculum graph { eta = 0.3; jump = smooth; }\ntraining { th",
+        "max_steps = 150; goal_reward = 1e9; }\ncurriculum graph { eta = 0.3; jump = smooth; }\n"
+        "training { reward_scale = 1e12; th",
+        14,
+        27,
+        "reward_scale = 1e+12 is too large for these rewards: the learner sees an episode's return, up to "
+        "max_steps × |step_reward| + |goal_reward| = 150 × 1 + 1e+09 = 1e+09, times 1e+12: 1e+21, over the "
+        "bound of 1e+18",
+    ),
+    (
+        "E027",
+        "training { th",
+        "training { num_envs = 2048; th",
+        14,
+        23,
+        "'num_envs' must be at most 1024, not 2048",
+    ),
+    (
+        "E027",
         "training { th",
         "training { reward_scale = 1e15; th",
         14,
         27,
-        "reward_scale = 1e+15 is too large for these rewards: the learner sees an episode's return, up to "
-        "max_steps × |step_reward| + |goal_reward| = 150 × 1 + 1000 = 1150, times 1e+15: 1.15e+18, over the "
-        "bound of 1e+18",
+        "'reward_scale' must be at most 1e+12, not 1000000000000000",
     ),
     (
         "E027",
