@@ -189,36 +189,22 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
 
 
 def _check_option_types(options: dict[str, Any]) -> None:
-    """A plan's training options have their JSON types, with no coercion (`from_options` converts text and
-    numbers, which --set and TOML need): an integer option is a JSON integer (2.7 is not 2), a boolean one
-    true or false (the text "false" is not), a real one a number, `hidden` a list of integers or text."""
-    import dataclasses
+    """A plan's training options have their JSON types, with no coercion (`from_options` also reads text,
+    which --set and TOML need): each value goes to `Option.check` as JSON gave it, so an integer option is a
+    JSON integer (2.7 is not 2), a boolean one true or false (the text "false" is not), a real one a number;
+    only `hidden` may be text ("64,64"), or a list of integers."""
+    from agcl_dsl.learners import LEARNERS, OptionValueError
+    from runtime.dqn import option_error
 
-    from runtime.dqn import DQNConfig, TrainingOptionError
-
-    defaults = {f.name: f.default for f in dataclasses.fields(DQNConfig)}
+    learner = LEARNERS["dqn"]
     for key, value in options.items():
-        default = defaults.get(key)  # unknown names are from_options' error
-        if default is None:
+        option = learner.option(key)
+        if option is None:  # unknown names are from_options' error
             continue
-        if isinstance(default, tuple):
-            ok = isinstance(value, str) or (
-                isinstance(value, list) and all(type(v) is int for v in value)  # bool is no int
-            )
-        elif isinstance(default, bool):
-            ok = isinstance(value, bool)
-        elif isinstance(default, int):
-            ok = type(value) is int
-        elif isinstance(default, float):
-            ok = isinstance(value, int | float) and not isinstance(value, bool)
-        else:  # text and other options: from_options' and DQNConfig's checks
-            ok = True
-        if not ok:
-            kinds = {tuple: "integers like 64,64", bool: "true or false", int: "an int", float: "a float"}
-            raise TrainingOptionError(
-                f"{key} = {value!r} is not {kinds[type(default)]} (default {default!r})",
-                path=f"$.training.options.{key}",
-            )
+        try:
+            option.check(option.parse(value) if option.kind == "widths" and isinstance(value, str) else value)
+        except OptionValueError as exc:
+            raise option_error(exc) from None
 
 
 RAY_HINT = "install it with `pip install 'agcl[ray]'` (or `pip install ray`), or use --executor local"

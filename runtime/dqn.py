@@ -13,8 +13,6 @@ operations and no autograd graph. tests/runtime/test_dqn.py checks it against th
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -24,7 +22,7 @@ import torch
 from torch import nn
 
 from agcl_dsl.diagnostics import UserError
-from agcl_dsl.learners import LEARNERS
+from agcl_dsl.learners import LEARNERS, OptionValueError
 from runtime import kernels
 
 ADAM_BETAS = (0.9, 0.999)  # torch.optim.Adam's defaults
@@ -84,108 +82,54 @@ class DQNConfig:
     failed_source_floor: float = _DEFAULTS["failed_source_floor"]
 
     def __post_init__(self) -> None:
-        """Every value of the right type (an int is not a bool or 2.7, a float is finite) and in its range
-        (`_OPTION_RANGES`: sizes and counts at least 1 and at most what memory allows, rates in (0, 1])."""
-
-        def bad(key: str, why: str) -> TrainingOptionError:
-            return TrainingOptionError(
-                f"training option {key} {why}, not {getattr(self, key)!r}", path=f"$.training.options.{key}"
-            )
-
-        for f in dataclasses.fields(self):
-            why = _wrong_type(f.default, getattr(self, f.name))
-            if why:
-                raise bad(f.name, why)
-        if not self.hidden or any(
-            isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in self.hidden
-        ):
-            raise bad("hidden", "must be positive layer widths")
-        for key, (least, most) in _OPTION_RANGES.items():
-            if not least <= getattr(self, key) <= most:
-                raise bad(key, f"must lie in [{least}, {most}]")
+        """Every value of its option's type and within its bounds, as `agcl_dsl.learners.Option.check` says
+        (the check `agclc check` makes of `training { }`): an int is not a bool or 2.7, a float is finite,
+        sizes and counts are at least 1 and at most what memory allows, rates lie in [0, 1]."""
+        for option in _LEARNER.options:
+            value = getattr(self, option.name)
+            try:
+                option.check(value)
+            except OptionValueError as exc:
+                raise option_error(exc) from None
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any]) -> DQNConfig:
-        """The defaults overridden by `plan.training.options` (unknown names are a clear error)."""
-        names = {f.name: f for f in dataclasses.fields(cls)}
-        unknown = sorted(set(options) - set(names))
+        """The defaults overridden by `plan.training.options` (unknown names are a clear error). Text, as
+        --set and TOML give it, is read as the option's kind ("16", "1e-3", "false", "64x64"), and so is 0 or
+        1 for a bool option; every other value is taken as it is and checked by `Option.check` (no
+        truncation: 2.5 is no integer)."""
+        unknown = sorted(set(options) - set(_LEARNER.option_names))
         if unknown:
-            raise TrainingOptionError(f"unknown training option(s) {unknown}; known: {sorted(names)}")
+            raise TrainingOptionError(
+                f"unknown training option(s) {unknown}; known: {sorted(_LEARNER.option_names)}"
+            )
         values: dict[str, Any] = {}
         for key, value in options.items():
-            default = getattr(cls(), key)
+            option = _LEARNER.option(key)
+            assert option is not None
             try:
-                if isinstance(default, tuple):
-                    parts = value.replace("x", ",").split(",") if isinstance(value, str) else value
-                    values[key] = tuple(int(v) for v in parts)  # "64,64", "64x64" or a list
-                elif isinstance(default, bool):
-                    values[key] = _boolean(key, value)
-                else:
-                    values[key] = type(default)(value)
-            except TrainingOptionError:
-                raise
-            except (TypeError, ValueError):
-                kind = "integers like 64,64" if isinstance(default, tuple) else f"a {type(default).__name__}"
-                raise TrainingOptionError(
-                    f"{key} = {value!r} is not {kind} (default {default!r})", path=f"$.training.options.{key}"
-                ) from None
+                if option.kind == "bool" and type(value) is int and value in (0, 1):
+                    value = bool(value)
+                elif isinstance(value, str):
+                    value = option.parse(value)
+                values[key] = option.check(value)
+            except OptionValueError as exc:
+                raise option_error(exc) from None
         return cls(**values)
 
 
-def _wrong_type(default: Any, value: Any) -> str:
-    """Why `value` cannot stand for an option whose default is `default` ("" when it can)."""
-    if isinstance(default, bool):
-        return "" if isinstance(value, bool) else "must be true or false"
-    if isinstance(default, int):
-        return "" if isinstance(value, int) and not isinstance(value, bool) else "must be an integer"
-    if isinstance(default, float):
-        number = isinstance(value, int | float) and not isinstance(value, bool)
-        return "" if number and math.isfinite(value) else "must be a finite number"
-    return ""
+_LEARNER = LEARNERS["dqn"]
+_EXPECTS = {"int": "an int", "float": "a float", "bool": "true or false", "widths": "integers like 64,64"}
 
 
-# (least, most) of each bounded option; the upper bounds keep a hostile plan from allocating without limit
-_OPTION_RANGES: dict[str, tuple[float, float]] = {
-    "lr": (0.0, 10.0),
-    "gamma": (0.0, 1.0),
-    "batch_size": (1, 65_536),
-    "buffer_size": (1, 10_000_000),
-    "learning_starts": (0, 10**12),
-    "interactions_per_update": (1, 10**9),
-    "target_update": (1, 10**9),
-    "huber_delta": (1e-12, 1e12),
-    "max_grad_norm": (1e-12, 1e12),
-    "eps_start": (0.0, 1.0),
-    "eps_start_transfer": (0.0, 1.0),
-    "eps_end": (0.0, 1.0),
-    "eps_decay": (0, 10**12),
-    "num_envs": (1, 1_024),
-    "reward_scale": (-1e12, 1e12),
-    "distill_width_factor": (0.0, 1e6),
-    "distill_steps": (0, 10**9),
-    "distill_batch": (1, 65_536),
-    "distill_states": (1, 10_000_000),
-    "log_every": (1, 10**12),
-    "plateau_window": (1, 1_000_000),
-    "plateau_min_delta": (0.0, 1.0),
-    "plateau_min_interactions": (0, 10**12),
-    "plateau_min_success": (0.0, 1.0),
-    "failed_source_floor": (0.0, 1.0),
-}
-
-
-def _boolean(key: str, value: Any) -> bool:
-    """A bool option from JSON (true/false) or text ("true", "false", "1", "0", "yes", "no")."""
-    if isinstance(value, bool):
-        return value
-    text = str(value).strip().lower()
-    if text in ("true", "1", "yes", "on"):
-        return True
-    if text in ("false", "0", "no", "off"):
-        return False
-    raise TrainingOptionError(
-        f"training option {key!r} must be true or false, not {value!r}", path=f"$.training.options.{key}"
-    )
+def option_error(exc: OptionValueError) -> TrainingOptionError:
+    """The runtime's words for a value `Option.check` refused, at the option's JSON path in plan.json."""
+    option, value = exc.option, exc.value
+    if exc.code == "E027":
+        message = f"training option {option.name} must lie in {option.interval}, not {value!r}"
+    else:
+        message = f"{option.name} = {value!r} is not {_EXPECTS[option.kind]} (default {option.default!r})"
+    return TrainingOptionError(message, path=f"$.training.options.{option.name}")
 
 
 def mlp(inputs: int, hidden: Sequence[int], outputs: int) -> nn.Sequential:

@@ -94,7 +94,7 @@ def test_update_matches_autograd_and_torch_adam(hidden, double, max_grad_norm, r
 
 def test_gradient_equals_autograd_gradient_before_clipping():
     torch.manual_seed(2)
-    config = DQNConfig(max_grad_norm=1e9, lr=0.0)
+    config = DQNConfig(max_grad_norm=1e9, lr=1e-3)  # the gradient is read before the step: any lr
     online, target = mlp(6, (16, 16), 3), mlp(6, (16, 16), 3)
     batch = _batch(reward_scale=5.0)
     loss = _reference_loss(online, target, batch, config)
