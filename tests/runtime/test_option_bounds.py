@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -112,3 +113,14 @@ def test_num_envs_is_refused_by_both_above_what_the_runtime_allocates():
     assert _language(option, 2048)[0] is False
     ran, error = _runtime("dqn", option, 2048)
     assert ran is False and "must lie in [1, 1024], not 2048" in str(error)
+
+
+def _written(bound: float) -> str:
+    return f"10^{round(math.log10(bound))}" if bound >= 1e6 else f"{bound:g}"
+
+
+def test_the_language_reference_states_the_tables_bounds():
+    text = (Path(__file__).parents[2] / "docs" / "language.md").read_text(encoding="utf-8")
+    for _, option in NUMERIC:
+        lo = ("(" if option.lo_open else "[") + _written(option.lo)
+        assert f"| `{option.name}` | {option.kind} | {lo}, {_written(option.hi)}] |" in text, option.name
