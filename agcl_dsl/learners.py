@@ -220,4 +220,3 @@ LEARNERS: dict[str, Learner] = {
 }
 KNOWN_ALGORITHMS: tuple[str, ...] = tuple(LEARNERS)
 DEFAULT_ALGORITHM = "dqn"
-
