@@ -63,6 +63,32 @@ class Run:
     version: str | None
     commit: str | None
 
+    @classmethod
+    def of(
+        cls,
+        task: str,
+        method: str,
+        path: Path,
+        shape: Shape,
+        records: tuple[Record, ...],
+        total: int,
+        reached: bool,
+        platform: dict[str, Any],
+    ) -> Run:
+        """A run read from `path`, with the agcl version and commit its `platform` record names."""
+        versions = platform.get("versions") or {}
+        return cls(
+            task,
+            method,
+            str(path),
+            shape,
+            records,
+            total,
+            reached,
+            versions.get("agcl"),
+            platform.get("source_commit"),
+        )
+
 
 @dataclass
 class Reading:
@@ -160,18 +186,7 @@ def _bench_run(root: Path, path: Path) -> Run | tuple[str, str]:
             records = (Record("method", {"intercept": 1.0}, total, reached, task, method, x0),)
     except (KeyError, TypeError, ValueError) as e:
         raise CalibrationError(f"not an `agcl bench` run file ({type(e).__name__}: {e})", file=path) from None
-    versions = platform.get("versions") or {}
-    return Run(
-        task,
-        method,
-        str(path),
-        shape,
-        records,
-        total,
-        reached,
-        versions.get("agcl"),
-        platform.get("source_commit"),
-    )
+    return Run.of(task, method, path, shape, records, total, reached, platform)
 
 
 def _run_plan(folder: Path, sha: str, results: Path) -> Path:
@@ -221,18 +236,7 @@ def _agcl_run(folder: Path) -> Run | tuple[str, str]:
         raise CalibrationError(
             f"not an `agcl run` results file ({type(e).__name__}: {e})", file=path
         ) from None
-    versions = platform.get("versions") or {}
-    return Run(
-        task,
-        method,
-        str(path),
-        shape,
-        records,
-        total,
-        reached,
-        versions.get("agcl"),
-        platform.get("source_commit"),
-    )
+    return Run.of(task, method, path, shape, records, total, reached, platform)
 
 
 def read_runs(folders: Sequence[Path]) -> Reading:
