@@ -22,6 +22,7 @@ alike. results.json records it with `platform()`.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import platform as _platform
@@ -83,8 +84,9 @@ class Platform:
     kernels: Kernels
 
 
+@functools.cache
 def _cpuinfo(field: str) -> str | None:
-    """The first value of `field` in /proc/cpuinfo (None where there is none)."""
+    """The first value of `field` in /proc/cpuinfo (None where there is none); read once per field."""
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
