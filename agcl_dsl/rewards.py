@@ -27,7 +27,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from agcl_dsl.environments import DEFAULT_GOAL_REWARD, DEFAULT_STEP_REWARD, ENVIRONMENTS
+from agcl_dsl.environments import ENVIRONMENTS
 from agcl_dsl.learners import LEARNERS
 
 REWARD_LIMIT = 1e18
@@ -56,8 +56,8 @@ def reward_excess(
     if entry is None:
         return None
     steps = _magnitude(settings.get("max_steps", entry.max_steps))
-    step = _magnitude(settings.get("step_reward", DEFAULT_STEP_REWARD))
-    goal = _magnitude(settings.get("goal_reward", DEFAULT_GOAL_REWARD))
+    step = _magnitude(settings.get("step_reward", entry.step_reward))
+    goal = _magnitude(settings.get("goal_reward", entry.goal_reward))
     scale = _magnitude(options.get(SCALE_OPTION, _DEFAULT_SCALE))
     if steps is None or step is None or goal is None or scale is None:
         return None
@@ -82,8 +82,8 @@ def reward_excess(
     hint = (
         f"keep max(1, reward_scale) × (max_steps × |step_reward| + |goal_reward|) ≤ {REWARD_LIMIT:g} "
         f"(float32 holds up to {FLOAT32_MAX:.3g}; the rest is room for the learner's discounted sums); "
-        f"{entry.id} defaults to {entry.max_steps} steps, {DEFAULT_STEP_REWARD:g} per step and "
-        f"{DEFAULT_GOAL_REWARD:g} for the goal"
+        f"{entry.id} defaults to {entry.max_steps} steps, {entry.step_reward:g} per step and "
+        f"{entry.goal_reward:g} for the goal"
     )
     return RewardExcess(key, message, hint)
 

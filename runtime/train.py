@@ -128,11 +128,11 @@ class TaskOutcome:
 
 
 def make_product_env(spec: TaskSpec, num_envs: int, seed: int) -> ProductVecEnv | ShapedProductVecEnv:
-    """The task's env × DFA product; the goal reward is the env setting `goal_reward` (default 1000).
+    """The task's env × DFA product; the goal reward is the env setting `goal_reward` (catalogue default).
     With `spec.shaping`, its reward carries the shaping term (runtime/shaping.py); nothing else changes."""
     settings = dict(spec.settings)
     env = make_vec_env(spec.env_id, spec.classes, dict(spec.initial), num_envs, seed, settings)
-    goal_reward = float(settings.get("goal_reward", environments.DEFAULT_GOAL_REWARD))
+    goal_reward = float(settings.get("goal_reward", environments.ENVIRONMENTS[spec.env_id].goal_reward))
     product = ProductVecEnv(
         env, spec.dfa, frozenset(spec.accepting), spec.propositions, goal_reward, spec.observe_dfa_state
     )

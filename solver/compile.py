@@ -26,7 +26,6 @@ from agcl_dsl.model import Model
 from agcl_dsl.plan import (
     PLAN_VERSION,
     Plan,
-    PlanClass,
     PlanCurriculum,
     PlanEdge,
     PlanEnvironment,
@@ -35,6 +34,7 @@ from agcl_dsl.plan import (
     PlanTraining,
     SolverInfo,
     Vertex,
+    plan_classes,
 )
 from solver import search
 from solver.instance import VALUE_LIMIT, Config, Instance, IntRange, LimitExceeded, Pattern
@@ -313,9 +313,9 @@ def _buildable_paths(inst: Instance, model: Model) -> Instance:
     """The instance less the trace paths through a slot none of whose tasks the environment can build
     (exact: the lazy cuts would forbid every one of them). Only slots of at most `PRECHECK_LIMIT`
     configurations are asked, each until one buildable task is found; E103 when no path is left."""
-    from solver.physical import unrealisable
+    from solver.physical import has_build_rule, unrealisable
 
-    if model.environment.id != "agcl/Crafting-v0":  # the only environment with a buildability rule
+    if not has_build_rule(model):  # the catalogue states which tasks it builds, or it builds every one
         return inst
     refs = [p.ref for p in inst.params]
     dead: dict[int, str] = {}
@@ -664,9 +664,7 @@ def _plan(
         source_sha256=model.source_sha256,
         seed=seed,
         objective=_objective_text(model),
-        classes=tuple(
-            PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes
-        ),
+        classes=plan_classes(model),
         propositions=tuple(PlanProposition(p.name, p.event) for p in model.propositions),
         dfa=dfa,
         environment=PlanEnvironment(

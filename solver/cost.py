@@ -10,7 +10,8 @@ its source tasks. The model is a stated function, not a fit over many runs:
   law says 7.0k–14.8k, so it overstates tasks with few objects: counts are not in the model (no measurement
   separates them), only the world. Written separably, κ(width) + κ(height) with κ(s) = ½ I₁₂ (s / 12)³: equal
   to the law on square worlds, never below it on others (AM–GM).
-- any other environment: no cost model (every coefficient 0); `minimise = cost` is then refused (E105).
+- any other environment (the catalogue, `agcl_dsl.environments`, says which have a `cost_model`): no cost
+  model (every coefficient 0); `minimise = cost` is then refused (E105).
 The target's own cost is the same for every curriculum, so it is not in the objective; how much a source helps
 the target is what the η bound on the mean jump keeps.
 """
@@ -19,17 +20,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from agcl_dsl.environments import has_cost_model
 from agcl_dsl.model import Model
 from solver.instance import Config, ParamSpec
 
-CRAFTING_ID = "agcl/Crafting-v0"
 SCRATCH_AT_12 = 35_000.0  # median interactions from scratch at 12×12 (docs/benchmarks/runtime.md, 12 seeds)
 SIDE_POWER = 3.0
 
 
 def cost_terms(model: Model) -> dict[str, tuple[float, float]]:
     """Per parameter (coef, power) of its cost term; (0, 1) where the model has none."""
-    crafting = model.environment.id == CRAFTING_ID
+    crafting = has_cost_model(model.environment.id)
     coef = 0.5 * SCRATCH_AT_12 / 12.0**SIDE_POWER
     return {
         ref: ((coef, SIDE_POWER) if crafting and c.name == "world_size" else (0.0, 1.0))

@@ -37,9 +37,11 @@ from pathlib import Path
 from typing import Any
 
 from agcl_dsl.diagnostics import UserError
+from agcl_dsl.environments import ENVIRONMENTS, has_cost_model
 
 MODEL_VERSION = "agcl-cost-model/1"
-CRAFTING_ID = "agcl/Crafting-v0"
+# the environment a model is fitted for: the one the catalogue (`agcl_dsl.environments`) gives a cost model
+(CRAFTING_ID,) = (e.id for e in ENVIRONMENTS.values() if e.cost_model)
 REF_SIDE = 12.0  # log(side / 12): the intercepts are a 12×12 world's
 SHIPPED = "cost_model.json"  # in solver/data/
 DIGITS = 12  # the model file's floats are rounded to this many decimals (stable bytes)
@@ -146,7 +148,7 @@ class Shape:
 def has_features(shape: Shape) -> bool:
     """Whether the model can describe the plan's tasks: the crafting env, every task with a world size."""
     keys = ("world_size.width", "world_size.height")
-    return shape.env == CRAFTING_ID and all(k in v.initial for v in shape.vertices for k in keys)
+    return has_cost_model(shape.env) and all(k in v.initial for v in shape.vertices for k in keys)
 
 
 def _world(initial: Mapping[str, float]) -> tuple[float, float]:

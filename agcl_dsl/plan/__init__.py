@@ -24,6 +24,7 @@ from agcl_dsl.plan.models import (
     PlanTraining,
     SolverInfo,
     Vertex,
+    plan_classes,
 )
 
 __all__ = [
@@ -44,6 +45,7 @@ __all__ = [
     "dump_plan",
     "load_plan",
     "plan_from_json",
+    "plan_classes",
     "plan_text",
     "plan_to_json",
 ]

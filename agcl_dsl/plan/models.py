@@ -10,11 +10,14 @@ What a type cannot state (ids unique and known, acyclic, β summing to 1, DFA in
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 from agcl_dsl.learners import KNOWN_ALGORITHMS
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.typedjson import AS_OBJECT, Doc, MinItems, OneOf, Pattern, Range, optional
+
+if TYPE_CHECKING:
+    from agcl_dsl.model import Model
 
 PLAN_VERSION = "agcl-plan/1"  # the `version` field's one value (its Literal below)
 
@@ -40,6 +43,12 @@ class PlanClass:
     name: str
     distractor: bool
     params: tuple[str, ...]
+
+
+def plan_classes(model: Model) -> tuple[PlanClass, ...]:
+    """The plan's classes of a front-end model, in declaration order: name, distractor flag, parameter
+    names (the one conversion from `agcl_dsl.model` to the contract's classes)."""
+    return tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
 
 
 @dataclass(frozen=True, slots=True)

@@ -17,7 +17,7 @@ to the env × DFA product (`runtime.product`), which `agcl run` builds around it
 The settings each accepts are declared in `agcl_dsl.environments` (what `agclc check` reads); an undeclared
 one is refused here too. Read here: `max_steps` (the catalogue's default: 150 on the grid, 300 for the
 Turtlebot, 100 for the Panda) and `step_reward` (default −1); the crafting worlds' `recipe.<class>`,
-`craft_station` and `beam_encoding` (see `runtime.envs.layout`), the Panda's `max_objects`
+`craft_station` and `beam_encoding` (see `agcl_dsl.layout`), the Panda's `max_objects`
 (`runtime.envs.panda`); `goal_reward` belongs to the env × DFA product and is accepted here unread.
 """
 
@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from agcl_dsl.environments import DEFAULT_STEP_REWARD, ENVIRONMENTS, unknown_settings
+from agcl_dsl.environments import ENVIRONMENTS, unknown_settings
 from agcl_dsl.plan import PlanClass
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
@@ -68,7 +68,7 @@ def __getattr__(name: str) -> Any:
 def _deferred(name: str, method: str | None = None) -> Callable[..., Any]:
     """The class `name` of `_PYBULLET_CLASSES` (or its `method`), imported when first called: the PyBullet
     domains load PyBullet only when one of their envs is built (so `agclc compile`, which asks
-    `runtime.envs.layout` whether a crafting world can be built, and a gridworld run never import it)."""
+    `agcl_dsl.layout` whether a crafting world can be built, and a gridworld run never import it)."""
 
     def call(*args: Any, **kwargs: Any) -> Any:
         found = __getattr__(name)
@@ -130,7 +130,7 @@ def _steps_and_reward(env_id: str, settings: Mapping[str, Any]) -> tuple[int, fl
     max_steps = _number(settings, "max_steps", ENVIRONMENTS[env_id].max_steps)
     if max_steps < 1 or max_steps != int(max_steps):
         raise EnvironmentConfigError(f"max_steps must be a positive integer, got {settings['max_steps']!r}")
-    return int(max_steps), _number(settings, "step_reward", DEFAULT_STEP_REWARD)
+    return int(max_steps), _number(settings, "step_reward", ENVIRONMENTS[env_id].step_reward)
 
 
 def make_vec_env(

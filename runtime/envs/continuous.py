@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agcl_dsl.layout import SIZE_CLASS, CraftingLayout, whole_count
 from runtime.envs.errors import EnvironmentConfigError
-from runtime.envs.layout import SIZE_CLASS, CraftingLayout, whole_count
 
 ROBOT_RADIUS = 0.1
 OBJECT_RADIUS = 0.1

@@ -1,19 +1,13 @@
 """Errors for environments a plan cannot be run on: an unknown id, a bad setting, an impossible world.
 
 All are user errors (`agcl_dsl.diagnostics.UserError`, exit 2 in `agcl`) located by the plan's JSON path;
-they stay `ValueError`s for callers that catch those.
+they stay `ValueError`s for callers that catch those. `EnvironmentConfigError` itself is the catalogue's
+(`agcl_dsl.environments`), so the compiler's buildability checks raise it without importing the runtime.
 """
 
 from __future__ import annotations
 
-from agcl_dsl.diagnostics import UserError
-
-
-class EnvironmentConfigError(UserError, ValueError):
-    """A plan's environment part cannot be built; the message says what and how to fix it."""
-
-    default_code = "E210"
-    default_path = "$.environment"
+from agcl_dsl.environments import EnvironmentConfigError  # the root, below the compiler and the runtime
 
 
 class UnknownEnvironment(EnvironmentConfigError):

@@ -45,6 +45,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from agcl_dsl.layout import SIZE_CLASS, whole_count
 from agcl_dsl.plan import PlanClass
 from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
@@ -52,7 +53,6 @@ from runtime.envs.bullet import Client
 from runtime.envs.continuous import place_apart
 from runtime.envs.errors import EnvironmentConfigError
 from runtime.envs.gym_form import OneEnv
-from runtime.envs.layout import SIZE_CLASS, whole_count
 from runtime.envs.snapshot import take_snapshot
 
 OBJECT_CLASS = "objects"

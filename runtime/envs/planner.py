@@ -13,7 +13,7 @@ from collections import deque
 
 import numpy as np
 
-from runtime.envs.layout import CraftingLayout
+from agcl_dsl.layout import CraftingLayout
 from runtime.envs.single import CraftingEnv
 from runtime.envs.world import BREAK, CRAFT, EMPTY, FORWARD, HEADING_DX, HEADING_DY, LEFT, RIGHT
 

@@ -36,12 +36,12 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from agcl_dsl.layout import NUM_BEAMS, CraftingLayout
 from agcl_dsl.plan import PlanClass
 from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
 from runtime.envs.continuous import FACING, ROBOT_RADIUS, STEP, TURN, Scene, SceneSpec, sample_scene
 from runtime.envs.gym_form import OneEnv
-from runtime.envs.layout import NUM_BEAMS, CraftingLayout
 from runtime.envs.snapshot import InventoryGoal
 from runtime.envs.world import Rules
 

@@ -22,7 +22,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from runtime.envs.layout import NUM_BEAMS, CraftingLayout, WorldSpec
+from agcl_dsl.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.world import (
     BEAM_DX,
     BEAM_DY,

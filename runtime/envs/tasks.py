@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from agcl_dsl.environments import example_path
-from agcl_dsl.plan import PlanClass, load_plan
+from agcl_dsl.plan import PlanClass, load_plan, plan_classes
 from runtime.envs.errors import UnknownTask
 
 
@@ -34,8 +34,7 @@ def example_task(env_id: str) -> EnvTask:
     from agcl_dsl.frontend import load_model  # the front end is only needed here (and once)
 
     model = load_model(example_path(env_id))
-    classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
-    return EnvTask(classes, tuple(model.target.initial), model.environment.settings)
+    return EnvTask(plan_classes(model), tuple(model.target.initial), model.environment.settings)
 
 
 def plan_task(plan: str | Path, task: str) -> EnvTask:

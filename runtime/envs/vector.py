@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agcl_dsl.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
-from runtime.envs.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.snapshot import InventoryGoal
 from runtime.envs.world import (
     BEAM_DX,

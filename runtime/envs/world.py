@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from runtime.envs.layout import CraftingLayout, WorldSpec
+from agcl_dsl.layout import CraftingLayout, WorldSpec
 
 FORWARD, LEFT, RIGHT, BREAK, CRAFT = range(5)
 NUM_ACTIONS = 5

@@ -43,7 +43,8 @@ def test_compile_of_an_example_does_not_import_cvxpy(tmp_path, example):
     mods = _imported("compile", str(example), "-o", str(tmp_path / "plan.json"))
     assert "solver" in mods
     assert "cvxpy" not in mods
-    assert "runtime" in mods and "pybullet" not in mods  # the crafting world's check loads no PyBullet
+    # the crafting world's buildability check is agcl_dsl.layout's: no runtime, gymnasium nor PyBullet
+    assert not mods & {"runtime", "gymnasium", "pybullet"}
 
 
 def test_compile_of_a_pybullet_example_loads_no_physics_engine_either(tmp_path):

@@ -9,9 +9,10 @@ from pathlib import Path
 import pytest
 
 from agcl_dsl.frontend import load_model
+from agcl_dsl.layout import least_side
 from agcl_dsl.model import Noise, Param
 from solver.compile import compile_model
-from solver.physical import crafting_min_side, physical_bounds, unrealisable
+from solver.physical import physical_bounds, unrealisable
 from solver.tasks import search_ranges
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -41,7 +42,7 @@ def test_noise_widens_some_range_and_shrinks_another_and_is_seeded(pogo):
 
 
 def test_world_sizes_stay_buildable_and_counts_non_negative(pogo):
-    side = crafting_min_side()
+    side = least_side()
     assert unrealisable(pogo, {"world_size.width": side, "world_size.height": side}) is None
     assert unrealisable(pogo, {"world_size.width": side - 1, "world_size.height": side}) is not None
     bounds = physical_bounds(pogo)

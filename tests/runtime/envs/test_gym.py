@@ -13,9 +13,9 @@ from agcl_dsl import environments
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.environments import ENVIRONMENTS, example_path
 from agcl_dsl.frontend import load_model
+from agcl_dsl.layout import CraftingLayout, WorldSpec
 from agcl_dsl.plan import PlanClass, PlanError
 from runtime.envs import CRAFTING_ID, ENVS, UnknownTask, make_env
-from runtime.envs.layout import CraftingLayout, WorldSpec
 from tests.runtime.compiled import EXAMPLES, compiled_plan, write_plan
 
 REGISTERED = sorted(env_id for env_id in gym.registry if env_id.startswith("agcl/"))  # all of ours

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from agcl_dsl.layout import CraftingLayout, WorldSpec
 from agcl_dsl.plan import PlanClass
 from runtime.envs.errors import EnvironmentConfigError
-from runtime.envs.layout import CraftingLayout, WorldSpec
 
 from .worlds import LAYOUT, POGO_CLASSES, world_config
 

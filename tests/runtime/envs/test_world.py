@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from runtime.envs.layout import WorldSpec
+from agcl_dsl.layout import WorldSpec
 from runtime.envs.world import EMPTY, beam_values, episode_rng, sample_world, wall_code
 
 from .worlds import LAYOUT, TARGET, world_config

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from agcl_dsl.layout import CraftingLayout
 from agcl_dsl.plan import PlanClass
-from runtime.envs.layout import CraftingLayout
 from runtime.envs.world import World, wall_code
 
 POGO_CLASSES = (

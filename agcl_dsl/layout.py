@@ -1,4 +1,5 @@
-"""What a crafting world is made of: a plan's object classes and sensor layout, and one task's world spec.
+"""What a crafting world is made of: a plan's object classes and sensor layout, one task's world spec, and
+which tasks the grid can build.
 
 `CraftingLayout` is fixed for a whole plan (every task of a curriculum shares it, so Q-networks transfer); a
 `WorldSpec` is one task's OOMDP initial state turned into integers (size, object counts, initial inventory).
@@ -15,6 +16,11 @@ Settings (the plan's environment block):
   layout has no such class and none was named, crafting never succeeds.
 - `beam_encoding = "inverse" | "paper"`: what a beam reads at distance d: 1 / d (default) or d / the grid's
   diagonal, as the paper's code did (see docs/environments.md for why the default differs).
+
+Pure data and geometry, below both the compiler and the runtime: the runtime's crafting worlds (grid and
+Turtlebot) are built from these, and `agclc compile` asks `GRID` (the catalogue's buildability rule of
+`agcl/Crafting-v0`) whether a task can be built, with the same `WorldSpec.from_config`, without importing the
+runtime or gymnasium.
 """
 
 from __future__ import annotations
@@ -22,14 +28,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cache
 from typing import Any
 
 import numpy as np
 
+from agcl_dsl.environments import Buildability, EnvironmentConfigError
 from agcl_dsl.plan import PlanClass
-from runtime.envs.errors import EnvironmentConfigError
 
 SIZE_CLASS = "world_size"
+SIZE_PARAMS = ("width", "height")
 MAX_WORLD_SIDE = 1_024  # cells; a 1e5-wide world would need ~150 GiB across the sub-envs
 NUM_BEAMS = 8
 DEFAULT_STATION = "crafting_table"
@@ -198,3 +206,42 @@ def whole_count(key: str, value: Any) -> int:
     if count < 0:
         raise EnvironmentConfigError(f"{key} is a count: it cannot be negative, got {value!r}")
     return count
+
+
+_PROBE_LIMIT = 1_000  # the largest side tried when asking for the smallest world
+
+
+@cache
+def least_side() -> int:
+    """The smallest world side the grid builds (an empty square world), asked of `WorldSpec.from_config`, the
+    one place stating it, by building empty worlds of growing side."""
+    empty = CraftingLayout((), (), (), None)
+    for side in range(_PROBE_LIMIT):
+        try:
+            WorldSpec.from_config(empty, {f"{SIZE_CLASS}.{p}": side for p in SIZE_PARAMS})
+        except EnvironmentConfigError:
+            continue
+        return side
+    raise RuntimeError(f"the crafting grid builds no world up to side {_PROBE_LIMIT}")
+
+
+def _floors(classes: tuple[PlanClass, ...]) -> dict[str, float]:
+    """`world_size.width` / `height` (where the classes have them) are at least `least_side()`."""
+    return {f"{c.name}.{p}": float(least_side()) for c in classes if c.name == SIZE_CLASS for p in c.params}
+
+
+def _unrealisable(
+    classes: tuple[PlanClass, ...], settings: Mapping[str, Any], config: Mapping[str, float]
+) -> str | None:
+    try:
+        layout = CraftingLayout.from_classes(classes, settings)
+    except EnvironmentConfigError:
+        return None  # no task's fault: `agcl run` reports it
+    try:
+        WorldSpec.from_config(layout, config)
+    except EnvironmentConfigError as e:
+        return str(e)
+    return None
+
+
+GRID = Buildability(_floors, _unrealisable)  # the crafting grid's rule (`agcl/Crafting-v0` in the catalogue)

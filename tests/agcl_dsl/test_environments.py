@@ -1,0 +1,63 @@
+"""The environment catalogue states, per id, which of the compiler's models describe it: the buildability
+rule (resolved from its entry, not from a compare of ids) and the cost model, and the defaults the runtime
+and the reward bound read."""
+
+from __future__ import annotations
+
+import pytest
+
+from agcl_dsl.environments import (
+    DEFAULT_GOAL_REWARD,
+    DEFAULT_STEP_REWARD,
+    ENVIRONMENTS,
+    Buildability,
+    EnvironmentConfigError,
+    build_rule,
+    has_cost_model,
+)
+from agcl_dsl.layout import GRID, CraftingLayout, WorldSpec, least_side
+from agcl_dsl.plan import PlanClass
+
+POGO = (
+    PlanClass("world_size", False, ("width", "height")),
+    PlanClass("trees", False, ("env", "inv")),
+    PlanClass("crafting_table", False, ("env",)),
+)
+
+
+def test_only_the_grid_has_a_buildability_rule_and_a_cost_model():
+    assert {i for i in ENVIRONMENTS if build_rule(i) is not None} == {"agcl/Crafting-v0"}
+    assert {i for i in ENVIRONMENTS if has_cost_model(i)} == {"agcl/Crafting-v0"}
+    assert build_rule("agcl/Crafting-v0") is GRID
+    assert build_rule("agcl/Maze-v9") is None and not has_cost_model("agcl/Maze-v9")
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_every_entry_resolves(env_id):
+    entry = ENVIRONMENTS[env_id]
+    assert entry.id == env_id
+    rule = entry.build_rule()
+    assert rule is None or isinstance(rule, Buildability)
+    assert (entry.step_reward, entry.goal_reward) == (DEFAULT_STEP_REWARD, DEFAULT_GOAL_REWARD)
+
+
+def test_the_grid_floors_are_the_smallest_world_it_builds():
+    side = least_side()
+    WorldSpec.from_config(
+        CraftingLayout((), (), (), None), {"world_size.width": side, "world_size.height": side}
+    )
+    with pytest.raises(EnvironmentConfigError):
+        WorldSpec.from_config(
+            CraftingLayout((), (), (), None), {"world_size.width": side - 1, "world_size.height": side}
+        )
+    assert GRID.floors(POGO) == {"world_size.width": side, "world_size.height": side}
+
+
+def test_the_grid_says_why_a_task_cannot_be_built():
+    settings = {"recipe.trees": 1}
+    fits = {"world_size.width": 5, "world_size.height": 5, "trees.env": 2}
+    assert GRID.unrealisable(POGO, settings, fits) is None
+    crowded = {**fits, "trees.env": 9}  # 9 free cells, one the agent's
+    assert "do not fit" in (GRID.unrealisable(POGO, settings, crowded) or "")
+    # a layout refused whatever the task (no world_size class) is no task's fault
+    assert GRID.unrealisable(POGO[1:], settings, crowded) is None
