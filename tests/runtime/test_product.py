@@ -15,7 +15,7 @@ from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.formula import Always, And, Atom, Eventually, Formula, Implies, Next, Not, Until
-from agcl_dsl.plan import PlanClass, PlanProposition
+from agcl_dsl.plan import PlanClass, PlanProposition, plan_classes
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
 from runtime.envs.planner import pogo_stick_actions
 from runtime.envs.world import LEFT
@@ -91,10 +91,7 @@ def test_the_example_task_matches_these_inputs():
     model = load_model(EXAMPLES / "pogo_stick.agcl")
     assert to_dfa(model.objective, DFA_POGO.atoms) == DFA_POGO
     assert tuple(PlanProposition(p.name, p.event) for p in model.propositions) == PROPOSITIONS
-    assert (
-        tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
-        == CLASSES
-    )
+    assert plan_classes(model) == CLASSES
     assert {k: v for k, v in model.target.initial if v} == {k: v for k, v in TARGET.items() if v}
 
 

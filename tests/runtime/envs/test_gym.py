@@ -14,7 +14,7 @@ from agcl_dsl.diagnostics import UserError
 from agcl_dsl.environments import ENVIRONMENTS, example_path
 from agcl_dsl.frontend import load_model
 from agcl_dsl.layout import CraftingLayout, WorldSpec
-from agcl_dsl.plan import PlanClass, PlanError
+from agcl_dsl.plan import PlanError, plan_classes
 from runtime.envs import CRAFTING_ID, ENVS, UnknownTask, make_env
 from tests.runtime.compiled import EXAMPLES, compiled_plan, write_plan
 
@@ -41,7 +41,7 @@ def test_check_env_passes_with_default_arguments(env_id):
 def test_no_arguments_give_the_target_of_the_shipped_example(env_id):
     model = load_model(EXAMPLES / ENVIRONMENTS[env_id].example)
     kind = ENVS[env_id]
-    classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
+    classes = plan_classes(model)
     settings = model.environment.settings_dict()
     by_hand = kind.single(
         layout=kind.layout(classes, settings),

@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
-from agcl_dsl.plan import PlanClass, PlanProposition
+from agcl_dsl.plan import PlanProposition, plan_classes
 from runtime.envs import PANDA_ID, EnvironmentConfigError, make_vec_env
 from runtime.envs.panda import (
     BOX_X,
@@ -101,7 +101,7 @@ def test_grasp_needs_an_open_gripper_at_the_cube_and_place_needs_the_goal_on_the
 
 def _example():
     model = load_model(EXAMPLE)
-    classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
+    classes = plan_classes(model)
     props = tuple(PlanProposition(p.name, p.event) for p in model.propositions)
     return model, classes, props, to_dfa(model.objective)
 

@@ -15,7 +15,7 @@ from gymnasium.utils.env_checker import check_env
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
-from agcl_dsl.plan import PlanClass, PlanProposition
+from agcl_dsl.plan import PlanProposition, plan_classes
 from runtime.envs import SURROGATE_ID, TURTLEBOT_ID, make_vec_env
 from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.continuous import OBJECT_RADIUS, ROBOT_RADIUS, SEPARATION, WALL_MARGIN, Scene, SceneSpec
@@ -63,7 +63,7 @@ def _config(width: float, height: float, **counts: int) -> dict[str, float]:
 
 def _example():
     model = load_model(EXAMPLE)
-    classes = tuple(PlanClass(c.name, c.distractor, tuple(p.name for p in c.params)) for c in model.classes)
+    classes = plan_classes(model)
     props = tuple(PlanProposition(p.name, p.event) for p in model.propositions)
     return model, classes, props, to_dfa(model.objective)
 
