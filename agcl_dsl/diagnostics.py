@@ -6,7 +6,8 @@ where the mistake is (a `span` in a .agcl file, or a `file` and a `path` in it: 
 `$.curriculum.edges[0]` or a command-line option such as `--budget`) and hints. `AgclError` is the front
 end's, carrying several diagnostics; solver and runtime subclass `UserError` for theirs (`PlanError`,
 `EnvironmentConfigError`, ...). The command lines (`agcl_dsl.clitools`) exit 2 on a `UserError` and treat any
-other exception as a bug (exit 70), so an error is a user's by its class, never by its message.
+other exception as a bug (exit 70), so an error is a user's by its class, never by its message. Every code
+is one of the registry's (`agcl_dsl.codes`): a diagnostic or error made with another is refused at once.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from agcl_dsl.codes import require
 from agcl_dsl.source import Span, excerpt
 
 Severity = Literal["error", "warning", "note"]
@@ -22,11 +24,14 @@ Severity = Literal["error", "warning", "note"]
 
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
-    code: str  # stable, e.g. "E012"; warnings use "W…"
+    code: str  # stable, e.g. "E012"; warnings use "W…" (every one in `agcl_dsl.codes.CODES`)
     severity: Severity
     message: str
     span: Span | None
     hints: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        require(self.code, None if self.severity == "note" else self.severity)
 
 
 # A hint for codes whose passes may give none (a syntax error where lark expects nothing in particular;
@@ -70,7 +75,7 @@ class UserError(Exception):
         hints: tuple[str, ...] | list[str] = (),
     ):
         self.message = message
-        self.code = code or self.default_code
+        self.code = require(code or self.default_code, "error").code
         self.span = span
         self.file = None if file is None else str(file)
         self.path = path if path is not None else self.default_path

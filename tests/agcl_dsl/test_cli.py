@@ -198,7 +198,7 @@ def _boom(args):
 
 
 def _user_mistake(args):
-    raise AgclError([Diagnostic("E099", "error", "a mistake of the user's", None, ("fix it",))])
+    raise AgclError([Diagnostic("E300", "error", "a mistake of the user's", None, ("fix it",))])
 
 
 def _bare_value_error(args):
@@ -206,7 +206,7 @@ def _bare_value_error(args):
 
 
 def _located_mistake(args):
-    raise UserError("must be positive", code="E777", file="plan.json", path="$.training.budget", hints=("h",))
+    raise UserError("must be positive", code="E213", file="plan.json", path="$.training.budget", hints=("h",))
 
 
 def _ctrl_c(args):
@@ -228,7 +228,7 @@ def test_a_bare_value_error_is_internal_and_a_user_error_is_the_users(capsys):
     assert "internal error (ValueError: a bug" in err and "--debug" in err and "Traceback" not in err
     assert main(["located"], extra_commands=EXTRA) == EXIT_USER
     assert capsys.readouterr().err.startswith(
-        "error[E777]: plan.json: $.training.budget: must be positive\n  = hint: h"
+        "error[E213]: plan.json: $.training.budget: must be positive\n  = hint: h"
     )
     assert main(["ctrlc"], extra_commands=EXTRA) == EXIT_INTERRUPTED
     assert capsys.readouterr().err.strip() == "agclc: interrupted"
@@ -244,7 +244,7 @@ def test_a_missing_module_is_a_missing_dependency(monkeypatch):
 
 def test_extra_commands_and_exit_codes(capsys):
     assert main(["mistake"], extra_commands=EXTRA) == 2
-    assert capsys.readouterr().err.startswith("error[E099]: a mistake of the user's\n  = hint: fix it")
+    assert capsys.readouterr().err.startswith("error[E300]: a mistake of the user's\n  = hint: fix it")
     assert main(["boom"], extra_commands=EXTRA) == 70
     err = capsys.readouterr().err
     assert "internal error (RuntimeError: boom); please report" in err and "Traceback" not in err
