@@ -3,9 +3,10 @@
 `results_text` is what `agcl run` writes: sorted keys, two-space indent, strict JSON (`allow_nan=False`: a NaN
 or infinity is a bug, a ValueError before anything is written). `check_results` holds a document the run built
 to its models' types and bounds (a ShapeError, a ValueError, naming the JSON path: a bug too, exit 70).
-`load_results` reads one back for tools and tests: the version, then the models' strict types and bounds
-(`agcl_dsl.typedjson`), raising `ResultsError` (E304) naming the file and the failing JSON path. Both
-directions are the one generic walker over `runtime.results_model`; nothing here names a field but `schema`.
+`load_results` reads one back for tools and tests with the one reader of documents (`agcl_dsl.documents`,
+shared with plan.json): the version, then the models' strict types and bounds (`agcl_dsl.typedjson`), raising
+`ResultsError` (E304) naming the file and the failing JSON path. Both directions are the one generic walker
+over `runtime.results_model`; nothing here names a field but `schema`.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 
 from agcl_dsl import typedjson
 from agcl_dsl.diagnostics import UserError
+from agcl_dsl.documents import DocumentKind, read_document
 from runtime.results_model import RESULTS_VERSION, Results
 
 
@@ -24,8 +26,8 @@ class ResultsError(UserError):
 
     default_code = "E304"
 
-    def __init__(self, message: str, path: str = "$"):
-        super().__init__(message, path=path)
+    def __init__(self, message: str, path: str = "$", *, code: str | None = None):
+        super().__init__(message, code=code, path=path)
 
 
 def results_to_json(results: Results) -> dict[str, Any]:
@@ -56,22 +58,11 @@ def results_from_json(data: Any) -> Results:
         raise ResultsError(e.message, e.path) from None
 
 
+RESULTS: DocumentKind[Results] = DocumentKind(
+    "the results", "a results document", results_from_json, ResultsError
+)
+
+
 def load_results(path: Path) -> Results:
     """Read and check DIR/results.json; ResultsError names the file and the failing JSON path."""
-    try:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            raise ResultsError(f"cannot read the results ({e})", "") from None
-        try:
-            data = typedjson.loads(text)
-        except typedjson.ShapeError as e:  # a key written twice (a ValueError: before the clause below)
-            raise ResultsError(e.message, e.path) from None
-        except json.JSONDecodeError as e:
-            raise ResultsError(f"not JSON: {e.msg} at line {e.lineno} column {e.colno}", "") from None
-        except (RecursionError, ValueError) as e:  # nested too deeply; more digits than Python converts
-            raise ResultsError(f"not JSON that can be read: {type(e).__name__}", "") from None
-        return results_from_json(data)
-    except ResultsError as e:
-        e.at(path)
-        raise
+    return read_document(path, RESULTS)

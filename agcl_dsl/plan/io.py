@@ -2,10 +2,11 @@
 
 `plan_text` is canonical JSON (sorted keys, two-space indent, shortest round-trip floats), so the same input
 and seed give the same bytes; `dump_plan` checks the plan's integrity and writes it with
-`agcl_dsl.files.write_atomic` (atomically, a new file with the umask's mode). `load_plan` reads, checks the
-version (E204), decodes with the models' strict types and bounds (`agcl_dsl.typedjson`; E203), then
-`check_integrity` (E203), and raises `PlanError` naming the file and the failing JSON path (E201
-unreadable, E202 not JSON or nested too deeply; an object that writes a key twice is E203 at its path).
+`agcl_dsl.files.write_atomic` (atomically, a new file with the umask's mode). `load_plan` reads with the one
+reader of documents (`agcl_dsl.documents`, shared with results.json), checks the version (E204), decodes
+with the models' strict types and bounds (`agcl_dsl.typedjson`; E203), then `check_integrity` (E203), and
+raises `PlanError` naming the file and the failing JSON path (E201 unreadable, E202 not JSON or nested too
+deeply; an object that writes a key twice is E203 at its path).
 Both directions are the one generic walker over the models' type hints; nothing here names a field but
 `version`.
 """
@@ -17,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from agcl_dsl import typedjson
+from agcl_dsl.documents import DocumentKind, read_document
 from agcl_dsl.files import write_atomic
 from agcl_dsl.plan.integrity import PlanError, check_integrity
 from agcl_dsl.plan.models import PLAN_VERSION, Plan
@@ -56,26 +58,11 @@ def dump_plan(plan: Plan, path: Path) -> None:
     write_atomic(path, plan_text(plan))
 
 
+PLAN: DocumentKind[Plan] = DocumentKind(
+    "the plan", "a plan", plan_from_json, PlanError, unreadable_code="E201", not_json_code="E202"
+)
+
+
 def load_plan(path: Path) -> Plan:
     """Read, check and build a plan; PlanError names the file and the failing JSON path."""
-    try:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            raise PlanError(f"cannot read the plan ({e})", "", code="E201") from None
-        try:
-            data = typedjson.loads(text)
-        except typedjson.ShapeError as e:  # a key written twice
-            raise PlanError(e.message, e.path) from None
-        except json.JSONDecodeError as e:
-            raise PlanError(
-                f"not JSON: {e.msg} at line {e.lineno} column {e.colno}", "", code="E202"
-            ) from None
-        except RecursionError:
-            raise PlanError("nested too deeply to be a plan", "", code="E202") from None
-        except ValueError as e:  # an integer of more digits than Python converts
-            raise PlanError(f"not JSON that can be read: {e}", "", code="E202") from None
-        return plan_from_json(data)
-    except PlanError as e:
-        e.at(path)
-        raise
+    return read_document(path, PLAN)

@@ -15,7 +15,7 @@ from runtime.results_io import ResultsError, load_results, results_from_json
     [
         (b"{ not json", "not JSON: Expecting property name enclosed in double quotes at line 1 column 3"),
         (b"\xff\xfe", "cannot read the results"),
-        (b"[" * 100_000, "not JSON that can be read: RecursionError"),
+        (b"[" * 100_000, "nested too deeply to be a results document"),
         (b"[]", "expected object, not array"),
         (json.dumps({"schema": "agcl-results/9"}).encode(), "unsupported results version 'agcl-results/9'"),
         (b'{"target": {"reached": true, "reached": false}}', "$.target: the key 'reached' is written twice"),
