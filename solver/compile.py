@@ -48,6 +48,7 @@ from solver.total_cost import CostModel, Prediction, Shape, shipped_model
 DEFAULT_MAX_TASKS = 6
 PRECHECK_LIMIT = 50_000  # configurations of one slot asked of the environment before the search
 DIGITS = 12  # derived floats in the plan are rounded to this many decimals
+OBSERVE_DFA_STATE = True  # the paper's product: the Q-network sees a one-hot of the DFA node (not a setting)
 
 
 @dataclass(frozen=True, slots=True)
@@ -670,7 +671,7 @@ def _plan(
         environment=PlanEnvironment(
             model.environment.id, model.environment.settings, model.environment.events_per_step
         ),
-        observe_dfa_state=bool(model.environment.settings_dict().get("observe_dfa_state", True)),
+        observe_dfa_state=OBSERVE_DFA_STATE,
         curriculum=PlanCurriculum(
             cur.kind,
             cur.jump,

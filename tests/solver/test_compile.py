@@ -261,3 +261,18 @@ def test_exact_continuous_optimum_is_at_most_the_sampled_one(kind):
     from agcl_dsl.plan.schema import validate_schema
 
     validate_schema(plan_to_json(exact.plan))
+
+
+def test_observe_dfa_state_is_no_setting_and_every_plan_observes_the_dfa_state(graph, sequence):
+    """The plan's `observe_dfa_state` is the compiler's constant (the paper's product); a .agcl file that
+    tries to turn it off is refused (E019) rather than silently ignored."""
+    from agcl_dsl.frontend import check_source
+
+    assert graph.plan.observe_dfa_state is True and sequence.plan.observe_dfa_state is True
+    text = EXAMPLES.joinpath("pogo_stick.agcl").read_text(encoding="utf-8")
+    tried = text.replace(
+        'environment "agcl/Crafting-v0" {', 'environment "agcl/Crafting-v0" {\n  observe_dfa_state = 0;'
+    )
+    assert tried != text
+    found = [d for d in check_source(tried, "tried.agcl").diagnostics if d.code == "E019"]
+    assert found and "observe_dfa_state" in found[0].message
