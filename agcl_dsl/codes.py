@@ -315,7 +315,7 @@ def markdown() -> str:
         "Generated from `agcl_dsl/codes.py` (`python -m agcl_dsl.codes > docs/errors.md`); do not edit it",
         "by hand. Every diagnostic prints as `error[E012]: …` or `warning[W001]: …`. An error makes the",
         "command exit 2, with nothing written unless its row says otherwise; a warning leaves the exit",
-        "status as it is (0). The other exit statuses (1, 70, 75) are in docs/language.md (\"Exit codes and",
+        'status as it is (0). The other exit statuses (1, 70, 75) are in docs/language.md ("Exit codes and',
         'errors of the command lines").',
     ]
     for category, heading in CATEGORIES.items():

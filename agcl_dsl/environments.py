@@ -31,6 +31,10 @@ from agcl_dsl.diagnostics import UserError
 if TYPE_CHECKING:
     from agcl_dsl.plan import PlanClass
 
+CRAFTING_ID = "agcl/Crafting-v0"
+TURTLEBOT_ID = "agcl/Turtlebot-v0"
+SURROGATE_ID = "agcl/TurtlebotSurrogate-v0"
+PANDA_ID = "agcl/PandaPickPlace-v0"
 LANGUAGE_SETTINGS: tuple[str, ...] = ("events_per_step",)
 DEFAULT_STEP_REWARD = -1.0  # `step_reward` when the settings do not say (every environment)
 DEFAULT_GOAL_REWARD = 1000.0  # `goal_reward`, the env × DFA product's, when the settings do not say
@@ -91,7 +95,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
     e.id: e
     for e in (
         EnvironmentEntry(
-            "agcl/Crafting-v0",
+            CRAFTING_ID,
             _CRAFTING_SETTINGS,
             ("recipe.",),
             "the crafting gridworld",
@@ -100,7 +104,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             cost_model=True,
         ),
         EnvironmentEntry(
-            "agcl/Turtlebot-v0",
+            TURTLEBOT_ID,
             _CRAFTING_SETTINGS,
             ("recipe.",),
             "Crafter-Turtlebot in PyBullet",
@@ -108,7 +112,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             300,
         ),
         EnvironmentEntry(
-            "agcl/TurtlebotSurrogate-v0",
+            SURROGATE_ID,
             _CRAFTING_SETTINGS,
             ("recipe.",),
             "the kinematic surrogate of agcl/Turtlebot-v0 (no physics engine)",
@@ -116,7 +120,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             300,
         ),
         EnvironmentEntry(
-            "agcl/PandaPickPlace-v0",
+            PANDA_ID,
             ("max_steps", "step_reward", "goal_reward", "max_objects"),
             (),
             "a Panda arm reaching, picking and placing, in PyBullet",

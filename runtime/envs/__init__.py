@@ -31,7 +31,14 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from agcl_dsl.environments import ENVIRONMENTS, unknown_settings
+from agcl_dsl.environments import (
+    CRAFTING_ID,
+    ENVIRONMENTS,
+    PANDA_ID,
+    SURROGATE_ID,
+    TURTLEBOT_ID,
+    unknown_settings,
+)
 from agcl_dsl.plan import PlanClass
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
@@ -46,10 +53,6 @@ if TYPE_CHECKING:
     Layout = CraftingLayout | PandaLayout
     SingleEnv = CraftingEnv | TurtlebotEnv | SurrogateTurtlebotEnv | PandaPickPlaceEnv
 
-CRAFTING_ID = "agcl/Crafting-v0"
-TURTLEBOT_ID = "agcl/Turtlebot-v0"
-SURROGATE_ID = "agcl/TurtlebotSurrogate-v0"
-PANDA_ID = "agcl/PandaPickPlace-v0"
 _PYBULLET_CLASSES = {  # exported names of the PyBullet domains, imported when first asked for (`__getattr__`)
     "TurtlebotEnv": "runtime.envs.bullet_turtlebot",
     "TurtlebotVecEnv": "runtime.envs.bullet_turtlebot",

@@ -45,6 +45,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from agcl_dsl.environments import ENVIRONMENTS, PANDA_ID
 from agcl_dsl.layout import SIZE_CLASS, whole_count
 from agcl_dsl.plan import PlanClass
 from runtime.envs.base import EnvStep, VecEnvBase
@@ -259,7 +260,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
 
     num_actions = NUM_ACTIONS
     event_names = EVENTS
-    default_max_steps = 100
+    default_max_steps = ENVIRONMENTS[PANDA_ID].max_steps
     spec_class = PandaSpec
     snapshot_class = PandaSnapshot
     snapshot_extra = ("joints",)
@@ -429,7 +430,7 @@ class PandaPickPlaceEnv(OneEnv):
         self,
         layout: PandaLayout | None = None,
         config: Mapping[str, float] | None = None,
-        max_steps: int = 100,
+        max_steps: int | None = None,  # None: the vec class's default (the catalogue's)
         step_reward: float = -1.0,
         seed: int | None = None,
         stream: int = 0,

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from agcl_dsl.environments import ENVIRONMENTS, TURTLEBOT_ID
 from agcl_dsl.layout import NUM_BEAMS, CraftingLayout
 from agcl_dsl.plan import PlanClass
 from runtime.envs.base import EnvStep, VecEnvBase
@@ -69,7 +70,7 @@ class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
     """Many Turtlebot crafting worlds stepped together; subclasses supply the geometry (module docstring)."""
 
     num_actions = NUM_ACTIONS
-    default_max_steps = 300
+    default_max_steps = ENVIRONMENTS[TURTLEBOT_ID].max_steps  # the surrogate's too (a test checks)
     spec_class = SceneSpec
     snapshot_class = RobotSnapshot
     layout: CraftingLayout
@@ -209,7 +210,7 @@ class CraftingRobotEnv(OneEnv):
         self,
         layout: CraftingLayout | None = None,
         config: Mapping[str, float] | None = None,
-        max_steps: int = 300,
+        max_steps: int | None = None,  # None: the vec class's default (the catalogue's)
         step_reward: float = -1.0,
         seed: int | None = None,
         stream: int = 0,

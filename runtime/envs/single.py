@@ -22,6 +22,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from agcl_dsl.environments import CRAFTING_ID, ENVIRONMENTS
 from agcl_dsl.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.world import (
     BEAM_DX,
@@ -50,7 +51,7 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         self,
         layout: CraftingLayout,
         config: Mapping[str, float],
-        max_steps: int = 150,
+        max_steps: int | None = None,  # None: the catalogue's default
         step_reward: float = -1.0,
         seed: int | None = None,
         stream: int = 0,
@@ -58,7 +59,7 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
     ):
         self.layout = layout
         self.spec_world = WorldSpec.from_config(layout, config)
-        self.max_steps = int(max_steps)
+        self.max_steps = int(ENVIRONMENTS[CRAFTING_ID].max_steps if max_steps is None else max_steps)
         self.step_reward = float(step_reward)
         self.stream = int(stream)
         self.render_mode = render_mode

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agcl_dsl.environments import CRAFTING_ID, ENVIRONMENTS
 from agcl_dsl.layout import NUM_BEAMS, CraftingLayout, WorldSpec
 from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
@@ -69,7 +70,7 @@ class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
     """Many crafting gridworlds stepped together (module docstring); built as `VecEnvBase` says."""
 
     num_actions = NUM_ACTIONS
-    default_max_steps = 150
+    default_max_steps = ENVIRONMENTS[CRAFTING_ID].max_steps
     spec_class = WorldSpec
     snapshot_class = CraftingSnapshot
     layout: CraftingLayout

@@ -2,20 +2,26 @@
 
 from __future__ import annotations
 
+import inspect
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
+import runtime.envs
 from agcl_dsl.environments import DEFAULT_STEP_REWARD, ENVIRONMENTS
 from runtime.envs import (
     CRAFTING_ID,
     ENVS,
     KNOWN_ENVIRONMENTS,
+    PANDA_ID,
+    SURROGATE_ID,
+    TURTLEBOT_ID,
     EnvironmentConfigError,
     UnknownEnvironment,
     make_vec_env,
 )
-from runtime.envs.crafting import CraftingVecEnv
+from runtime.envs.crafting import CraftingLayout, CraftingVecEnv
 
 from .worlds import POGO_CLASSES, TARGET
 
@@ -76,3 +82,26 @@ def test_every_env_refuses_a_setting_it_does_not_declare(env_id):
     with pytest.raises(EnvironmentConfigError, match="no setting 'friction'") as info:
         make_vec_env(env_id, POGO_CLASSES, TARGET, 1, 0, {"friction": 0.5})
     assert ENVIRONMENTS[env_id].describe_settings() in str(info.value)
+
+
+VEC_AND_SINGLE = {  # the classes of each id (the PyBullet ones imported when asked for)
+    CRAFTING_ID: ("CraftingVecEnv", "CraftingEnv"),
+    TURTLEBOT_ID: ("TurtlebotVecEnv", "TurtlebotEnv"),
+    SURROGATE_ID: ("SurrogateTurtlebotVecEnv", "SurrogateTurtlebotEnv"),
+    PANDA_ID: ("PandaPickPlaceVecEnv", "PandaPickPlaceEnv"),
+}
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_an_env_built_without_max_steps_runs_the_catalogues_episode_length(env_id):
+    """The catalogue states each id's default `max_steps` once: the vectorised class's default is read from
+    it, and the single env, built directly without the keyword, leaves it to that default."""
+    vec_name, single_name = VEC_AND_SINGLE[env_id]
+    assert getattr(runtime.envs, vec_name).default_max_steps == ENVIRONMENTS[env_id].max_steps
+    single = getattr(runtime.envs, single_name)
+    assert inspect.signature(single).parameters["max_steps"].default is None
+    default = ENVIRONMENTS[env_id].max_steps
+    if env_id == CRAFTING_ID:
+        assert single(CraftingLayout.from_classes(POGO_CLASSES), TARGET).max_steps == default
+    if env_id == SURROGATE_ID:  # no physics engine: cheap to build (the paper's target task)
+        assert single()._vec.max_steps == default
