@@ -32,10 +32,12 @@ lint: setup
 	$(BIN)/ruff format --check .
 
 # plan.json's and results.json's JSON Schemas, generated from their typed models (tests/agcl_dsl/plan/test_schema.py
-# and tests/runtime/test_results_schema.py check that the shipped files are current)
+# and tests/runtime/test_results_schema.py check that the shipped files are current), and docs/errors.md, the
+# table of diagnostic codes generated from agcl_dsl/codes.py (tests/agcl_dsl/test_codes.py checks it)
 schema: setup
 	$(BIN)/python -m agcl_dsl.plan.schema > agcl_dsl/plan/plan.schema.json
 	$(BIN)/python -m runtime.results_schema > runtime/schema/results.schema.json
+	$(BIN)/python -m agcl_dsl.codes > docs/errors.md
 
 # constraints.txt, the full lock: the dependency set resolved afresh in a scratch venv (torch held at the CPU
 # build on disk), every extra included; its header comment is kept

@@ -5,8 +5,8 @@ points, and an exit status that follows from its kind (an error exits 2, `EXIT_U
 exit status as it is, 0). A `Diagnostic` or a `UserError` with a code this registry does not list is refused
 when it is made (a bug, exit 70), and tests/agcl_dsl/test_codes.py checks that the codes written in the
 source tree are exactly the registry's live codes. docs/errors.md is generated from it
-(`python -m agcl_dsl.codes > docs/errors.md`; the same test compares the two), and no other page of docs/
-repeats the table.
+(`python -m agcl_dsl.codes > docs/errors.md`, part of `make schema`; the same test compares the two), and no
+other page of docs/ repeats the table.
 
 A code is never reused: one the tools no longer raise stays here with `retired` set, so an old log still
 finds its meaning.
