@@ -45,6 +45,8 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from agcl_dsl.environments import ENVIRONMENTS, PANDA_ID
+from agcl_dsl.layout import SIZE_CLASS, whole_count
 from agcl_dsl.plan import PlanClass
 from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
@@ -52,7 +54,6 @@ from runtime.envs.bullet import Client
 from runtime.envs.continuous import place_apart
 from runtime.envs.errors import EnvironmentConfigError
 from runtime.envs.gym_form import OneEnv
-from runtime.envs.layout import SIZE_CLASS, whole_count
 from runtime.envs.snapshot import take_snapshot
 
 OBJECT_CLASS = "objects"
@@ -259,7 +260,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
 
     num_actions = NUM_ACTIONS
     event_names = EVENTS
-    default_max_steps = 100
+    default_max_steps = ENVIRONMENTS[PANDA_ID].max_steps
     spec_class = PandaSpec
     snapshot_class = PandaSnapshot
     snapshot_extra = ("joints",)
@@ -429,7 +430,7 @@ class PandaPickPlaceEnv(OneEnv):
         self,
         layout: PandaLayout | None = None,
         config: Mapping[str, float] | None = None,
-        max_steps: int = 100,
+        max_steps: int | None = None,  # None: the vec class's default (the catalogue's)
         step_reward: float = -1.0,
         seed: int | None = None,
         stream: int = 0,
