@@ -1,8 +1,9 @@
 """`agcl bench turtlebot` and `agcl bench panda`: every method of the two experiments runs on its plan.
 
 A tiny budget (300 interactions, 2 sub-envs, a small network through `--set`) checks that each method starts
-on the robot worlds and returns a well-formed result, not that anything learns (docs/results-2026-12-16.md, "Robotics
-domains"). Compiling the experiments' curricula takes most of the time, so the test is marked slow."""
+on the robot worlds and returns a well-formed result, not that anything learns
+(docs/results-2026-12-16.md, "Robotics domains"). Compiling the experiments' curricula takes most of the
+time, so the test is marked slow."""
 
 from __future__ import annotations
 
