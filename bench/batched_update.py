@@ -3,7 +3,8 @@
     .venv/bin/python bench/batched_update.py [--repeats 7] [--updates 768] [--ks 1,2,4,8,16,32]
                                              [--batches 128,64,32] [--check-only]
 
-`batched_update` is `runtime.dqn.TDLearner.update` (Double-DQN targets, mean Huber loss, the Linear/ReLU
+`runtime.batched.batched_update` (the runtime's one implementation, which `agcl bench --batch-seeds`
+trains with) is `runtime.dqn.TDLearner.update` (Double-DQN targets, mean Huber loss, the Linear/ReLU
 backward written out, gradient-norm clipping, one Adam step) for K learners whose parameters are stacked
 over a leading K dimension: each learner has its own online and target network, its own batch of
 transitions, its own gradient norm and clip, its own Adam moments and step count; the matmuls are
@@ -45,118 +46,12 @@ from runtime import kernels  # noqa: E402
 
 import torch  # noqa: E402
 
-from runtime.dqn import ADAM_BETAS, ADAM_EPS, CLIP_EPS, Batch, DQNConfig, TDLearner, mlp  # noqa: E402
+from runtime.batched import StackedBatch, StackedLearners, batched_update  # noqa: E402
+from runtime.dqn import Batch, DQNConfig, TDLearner, mlp  # noqa: E402
 
 OBS_SIZE = 42  # the crafting gridworld × DFA product observation (runtime.train.make_product_env)
 NUM_ACTIONS = 5  # its actions
 DEFAULTS = DQNConfig()
-
-
-@dataclass
-class StackedBatch:
-    """K learners' batches: `states` is (K, 2n, obs), each learner's obs stacked over its next_obs as in
-    `runtime.dqn.Batch`; `action` (K, n) int64, `reward` and `terminated` (K, n)."""
-
-    states: torch.Tensor
-    action: torch.Tensor
-    reward: torch.Tensor
-    terminated: torch.Tensor
-
-    @classmethod
-    def stack(cls, batches: Sequence[Batch]) -> StackedBatch:
-        return cls(
-            torch.stack([b.states for b in batches]),
-            torch.stack([b.action for b in batches]),
-            torch.stack([b.reward for b in batches]),
-            torch.stack([b.terminated for b in batches]),
-        )
-
-
-class StackedLearners:
-    """K learners of one network shape: each buffer is (K, P), row k learner k's flat parameters laid out as
-    `runtime.dqn.FlatMLP.flat` (weight then bias, layer by layer); `steps` are the Adam step counts."""
-
-    def __init__(self, learners: Sequence[TDLearner]):
-        first = learners[0]
-        self.shapes = first.online.shapes
-        self.config = first.config
-        self.online = torch.stack([lr.online.flat for lr in learners])
-        self.target = torch.stack([lr.target.flat for lr in learners])
-        self.exp_avg = torch.stack([lr.exp_avg for lr in learners])
-        self.exp_avg_sq = torch.stack([lr.exp_avg_sq for lr in learners])
-        self.grad = torch.zeros_like(self.online)
-        self.denom = torch.empty_like(self.online)
-        self.steps = [lr.steps for lr in learners]
-        self.weights, self.biases = self.views(self.online)
-        self.target_weights, self.target_biases = self.views(self.target)
-        self.grad_weights, self.grad_biases = self.views(self.grad)
-
-    def __len__(self) -> int:
-        return len(self.steps)
-
-    def views(self, flat: torch.Tensor) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
-        """(K, out, in) weight and (K, out) bias views, in layer order, into a (K, P) buffer."""
-        weights, biases, offset, k = [], [], 0, flat.shape[0]
-        for out_features, in_features in self.shapes:
-            size = out_features * in_features
-            weights.append(flat[:, offset : offset + size].view(k, out_features, in_features))
-            offset += size
-            biases.append(flat[:, offset : offset + out_features])
-            offset += out_features
-        return weights, biases
-
-    def sync_target(self) -> None:
-        self.target.copy_(self.online)
-
-
-def _activations(
-    weights: list[torch.Tensor], biases: list[torch.Tensor], x: torch.Tensor
-) -> list[torch.Tensor]:
-    out = [x]
-    last = len(biases) - 1
-    for i, (w, b) in enumerate(zip(weights, biases, strict=True)):
-        h = torch.baddbmm(b.unsqueeze(1), out[-1], w.transpose(1, 2))
-        out.append(h.relu_() if i < last else h)
-    return out
-
-
-def batched_update(learners: StackedLearners, batch: StackedBatch) -> torch.Tensor:
-    """One `TDLearner.update` of each of the K learners on its own batch, in one pass over stacked tensors;
-    returns the (K, 1) gradient norms before clipping."""
-    config = learners.config
-    k, n = batch.action.shape
-    # forward: rows :n are s, rows n: are s' (one pass of the online network for both, as TDLearner)
-    acts = _activations(learners.weights, learners.biases, batch.states)
-    q = acts[-1]
-    next_q = _activations(learners.target_weights, learners.target_biases, batch.states[:, n:])[-1]
-    best = (q[:, n:] if config.double_dqn else next_q).argmax(2, keepdim=True)
-    discount = (1.0 - batch.terminated).mul_(config.gamma)
-    y = torch.addcmul(batch.reward, discount, next_q.gather(2, best).squeeze_(2))
-    action = batch.action.unsqueeze(2)
-    dq = q[:, :n].gather(2, action).squeeze_(2).sub_(y).clamp_(-config.huber_delta, config.huber_delta)
-    grad_out = torch.zeros(k, n, q.shape[2]).scatter_(2, action, dq.div_(n).unsqueeze_(2))
-    # backward through Linear/ReLU, into the (K, P) gradient buffer
-    for i in range(len(learners.weights) - 1, -1, -1):
-        inputs = acts[i][:, :n]
-        torch.bmm(grad_out.transpose(1, 2), inputs, out=learners.grad_weights[i])
-        torch.sum(grad_out, 1, out=learners.grad_biases[i])
-        if i > 0:
-            grad_out = torch.ops.aten.threshold_backward(torch.bmm(grad_out, learners.weights[i]), inputs, 0)
-    # per-learner gradient-norm clipping
-    grad = learners.grad
-    norm = torch.linalg.vector_norm(grad, dim=1, keepdim=True)
-    grad.mul_((config.max_grad_norm / (norm + CLIP_EPS)).clamp_(max=1.0))
-    # per-learner Adam step (torch.optim.Adam's update, as TDLearner._adam_step, with per-row step counts)
-    beta1, beta2 = ADAM_BETAS
-    learners.steps = [s + 1 for s in learners.steps]
-    root_bc2 = torch.tensor([(1 - beta2**s) ** 0.5 for s in learners.steps]).unsqueeze_(1)
-    step_size = torch.tensor([-config.lr / (1 - beta1**s) for s in learners.steps]).unsqueeze_(1)
-    learners.exp_avg.lerp_(grad, 1 - beta1)
-    learners.exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
-    torch.sqrt(learners.exp_avg_sq, out=learners.denom).div_(root_bc2).add_(ADAM_EPS)
-    # addcdiv's kernel computes self + (value · t1) / t2; value per row as a tensor, the same operations
-    learners.online.add_(torch.mul(learners.exp_avg, step_size).div_(learners.denom))
-    return norm
 
 
 # --- inputs -------------------------------------------------------------------------------------------
@@ -226,8 +121,9 @@ def check_against_single(
     for j, learner in enumerate(singles):
         for s in range(j):
             learner.update(make_batch(batch_size, 10_000 + 100 * j + s, SMALL))
-    stacked = StackedLearners(singles)
-    singles = [copy.deepcopy(lr) for lr in singles]
+    copies = [copy.deepcopy(lr) for lr in singles]
+    stacked = StackedLearners(singles)  # the originals' state moves into the stack
+    singles = copies
     worst, bitwise, clipped = 0.0, True, 0
     for step in range(steps):
         batches = [make_batch(batch_size, 1000 * step + j, LARGE if j % 2 else SMALL) for j in range(k)]

@@ -226,15 +226,25 @@ class FlatMLP:
     """
 
     def __init__(self, net: nn.Sequential):
-        layers = linear_layers(net)
-        self.shapes = [tuple(layer.weight.shape) for layer in layers]
-        tensors = [t for layer in layers for t in (layer.weight, layer.bias)]
-        self.flat = torch.cat([t.detach().reshape(-1) for t in tensors])
-        self.weights, self.biases = self.views(self.flat)
-        for layer, w, b in zip(layers, self.weights, self.biases, strict=True):
+        self.layers = linear_layers(net)
+        self.shapes = [tuple(layer.weight.shape) for layer in self.layers]
+        tensors = [t for layer in self.layers for t in (layer.weight, layer.bias)]
+        self._bind(torch.cat([t.detach().reshape(-1) for t in tensors]))
+
+    def _bind(self, flat: torch.Tensor) -> None:
+        """`flat` becomes the parameters' storage: the weight and bias views, the module's parameters."""
+        self.flat = flat
+        self.weights, self.biases = self.views(flat)
+        for layer, w, b in zip(self.layers, self.weights, self.biases, strict=True):
             layer.weight.data = w
             layer.bias.data = b
         self.weights_t = [w.t() for w in self.weights]
+
+    def move_to(self, flat: torch.Tensor) -> None:
+        """Moves the parameters into `flat` (contiguous, laid out as `self.flat`; e.g. a row of a stack of
+        learners, `runtime.batched`): it takes their values and becomes their storage."""
+        flat.copy_(self.flat)
+        self._bind(flat)
 
     def views(self, flat: torch.Tensor) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
         """Weight and bias views, in layer order, into a tensor laid out like `flat`."""
@@ -275,6 +285,17 @@ class TDLearner:
 
     def sync_target(self) -> None:
         self.target.flat.copy_(self.online.flat)
+
+    def move_to(
+        self, online: torch.Tensor, target: torch.Tensor, exp_avg: torch.Tensor, exp_avg_sq: torch.Tensor
+    ) -> None:
+        """Moves the learner's state (both networks' parameters, Adam's moments) into these flat tensors,
+        which take its values and become its storage (the rows of `runtime.batched.StackedLearners`)."""
+        self.online.move_to(online)
+        self.target.move_to(target)
+        exp_avg.copy_(self.exp_avg)
+        exp_avg_sq.copy_(self.exp_avg_sq)
+        self.exp_avg, self.exp_avg_sq = exp_avg, exp_avg_sq
 
     def targets(self, batch: Batch) -> torch.Tensor:
         """r + γ·(1 − terminated)·Q_target(s', a*), a* the online (Double DQN) or the target net's argmax."""

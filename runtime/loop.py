@@ -7,7 +7,9 @@ own way; around that they keep the same books, and these two classes are those b
   `interactions_per_update` interactions after `learning_starts`; all the steps due at once are sampled in
   one gather from the replay buffer (`ReplayBuffer.sample`); the target network is synced every
   `target_update` steps. With `min_buffer`, steps that fall due while the buffer holds fewer transitions
-  are skipped, not deferred (self-play's Alice, whose buffer fills slowly, on the run's clock).
+  are skipped, not deferred (self-play's Alice, whose buffer fills slowly, on the run's clock). `run`
+  samples the steps due and takes them; `due` only samples them, and `taken` counts each step whose update
+  the caller ran (`runtime.lockstep` runs the updates of several loops as one batched call).
 - `LearningLog`: what the loop records about the task it learns: the rolling success and episode return over
   the threshold's window of finished episodes, the interactions at which the threshold first held, and the
   learning curve, one `CurvePoint` every `log_every` interactions and at the end (the threshold reached or
@@ -17,13 +19,13 @@ own way; around that they keep the same books, and these two classes are those b
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from agcl_dsl.plan import PlanThreshold
-from runtime.dqn import DQNConfig, ReplayBuffer, TDLearner
+from runtime.dqn import Batch, DQNConfig, ReplayBuffer, TDLearner
 from runtime.product import ProductStep
 
 ProgressFn = Callable[[str, int, float], None]  # (task id, interactions so far, rolling success)
@@ -62,18 +64,32 @@ class UpdateSchedule:
 
     def run(self, interactions: int, rng: np.random.Generator) -> None:
         """Takes the steps that have fallen due since the last call, at `interactions` interactions."""
+        self.take(self.due(interactions, rng))
+
+    def take(self, batches: Sequence[Batch]) -> None:
+        """The learner's update on each batch in turn, each counted (`taken`)."""
+        for batch in batches:
+            self.learner.update(batch)
+            self.taken()
+
+    def due(self, interactions: int, rng: np.random.Generator) -> list[Batch]:
+        """The batches of the steps that have fallen due since the last call (none when there are none or
+        they are skipped), sampled in one gather; each is to be followed by `taken()` once its update ran
+        (`run` does both; `runtime.lockstep` runs the updates of several loops in one batched call)."""
         config = self.config
         due = (interactions - config.learning_starts) // config.interactions_per_update
         if due <= self.clock:
-            return
+            return []
         steps, self.clock = due - self.clock, due
         if self.buffer.size < self.min_buffer:
-            return
-        for batch in self.buffer.sample(rng, config.batch_size, steps):  # one gather for all of them
-            self.learner.update(batch)
-            self.updates += 1
-            if self.updates % config.target_update == 0:
-                self.learner.sync_target()
+            return []
+        return self.buffer.sample(rng, config.batch_size, steps)  # one gather for all of them
+
+    def taken(self) -> None:
+        """Counts one step whose update ran; syncs the target every `target_update` steps."""
+        self.updates += 1
+        if self.updates % self.config.target_update == 0:
+            self.learner.sync_target()
 
 
 class LearningLog:

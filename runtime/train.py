@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import time
+from collections.abc import Generator
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
@@ -31,6 +32,7 @@ from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.plan import PlanClass, PlanProposition, PlanThreshold
 from agcl_dsl.typedjson import Doc
 from runtime.dqn import (
+    Batch,
     DQNConfig,
     ReplayBuffer,
     TDLearner,
@@ -139,8 +141,34 @@ def make_product_env(spec: TaskSpec, num_envs: int, seed: int) -> ProductVecEnv 
     return product if spec.shaping is None else spec.shaping.wrap(product)
 
 
+@dataclass(frozen=True, slots=True)
+class UpdatesDue:
+    """Where a training loop waits: the batches of the gradient steps now due for `schedule.learner`."""
+
+    schedule: UpdateSchedule
+    batches: tuple[Batch, ...]
+
+
+TrainingLoop = Generator[UpdatesDue, None, TaskOutcome]
+
+
 def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     """Trains one task (see the module docstring); deterministic in the job."""
+    loop = training(job, progress)
+    while True:
+        try:
+            due = next(loop)
+        except StopIteration as stop:
+            return stop.value
+        due.schedule.take(due.batches)
+
+
+def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
+    """`train_task`'s loop, which yields wherever gradient steps are due (`UpdatesDue`) and returns the
+    outcome. Whoever drives it runs, before advancing it, each batch's update on `schedule.learner`, in
+    order, each followed by `schedule.taken()`: `train_task` with `UpdateSchedule.take`, `runtime.lockstep`
+    with one batched update for several loops. Everything else, the global torch seed and the network's
+    initialisation included, happens inside the loop, between its yields."""
     start = time.perf_counter()
     config, spec = job.config, job.spec
     configure_torch(job.seed)
@@ -173,7 +201,9 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
         interactions += env.num_envs
         log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs
-        schedule.run(interactions, rng)  # the gradient steps due, and the target syncs
+        batches = schedule.due(interactions, rng)  # the gradient steps due (and their target syncs)
+        if batches:
+            yield UpdatesDue(schedule, tuple(batches))
         if log.point(interactions, eps) and plateau_rule is not None and not log.reached:
             plateau = plateaued([p.success for p in log.curve], interactions, plateau_rule)
     distilled = False

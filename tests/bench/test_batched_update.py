@@ -1,11 +1,13 @@
-"""bench/batched_update.py: one batched update of K learners equals K `TDLearner.update` calls, and a
-learner's result does not depend on the learners batched with it."""
+"""runtime.batched through bench/batched_update.py's checks: one batched update of K learners equals K
+`TDLearner.update` calls (bitwise where `bitwise_batchable` says so), and a learner's result does not depend
+on the learners batched with it."""
 
 from __future__ import annotations
 
 import pytest
 
-from bench.batched_update import check_against_single, check_independence
+from bench.batched_update import NUM_ACTIONS, OBS_SIZE, check_against_single, check_independence
+from runtime.batched import bitwise_batchable
 from runtime.dqn import DQNConfig
 
 
@@ -25,6 +27,9 @@ def test_batched_update_equals_the_single_updates(k, batch_size, hidden, max_gra
     result = check_against_single(k, 4, batch_size, hidden, config, sync_every=2)
     assert 0 < result.clipped < result.learner_updates  # in one update some learners are clipped, some not
     assert result.max_abs_diff <= 1e-6
+    widths = (OBS_SIZE, *hidden, NUM_ACTIONS)
+    shapes = list(zip(widths[1:], widths[:-1], strict=True))
+    assert bitwise_batchable(shapes, batch_size) == bitwise  # the predicate the lockstep driver relies on
     if bitwise:  # the same kernels per learner (observed on this project's pinned AVX2 kernels)
         assert result.bitwise
 
