@@ -3,7 +3,7 @@
     agcl run plan.json --out DIR [--budget N] [--seed S] [--executor local|ray] [--ray-address A]
                                  [--workers N] [--resume DIR] [--scratch]
     agcl bench EXPERIMENT [--seeds N] [--budget N] [--methods a,b] [--tasks a,b] [--workers N]
-                          [--executor local|ray] [--out DIR]
+                          [--batch-seeds K] [--executor local|ray] [--out DIR]
 
 Everything about the input is checked before anything is written: a plan failing its schema, an unknown
 environment, a bad environment setting or training option, or a cyclic curriculum is a `UserError` (each with
@@ -79,6 +79,15 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--methods", help="comma-separated subset of the experiment's methods")
     bench.add_argument("--tasks", help="comma-separated subset of the experiment's tasks")
     bench.add_argument("--workers", type=int, default=2, help="runs in parallel (default 2)")
+    bench.add_argument(
+        "--batch-seeds",
+        type=int,
+        default=1,
+        metavar="K",
+        help="train up to K seeds of a single-task method (scratch, gsrs) in one worker, their updates "
+        "batched: the same numbers, less CPU (runtime.lockstep); curricula and the other baselines run "
+        "each seed alone (default 1: every seed alone)",
+    )
     bench.add_argument("--executor", choices=("local", "ray"), default="local")
     bench.add_argument("--out", type=Path, help="output directory (default runs/bench/EXPERIMENT)")
     bench.add_argument(
@@ -351,6 +360,7 @@ def _bench(args: argparse.Namespace) -> int:
         executor=args.executor,
         out=args.out,
         dqn=tuple(_option(item) for item in args.set),
+        batch_seeds=args.batch_seeds,
     )
     prep = runner.prepare(opts)  # a BenchError is a UserError: exit 2
 
@@ -369,7 +379,9 @@ def _bench(args: argparse.Namespace) -> int:
 
     try:
         with bench_display(console, {j.key: j.budget for j in prep.jobs}) as display:
-            runs, trained = runner.execute_bench(prep, opts.workers, opts.executor, display, on_error)
+            runs, trained = runner.execute_bench(
+                prep, opts.workers, opts.executor, display, on_error, opts.batch_seeds
+            )
         table, _ = runner.report(prep, runs)
     except runner.JobsFailed as exc:
         print(f"agcl: internal error: {exc}; a method raised (a bug), see above", file=sys.stderr)

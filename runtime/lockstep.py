@@ -25,7 +25,7 @@ batched update it took part in, 1/m of that update's seconds when m learners too
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from runtime.batched import StackedBatch, StackedLearners, batched_update, bitwise_batchable
@@ -69,12 +69,15 @@ class _Clock:
 
 
 def train_in_lockstep(
-    jobs: Sequence[TaskJob], progress: Sequence[ProgressFn | None] | None = None
+    jobs: Sequence[TaskJob],
+    progress: Sequence[ProgressFn | None] | None = None,
+    on_finish: Callable[[int, LockstepOutcome], None] | None = None,
 ) -> list[LockstepOutcome]:
-    """Trains the jobs side by side (module docstring); their outcomes in job order."""
+    """Trains the jobs side by side (module docstring); their outcomes in job order, each also handed to
+    `on_finish` (with the job's index) as soon as its loop has returned (its time is final by then)."""
     loops = [training(job, None if progress is None else progress[i]) for i, job in enumerate(jobs)]
     clock = _Clock(len(jobs))
-    outcomes: dict[int, TaskOutcome] = {}
+    outcomes: dict[int, LockstepOutcome] = {}
     batched = [0] * len(jobs)
     stack: StackedLearners | None = None
     active = list(range(len(jobs)))
@@ -84,9 +87,12 @@ def train_in_lockstep(
             clock.start()
             try:
                 requests.append((i, next(loops[i])))
+                clock.charge([i])
             except StopIteration as stop:
-                outcomes[i] = stop.value
-            clock.charge([i])
+                clock.charge([i])
+                outcomes[i] = LockstepOutcome(stop.value, clock.cpu[i], clock.wall[i], batched[i])
+                if on_finish is not None:
+                    on_finish(i, outcomes[i])
         active = [i for i, _ in requests]
         for j in range(max((len(due.batches) for _, due in requests), default=0)):
             members = [(i, due) for i, due in requests if len(due.batches) > j]
@@ -104,4 +110,4 @@ def train_in_lockstep(
             for _, due in members:
                 due.schedule.taken()
             clock.charge([i for i, _ in members])
-    return [LockstepOutcome(outcomes[i], clock.cpu[i], clock.wall[i], batched[i]) for i in range(len(jobs))]
+    return [outcomes[i] for i in range(len(jobs))]

@@ -9,7 +9,8 @@ benchmark can put them in one table: `MethodResult`. A method is called through 
 measures its wall time (one stopwatch for all methods).
 
 `METHODS` maps each name to "module:function"; the module is imported only when the method runs, so listing
-the methods imports nothing heavy.
+the methods imports nothing heavy. `SINGLE_TASK` names the methods that train exactly one task (scratch,
+GSRS), whose job and report are split out (`single_task`) for `agcl bench --batch-seeds`.
 """
 
 from __future__ import annotations
@@ -21,12 +22,13 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 if TYPE_CHECKING:
     from agcl_dsl.plan import Plan
     from runtime.dqn import DQNConfig
     from runtime.executor import RunSettings
+    from runtime.train import TaskJob, TaskOutcome
 
 Progress = Callable[[str, int, float], None]  # (task id, interactions so far, rolling success)
 
@@ -80,6 +82,23 @@ METHODS: dict[str, str] = {
     "qrm": "runtime.baselines.qrm:run",
     "self-play": "runtime.baselines.self_play:run",
 }
+
+
+# The methods that train exactly one task through `runtime.train.train_task`: their module also has
+# `job(plan, settings, config) -> TaskJob` (that task) and `result(out_dir, outcome, settings)` (what `run`
+# makes of its outcome), so that several seeds can be trained side by side (`runtime.lockstep`).
+SINGLE_TASK: dict[str, str] = {"scratch": "runtime.baselines.scratch", "gsrs": "runtime.baselines.gsrs"}
+
+
+class SingleTask(Protocol):
+    def job(self, plan: Plan, settings: RunSettings, config: DQNConfig) -> TaskJob: ...
+
+    def result(self, out_dir: Path, outcome: TaskOutcome, settings: RunSettings) -> MethodResult: ...
+
+
+def single_task(name: str) -> SingleTask:
+    """The module of a method that trains one task (`SINGLE_TASK`), imported on first use."""
+    return cast("SingleTask", importlib.import_module(SINGLE_TASK[name]))
 
 
 def method_function(name: str) -> RunMethod:

@@ -25,7 +25,17 @@ from runtime.baselines.target import finished, target_job
 from runtime.dqn import DQNConfig
 from runtime.executor import RunSettings
 from runtime.shaping import DistanceShaping
-from runtime.train import train_task
+from runtime.train import TaskJob, TaskOutcome, train_task
+
+
+def job(plan: Plan, settings: RunSettings, config: DQNConfig) -> TaskJob:
+    """The one task the method trains: the target, shaped."""
+    return target_job(plan, settings, config, DistanceShaping(config.gamma))
+
+
+def result(out_dir: Path, outcome: TaskOutcome, settings: RunSettings) -> MethodResult:
+    """The trained target, checkpointed under out_dir as the executor would, in the benchmark's terms."""
+    return result_of("gsrs", finished(out_dir, outcome), settings)
 
 
 def run(
@@ -35,5 +45,4 @@ def run(
     config: DQNConfig,
     progress: Progress | None = None,
 ) -> MethodResult:
-    outcome = train_task(target_job(plan, settings, config, DistanceShaping(config.gamma)), progress)
-    return result_of("gsrs", finished(out_dir, outcome), settings)
+    return result(out_dir, train_task(job(plan, settings, config), progress), settings)

@@ -16,7 +16,7 @@ import contextlib
 import dataclasses
 import json
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,6 +54,7 @@ class BenchOptions:
     executor: str = "local"
     out: Path | None = None  # None: runs/bench/<experiment>
     dqn: tuple[tuple[str, Any], ...] = ()  # DQN options over the experiment's `[dqn]` (`--set`)
+    batch_seeds: int = 1  # seeds of a single-task method trained together in one worker (runtime.lockstep)
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,7 +75,12 @@ def prepare(opts: BenchOptions) -> Prepared:
         raise BenchError(str(exc)) from None
     if opts.dqn:
         exp = dataclasses.replace(exp, dqn=tuple(sorted({**dict(exp.dqn), **dict(opts.dqn)}.items())))
-    for name, value in (("--seeds", opts.seeds), ("--budget", opts.budget), ("--workers", opts.workers)):
+    for name, value in (
+        ("--seeds", opts.seeds),
+        ("--budget", opts.budget),
+        ("--workers", opts.workers),
+        ("--batch-seeds", opts.batch_seeds),
+    ):
         if value is not None and value < 1:
             raise BenchError(f"{name} must be a positive number")
     if opts.executor not in EXECUTORS:
@@ -198,25 +204,109 @@ class _Forward:
             self.sink.put_nowait((self.key, task_id, interactions, success))
 
 
-def run_job(job: tuple[Job, Path], sink: Any) -> dict[str, Any]:
-    """One job, in a worker: the method on its plan, then DIR/runs/.../result.json."""
+def _inputs(spec: Job, out_dir: Path) -> tuple[Any, Any, Any, Path]:
+    """What the runner hands a job's method: its plan, the plan's DQN config, its settings, its folder."""
     from agcl_dsl.plan import load_plan
-    from runtime.baselines import run_method
     from runtime.dqn import DQNConfig
     from runtime.executor import RunSettings
-    from runtime.results import atomic_write_text
 
-    spec, out_dir = job
     plan = load_plan(out_dir / spec.plan.path)
     config = DQNConfig.from_options(dict(plan.training.options))
-    settings = RunSettings(budget=spec.budget, seed=spec.seed, workers=1)
-    run_dir = out_dir / spec.run_dir
+    return plan, config, RunSettings(budget=spec.budget, seed=spec.seed, workers=1), out_dir / spec.run_dir
+
+
+def _write(spec: Job, run_dir: Path, result: Any, lockstep: dict[str, Any] | None = None) -> dict[str, Any]:
+    from runtime.results import atomic_write_text
+
+    doc = run_document(spec, result)
+    if lockstep is not None:
+        doc["lockstep"] = lockstep
+    atomic_write_text(run_dir / RUN_RESULT, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    return doc
+
+
+def run_job(job: tuple[Job, Path], sink: Any) -> dict[str, Any]:
+    """One job, in a worker: the method on its plan, then DIR/runs/.../result.json."""
+    from runtime.baselines import run_method
+
+    spec, out_dir = job
+    plan, config, settings, run_dir = _inputs(spec, out_dir)
     progress = _Forward(sink, spec.key)
     progress(None, 0, 0.0)  # the job has begun: its bar appears
     result = run_method(spec.method, plan, run_dir, settings, config, progress)
-    doc = run_document(spec, result)
-    atomic_write_text(run_dir / RUN_RESULT, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
-    return doc
+    return _write(spec, run_dir, result)
+
+
+LOCKSTEP_TIME = (
+    "cpu_time_s and wall_time_s: the run's own share of a lockstep batch (runtime.lockstep): its own loop's "
+    "seconds, its plan and result, and 1/m of each batched update of m learners it took part in"
+)
+
+
+def run_seeds(jobs: tuple[Job, ...], out_dir: Path, sink: Any) -> list[dict[str, Any]]:
+    """Seeds of one single-task method (`runtime.baselines.SINGLE_TASK`), in a worker: their jobs trained
+    side by side, updates batched (`runtime.lockstep`), each run's result.json the one `run_job` writes
+    (written as soon as the run finishes), its times its own share (`LOCKSTEP_TIME`) and a `lockstep` entry
+    saying so."""
+    import time
+
+    from runtime.baselines import single_task
+    from runtime.lockstep import LockstepOutcome, train_in_lockstep
+
+    method = single_task(jobs[0].method)
+    seeds = [spec.seed for spec in jobs]
+    prepared, task_jobs, progress = [], [], []
+    for spec in jobs:
+        cpu, wall = time.process_time(), time.perf_counter()
+        plan, config, settings, run_dir = _inputs(spec, out_dir)
+        progress.append(_Forward(sink, spec.key))
+        progress[-1](None, 0, 0.0)
+        task_jobs.append(method.job(plan, settings, config))
+        prepared.append((spec, settings, run_dir, time.process_time() - cpu, time.perf_counter() - wall))
+    docs: dict[int, dict[str, Any]] = {}
+
+    def finish(i: int, trained: LockstepOutcome) -> None:
+        spec, settings, run_dir, cpu, wall = prepared[i]
+        cpu, wall = cpu - time.process_time(), wall - time.perf_counter()
+        result = method.result(run_dir, trained.outcome, settings)
+        result = dataclasses.replace(
+            result,
+            method=spec.method,
+            cpu_time_s=trained.cpu_time_s + cpu + time.process_time(),
+            wall_time_s=trained.wall_time_s + wall + time.perf_counter(),
+        )
+        entry = {"seeds": seeds, "batched_updates": trained.batched_updates, "time": LOCKSTEP_TIME}
+        docs[i] = _write(spec, run_dir, result, entry)
+
+    train_in_lockstep(task_jobs, progress, finish)
+    return [docs[i] for i in range(len(jobs))]
+
+
+def run_unit(unit: tuple[tuple[Job, ...], Path], sink: Any) -> list[dict[str, Any]]:
+    """A worker's unit (`bench_units`): one job (`run_job`) or seeds of one cell in lockstep (`run_seeds`)."""
+    jobs, out_dir = unit
+    if len(jobs) == 1:
+        return [run_job((jobs[0], out_dir), sink)]
+    return run_seeds(jobs, out_dir, sink)
+
+
+def bench_units(jobs: Sequence[Job], batch_seeds: int) -> list[tuple[Job, ...]]:
+    """The jobs as the workers take them: the seeds of a single-task method's cell (task, method) up to
+    `batch_seeds` at a time, in job order, each other job alone (every job alone at batch_seeds 1)."""
+    from runtime.baselines import SINGLE_TASK
+
+    units: list[list[Job]] = []
+    open_cells: dict[tuple[str, str], list[Job]] = {}
+    for job in jobs:
+        if batch_seeds == 1 or job.method not in SINGLE_TASK:
+            units.append([job])
+            continue
+        cell = open_cells.get((job.task, job.method))
+        if cell is None or len(cell) == batch_seeds:
+            cell = open_cells[(job.task, job.method)] = []
+            units.append(cell)
+        cell.append(job)
+    return [tuple(unit) for unit in units]
 
 
 def settings_document(prep: Prepared) -> dict[str, Any]:
@@ -257,26 +347,35 @@ def settings_document(prep: Prepared) -> dict[str, Any]:
 
 
 def execute_bench(
-    prep: Prepared, workers: int, executor: str, display: Any, on_error: Callable[[Job, str], None]
+    prep: Prepared,
+    workers: int,
+    executor: str,
+    display: Any,
+    on_error: Callable[[Job, str], None],
+    batch_seeds: int = 1,
 ) -> tuple[list[Run], int]:
-    """Writes the plans, runs the jobs not yet finished; returns every run (job order) and how many ran."""
+    """Writes the plans, runs the jobs not yet finished (`bench_units`); returns every run (job order) and
+    how many ran."""
     from runtime.bench.pool import run_local, run_ray
     from runtime.results import atomic_write_text
 
     for plan in {job.plan.path: job.plan for job in prep.jobs}.values():
         atomic_write_text(prep.out_dir / plan.path, plan.text)
-    todo = [(job, prep.out_dir) for job in prep.jobs if job.key not in prep.stored]
+    todo = [job for job in prep.jobs if job.key not in prep.stored]
+    units = [(unit, prep.out_dir) for unit in bench_units(todo, batch_seeds)]
     display.begin(len(prep.jobs), len(prep.jobs) - len(todo))
     runs = dict(prep.stored)
     failed = []
     backend = run_ray if executor == "ray" else run_local
-    for (job, _), doc, exc in backend(run_job, todo, workers, display.message):
-        display.finish(job.key)
-        if exc is not None:
-            failed.append(job)
-            on_error(job, "".join(traceback.format_exception(exc)))
-            continue
-        runs[job.key] = run_from_document(job.task, doc, doc["plan"])
+    for (unit, _), docs, exc in backend(run_unit, units, workers, display.message):
+        for i, job in enumerate(unit):
+            display.finish(job.key)
+            if exc is not None:
+                failed.append(job)
+                if i == 0:
+                    on_error(job, "".join(traceback.format_exception(exc)))
+                continue
+            runs[job.key] = run_from_document(job.task, docs[i], docs[i]["plan"])
     if failed:
         names = ", ".join(f"{j.task}/{j.method}/seed-{j.seed}" for j in failed)
         raise JobsFailed(f"{len(failed)} run(s) failed: {names}; the others are kept in {prep.out_dir}")
