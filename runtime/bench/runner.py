@@ -8,6 +8,12 @@ atomically); a rerun with the same DIR skips it when its plan sha256 and budget 
 `BenchError`, exit 2) when they do not. A job stopped part-way restarts from its beginning (the methods
 overwrite their checkpoints). Everything is checked (experiment, methods, plans, stored results) before
 anything is written.
+
+With `batch_seeds` K > 1 (`--batch-seeds`), a worker takes the seeds of a single-task method's cell
+(`runtime.baselines.SINGLE_TASK`) K at a time and trains them in lockstep, updates batched
+(`runtime.lockstep`; `bench_units`, `run_seeds`): each seed's numbers and run folder are its unbatched run's,
+its result.json adds a `lockstep` entry, and its times are its share of the batch (`LOCKSTEP_TIME`). A batch
+that raises fails all its seeds (those already finished keep their run files).
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from agcl_dsl import typedjson
 from agcl_dsl.diagnostics import UserError
@@ -27,6 +33,11 @@ from runtime import kernels
 from runtime.bench.experiment import Experiment, ExperimentError, load_experiment
 from runtime.bench.plans import Job, PlanCheckError, build_jobs
 from runtime.bench.report import Run, json_safe, write_report
+
+if TYPE_CHECKING:
+    from agcl_dsl.plan import Plan
+    from runtime.dqn import DQNConfig
+    from runtime.executor import RunSettings
 
 RUN_RESULT = "result.json"
 RUN_SCHEMA = "agcl-bench-run/1"
@@ -204,7 +215,7 @@ class _Forward:
             self.sink.put_nowait((self.key, task_id, interactions, success))
 
 
-def _inputs(spec: Job, out_dir: Path) -> tuple[Any, Any, Any, Path]:
+def _inputs(spec: Job, out_dir: Path) -> tuple[Plan, DQNConfig, RunSettings, Path]:
     """What the runner hands a job's method: its plan, the plan's DQN config, its settings, its folder."""
     from agcl_dsl.plan import load_plan
     from runtime.dqn import DQNConfig
@@ -239,7 +250,8 @@ def run_job(job: tuple[Job, Path], sink: Any) -> dict[str, Any]:
 
 LOCKSTEP_TIME = (
     "cpu_time_s and wall_time_s: the run's own share of a lockstep batch (runtime.lockstep): its own loop's "
-    "seconds, its plan and result, and 1/m of each batched update of m learners it took part in"
+    "seconds, reading its plan, building its job and its result, and 1/m of each batched update of m "
+    "learners it took part in"
 )
 
 
@@ -260,20 +272,20 @@ def run_seeds(jobs: tuple[Job, ...], out_dir: Path, sink: Any) -> list[dict[str,
         cpu, wall = time.process_time(), time.perf_counter()
         plan, config, settings, run_dir = _inputs(spec, out_dir)
         progress.append(_Forward(sink, spec.key))
-        progress[-1](None, 0, 0.0)
+        progress[-1](None, 0, 0.0)  # the job has begun: its bar appears
         task_jobs.append(method.job(plan, settings, config))
         prepared.append((spec, settings, run_dir, time.process_time() - cpu, time.perf_counter() - wall))
     docs: dict[int, dict[str, Any]] = {}
 
     def finish(i: int, trained: LockstepOutcome) -> None:
-        spec, settings, run_dir, cpu, wall = prepared[i]
-        cpu, wall = cpu - time.process_time(), wall - time.perf_counter()
-        result = method.result(run_dir, trained.outcome, settings)
+        spec, settings, run_dir, job_cpu, job_wall = prepared[i]  # reading its plan, building its job
+        cpu, wall = time.process_time(), time.perf_counter()
+        result = method.result(run_dir, trained.outcome, settings)  # its checkpoint, its MethodResult
         result = dataclasses.replace(
             result,
             method=spec.method,
-            cpu_time_s=trained.cpu_time_s + cpu + time.process_time(),
-            wall_time_s=trained.wall_time_s + wall + time.perf_counter(),
+            cpu_time_s=job_cpu + trained.cpu_time_s + time.process_time() - cpu,
+            wall_time_s=job_wall + trained.wall_time_s + time.perf_counter() - wall,
         )
         entry = {"seeds": seeds, "batched_updates": trained.batched_updates, "time": LOCKSTEP_TIME}
         docs[i] = _write(spec, run_dir, result, entry)
