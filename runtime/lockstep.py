@@ -79,6 +79,7 @@ def train_in_lockstep(
     clock = _Clock(len(jobs))
     outcomes: dict[int, LockstepOutcome] = {}
     batched = [0] * len(jobs)
+    group: tuple[TDLearner, ...] = ()  # the learners of the last step, and their stack when batchable
     stack: StackedLearners | None = None
     active = list(range(len(jobs)))
     while active:
@@ -98,9 +99,10 @@ def train_in_lockstep(
             members = [(i, due) for i, due in requests if len(due.batches) > j]
             learners = tuple(due.schedule.learner for _, due in members)
             clock.start()
-            if len(learners) > 1 and batchable(learners):
-                if stack is None or stack.learners != learners:
-                    stack = StackedLearners(learners)
+            if learners != group:
+                group = learners
+                stack = StackedLearners(learners) if len(learners) > 1 and batchable(learners) else None
+            if stack is not None:
                 batched_update(stack, StackedBatch.stack([due.batches[j] for _, due in members]))
                 for i, _ in members:
                     batched[i] += 1

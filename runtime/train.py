@@ -8,6 +8,8 @@ sync the target network every `target_update` steps, and stop as soon as the rol
 return) over the last `window` episodes reaches the threshold, or (with `job.stop_on_plateau`, which the
 executor sets for source tasks) when the learning curve has plateaued below it (`runtime.stopping`). The
 update ratio and the books (episodes, threshold, curve) are `runtime.loop`'s, shared with the baselines.
+The loop itself is `training(job)`, a generator that stops wherever gradient steps are due and leaves them
+to its driver: `train_task` takes them one by one, `runtime.lockstep` batches them across several jobs.
 
 A job whose initial network is wider than the base width (`config.hidden`: a Σβ·Q of several sources) and
 that carries `init_states` starts by distilling that network into a base-width one on those states
