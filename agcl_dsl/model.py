@@ -123,7 +123,9 @@ TaskPattern = tuple[Condition, ...]  # a task matches when every condition holds
 class Curriculum:
     kind: Literal["graph", "sequence"]
     jump: str = "smooth"
-    minimise: str = "jump"  # or "cost": least predicted interactions of the sources, mean jump ≤ eta
+    # or "cost": least predicted interactions of the sources, mean jump ≤ eta; "total": least predicted total
+    # of sources and target after transfer (solver.total), mean jump ≤ eta
+    minimise: str = "jump"
     scale: str = "linear"  # or "log": each parameter's similarity on log(1 + v) (solver.similarity)
     eta: float | None = None
     samples_per_node: int = 25

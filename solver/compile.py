@@ -268,11 +268,52 @@ def _select_sequence(inst: Instance, model: Model, ids: dict[int, str], backend:
     return Selection(chosen, edges, (res.path,), res.score, res.status, res.backend, res.tie, slot_ids)
 
 
-def _select_graph(inst: Instance, model: Model, ids: dict[int, str], backend: str) -> Selection:
+def _total_result(inst: Instance, model: Model, cm: CostModel) -> search.GraphResult:
+    """`minimise = total` (solver.total): a sequence is the one-path case of the same search."""
+    from solver.total import NoModel, best_total
+
     cur = model.curriculum
     k = max_tasks_of(model)
-    assert k is not None
-    res = search.graph(inst, cur.jump, cur.eta, k, cur.min_tasks, backend, objective=cur.minimise)
+    seq = cur.kind == "sequence"
+    bound = k if k is not None else max(1, len(inst.slots))
+    try:
+        got = best_total(
+            inst,
+            Scorer.of(inst, cur.jump),
+            cm,
+            model.environment.id,
+            cur.eta,
+            bound,
+            None if seq else cur.min_tasks,
+            1 if seq else None,
+        )
+    except NoModel as e:
+        raise _error(
+            model,
+            "E105",
+            f"`minimise = total` needs a cost model that predicts these tasks: {e}",
+            "curriculum.minimise",
+            "use `minimise = jump`, or a model for this environment (`--cost-model FILE`)",
+        ) from None
+    if got is None:
+        raise search.SearchError(
+            "eta", f"no candidate has a mean jump ≤ η = {cur.eta} within the task limits"
+        )
+    total = sum(got.means.values())
+    return search.GraphResult(got.kept, got.configs, got.means, total, "branch-and-bound", "optimal")
+
+
+def _select_graph(
+    inst: Instance, model: Model, ids: dict[int, str], backend: str, cm: CostModel | None = None
+) -> Selection:
+    cur = model.curriculum
+    k = max_tasks_of(model)
+    if cur.minimise == "total":
+        assert cm is not None
+        res = _total_result(inst, model, cm)
+    else:
+        assert k is not None
+        res = search.graph(inst, cur.jump, cur.eta, k, cur.min_tasks, backend, objective=cur.minimise)
     slot_ids = _chain_ids(inst, ids, res.configs)
     edges: set[tuple[str, str]] = set()
     for i in res.kept:
@@ -285,7 +326,11 @@ def _select_graph(inst: Instance, model: Model, ids: dict[int, str], backend: st
     chosen["target"] = (None, ())
     # the paper score telescopes: a kept path's mean depends on its first task only, the others are free
     free = [inst.slots[s] for i in res.kept for s in inst.paths[i].slots[1:]]
-    tie = cur.jump == "paper" and any(s.is_continuous() or s.size() > 1 for s in free)
+    tie = (
+        cur.jump == "paper"
+        and cur.minimise != "total"
+        and any(s.is_continuous() or s.size() > 1 for s in free)
+    )
     return Selection(
         chosen, tuple(sorted(edges)), res.kept, res.objective, res.status, res.backend, tie, slot_ids
     )
@@ -347,14 +392,25 @@ def _buildable_paths(inst: Instance, model: Model) -> Instance:
 
 
 def _select_buildable(
-    inst: Instance, model: Model, ids: dict[int, str], backend: str, cut_limit: int = CUT_LIMIT
+    inst: Instance,
+    model: Model,
+    ids: dict[int, str],
+    backend: str,
+    cut_limit: int = CUT_LIMIT,
+    cm: CostModel | None = None,
 ) -> tuple[Instance, Selection, tuple[Config, ...]]:
     """Select, then ask the environment to build every chosen source task (`solver.physical.unrealisable`);
     each one it cannot build becomes a forbid pattern matching exactly that configuration and the search runs
     again (lazy cuts: exact, since the optimum over the remaining tasks is what the last search returns)."""
     from solver.physical import unrealisable
 
-    select = _select_sequence if model.curriculum.kind == "sequence" else _select_graph
+    if model.curriculum.minimise == "total":
+
+        def select(inst: Instance, model: Model, ids: dict[int, str], backend: str) -> Selection:
+            return _select_graph(inst, model, ids, backend, cm)
+
+    else:
+        select = _select_sequence if model.curriculum.kind == "sequence" else _select_graph
     refs = [p.ref for p in inst.params]
     inst = _buildable_paths(inst, model)
     cut: list[Config] = []
@@ -461,7 +517,14 @@ def _check_scale(model: Model, inst: Instance) -> None:
 
 
 def _noise_warning(
-    model: Model, plan: Plan, seed: int, backend: str, continuous: str, value_limit: int, cut_limit: int
+    model: Model,
+    plan: Plan,
+    seed: int,
+    backend: str,
+    continuous: str,
+    value_limit: int,
+    cut_limit: int,
+    cost_model: CostModel | None = None,
 ) -> Diagnostic | None:
     """W102 when the noisy description selects the same tasks and edges as the declared ranges."""
     try:
@@ -473,6 +536,7 @@ def _noise_warning(
             continuous,
             value_limit,
             cut_limit,
+            cost_model=cost_model,
             predict=False,
         )
     except AgclError:
@@ -518,7 +582,7 @@ def compile_model(
     bytes either way."""
     try:
         with solver_time_limit(time_limit):
-            c = _compile(model, seed, backend, timed, continuous, value_limit, cut_limit)
+            c = _compile(model, seed, backend, timed, continuous, value_limit, cut_limit, cost_model)
     except LimitExceeded as e:
         hints = (e.hint,) if e.hint else ()
         raise _error(model, "E107", f"over a limit: {e}", e.setting, *hints) from None
@@ -576,7 +640,14 @@ def _cost_warning(model: Model, p: Prediction | None, cm: CostModel) -> Diagnost
 
 
 def _compile(
-    model: Model, seed: int, backend: str, timed: bool, continuous: str, value_limit: int, cut_limit: int
+    model: Model,
+    seed: int,
+    backend: str,
+    timed: bool,
+    continuous: str,
+    value_limit: int,
+    cut_limit: int,
+    cost_model: CostModel | None = None,
 ) -> Compiled:
     start = time.perf_counter()
     dfa = build_dfa(model)
@@ -588,7 +659,10 @@ def _compile(
     if model.curriculum.minimise == "cost":
         _check_cost(model, inst)
     try:
-        inst, sel, cut = _select_buildable(inst, model, ids, backend, cut_limit)
+        cm = None
+        if model.curriculum.minimise == "total":
+            cm = cost_model if cost_model is not None else shipped_model()
+        inst, sel, cut = _select_buildable(inst, model, ids, backend, cut_limit, cm)
     except search.SearchError as e:
         raise _search_error(model, inst, e) from None
     warnings: tuple[Diagnostic, ...] = ()
@@ -597,7 +671,7 @@ def _compile(
     elapsed = time.perf_counter() - start
     plan = _plan(model, dfa, inst, scorer, sel, seed, before, elapsed if timed else None)
     if model.noise is not None:
-        unchanged = _noise_warning(model, plan, seed, backend, continuous, value_limit, cut_limit)
+        unchanged = _noise_warning(model, plan, seed, backend, continuous, value_limit, cut_limit, cost_model)
         warnings += (unchanged,) if unchanged is not None else ()
     return Compiled(
         plan, model, dfa, inst, scorer, sel.chosen, sel.kept, sel.tie, before, warnings, cut, sel.slot_ids

@@ -26,8 +26,9 @@ from agcl_dsl.model import Threshold
 # Jump-score variants the curriculum search implements (the solver extends this list).
 JUMP_SCORES: tuple[str, ...] = ("paper", "smooth")
 CURRICULUM_KINDS: tuple[str, ...] = ("graph", "sequence")
-# What the curriculum search minimises: the jump score, or the predicted interactions of the source tasks.
-MINIMISE: tuple[str, ...] = ("jump", "cost")
+# What the curriculum search minimises: the jump score, the predicted interactions of the source tasks (a
+# stated law), or the cost model's predicted total of sources and target after transfer (solver.total).
+MINIMISE: tuple[str, ...] = ("jump", "cost", "total")
 # The scale each parameter's similarity is computed on: the value, or log(1 + value) (the solver's SCALES).
 SCALES: tuple[str, ...] = ("linear", "log")
 NOISE_KINDS: tuple[str, ...] = ("gaussian",)
