@@ -121,7 +121,7 @@ TaskPattern = tuple[Condition, ...]  # a task matches when every condition holds
 
 @dataclass(frozen=True, slots=True)
 class Curriculum:
-    kind: Literal["graph", "sequence"]
+    kind: Literal["auto", "graph", "sequence"]
     jump: str = "smooth"
     # or "cost": least predicted interactions of the sources, mean jump ≤ eta; "total": least predicted total
     # of sources and target after transfer (solver.total), mean jump ≤ eta
@@ -155,6 +155,7 @@ class Training:
     source_budget: int | None = None
     seeds: int = 1
     options: tuple[tuple[str, Scalar], ...] = ()  # further algorithm settings, sorted by key
+    shaping: str = "none"  # or "dfa_distance": each task learns with its own DFA-distance potential
 
 
 @dataclass(frozen=True, slots=True)

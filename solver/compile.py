@@ -580,6 +580,16 @@ def compile_model(
     With `predict`, the total-cost model (`cost_model`, else the shipped one) predicts the curriculum's cost
     (`Compiled.prediction`) and W103 warns when it is not below the target alone's; the plan is the same
     bytes either way."""
+    if model.curriculum.kind == "auto":  # the cheapest predicted strategy (solver.auto)
+        from solver.auto import compile_auto
+
+        cm = cost_model if cost_model is not None else shipped_model()
+
+        def compile_kind(m: Model) -> Compiled:
+            args = (seed, backend, timed, continuous, value_limit, cut_limit, time_limit)
+            return compile_model(m, *args, cost_model=cm, predict=True)
+
+        return compile_auto(model, cm, compile_kind)
     try:
         with solver_time_limit(time_limit):
             c = _compile(model, seed, backend, timed, continuous, value_limit, cut_limit, cost_model)
@@ -781,7 +791,14 @@ def _training(model: Model) -> PlanTraining:
         return PlanThreshold(x.metric, float(x.value), int(x.window))
 
     return PlanTraining(
-        t.algorithm, th(t.threshold), th(t.source_threshold), t.budget, t.source_budget, t.seeds, t.options
+        t.algorithm,
+        th(t.threshold),
+        th(t.source_threshold),
+        t.budget,
+        t.source_budget,
+        t.seeds,
+        t.options,
+        t.shaping,  # type: ignore[arg-type]
     )
 
 

@@ -147,6 +147,28 @@ def _total(c: Compiled) -> list[str]:
     return lines
 
 
+def _auto(c: Compiled) -> list[str]:
+    """`curriculum auto`: every strategy weighed (solver.auto), the least predicted mean first."""
+    a = c.plan.auto
+    if a is None:
+        return []
+    lines = [
+        "",
+        "curriculum auto (solver.auto; shaped curricula assume every task's interactions scale by GSRS's"
+        " factor): predicted total interactions, mean, median [16th – 84th percentile]",
+    ]
+    for s in a.candidates:
+        mark = "*" if (s.strategy, s.shaping) == (a.strategy, a.shaping) else " "
+        lines.append(
+            f" {mark}{s.strategy:9s} shaping {s.shaping:12s} {s.source_tasks} source tasks:"
+            f" mean {s.mean:,.0f}, median {s.median:,.0f} [{s.low:,.0f} – {s.high:,.0f}]"
+        )
+    for name, why in a.unavailable:
+        lines.append(f"  {name:9s} unavailable: {why}")
+    lines.append(f"  chosen: {a.strategy}, shaping = {a.shaping} ({a.reason})")
+    return lines
+
+
 def explain(c: Compiled) -> str:
     plan, inst, model = c.plan, c.instance, c.model
     cur = model.curriculum
@@ -221,6 +243,7 @@ def explain(c: Compiled) -> str:
         lines.append("  (other candidates tie with this one; the lexicographically smallest was chosen)")
     lines += _costs(c)
     lines += _total(c)
+    lines += _auto(c)
     lines.append("")
     lines.append(f"stages: {' | '.join(', '.join(s) for s in plan.curriculum.stages)}")
     sv = plan.solver

@@ -25,7 +25,10 @@ from agcl_dsl.model import Threshold
 
 # Jump-score variants the curriculum search implements (the solver extends this list).
 JUMP_SCORES: tuple[str, ...] = ("paper", "smooth")
-CURRICULUM_KINDS: tuple[str, ...] = ("graph", "sequence")
+# `auto`: the cheapest of none (the target alone), sequence and graph by the cost model (solver.auto)
+CURRICULUM_KINDS: tuple[str, ...] = ("auto", "graph", "sequence")
+# `training { shaping = ... }`: every task of the plan learns with the potential of its own DFA goal
+SHAPING: tuple[str, ...] = ("none", "dfa_distance")
 # What the curriculum search minimises: the jump score, the predicted interactions of the source tasks (a
 # stated law), or the cost model's predicted total of sources and target after transfer (solver.total).
 MINIMISE: tuple[str, ...] = ("jump", "cost", "total")
@@ -82,6 +85,7 @@ TRAINING_FIELDS: dict[str, Spec] = {
     "budget": Spec("int", lo=1),
     "source_budget": Spec("int", lo=1),
     "seeds": Spec("int", lo=1),
+    "shaping": Spec("name", choices=SHAPING),
 }
 _OPTION_KINDS: dict[str, Kind] = {"int": "int", "float": "number", "bool": "bool", "widths": "widths"}
 

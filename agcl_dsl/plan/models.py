@@ -140,6 +140,40 @@ class PlanTraining:
     source_budget: Budget | None
     seeds: Annotated[int, Range(1, 10_000)]
     options: Settings
+    shaping: Annotated[
+        Literal["none", "dfa_distance"],
+        Doc(
+            "reward shaping of every task: none, or the potential of the task's own DFA distance to its"
+            " accepting nodes (runtime/shaping.py); absent when none"
+        ),
+    ] = optional("none")
+
+
+@dataclass(frozen=True, slots=True)
+class PlanStrategy:
+    """One strategy `curriculum auto` weighed: its predicted total interactions (the cost model's log-normal:
+    mean, median and the 16th–84th percentile band)."""
+
+    strategy: Annotated[Literal["none", "sequence", "graph"], Doc("none: the target alone")]
+    shaping: Literal["none", "dfa_distance"]
+    source_tasks: Annotated[int, Range(minimum=0)]
+    mean: Annotated[float, Range(minimum=0)]
+    median: Annotated[float, Range(minimum=0)]
+    low: Annotated[float, Range(minimum=0)]
+    high: Annotated[float, Range(minimum=0)]
+
+
+@dataclass(frozen=True, slots=True)
+class PlanAuto:
+    """What `curriculum auto` chose and why: every strategy it weighed, the least predicted mean first."""
+
+    strategy: Literal["none", "sequence", "graph"]
+    shaping: Literal["none", "dfa_distance"]
+    reason: str
+    candidates: Annotated[tuple[PlanStrategy, ...], MinItems(1)]
+    unavailable: Annotated[
+        Settings, Doc("strategies that could not be compiled, with the reason (e.g. η admits nothing)")
+    ] = optional(())
 
 
 @dataclass(frozen=True, slots=True)
@@ -181,3 +215,6 @@ class Plan:
     curriculum: PlanCurriculum
     training: PlanTraining
     solver: SolverInfo
+    auto: Annotated[
+        PlanAuto | None, Doc("`curriculum auto`: the strategy chosen and every prediction; absent otherwise")
+    ] = optional(None)
