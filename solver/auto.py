@@ -14,11 +14,11 @@ shaping (the model's total; the target alone: its scratch part) and with `shapin
   also minimises the shaped one.
 When the model has no GSRS part, or the training block sets `shaping`, only that shaping is weighed.
 The choice is the least predicted *mean* (the expectation the selection minimises; the median and the
-16th–84th percentile band are recorded too); exact ties go to the earlier of none, sequence, graph and of unshaped,
-shaped. plan.json records every candidate (`Plan.auto`) and the chosen plan carries `training.shaping`;
-"none" is a sequence whose only task is the target. W104 says when no curriculum is predicted to beat the
-target alone, with both predictions. A strategy that cannot be compiled (η admits nothing, ...) is recorded
-as unavailable; when neither curriculum compiles, the first error is raised.
+16th–84th percentile band are recorded too); exact ties go to the earlier of none, sequence, graph and of
+unshaped, shaped. plan.json records every candidate (`Plan.auto`) and the chosen plan carries
+`training.shaping`; "none" is a sequence whose only task is the target. W104 says when no curriculum is
+predicted to beat the target alone, with both predictions. A strategy that cannot be compiled (η admits
+nothing, ...) is recorded as unavailable; when neither curriculum compiles, the first error is raised.
 """
 
 from __future__ import annotations
