@@ -32,6 +32,15 @@ def test_the_module_prints_the_schema():
     assert done.stdout == schema_text()
 
 
+# fields left out of plan.json at their default (older plans read the same, and keep their bytes)
+OPTIONAL = {
+    "PlanCurriculum": ["scale"],
+    "Plan": ["auto"],
+    "PlanTraining": ["shaping"],
+    "PlanAuto": ["unavailable"],
+}
+
+
 def test_the_schema_states_the_models_bounds():
     schema = plan_schema()
     assert schema["properties"]["version"] == {"const": PLAN_VERSION}
@@ -47,7 +56,7 @@ def test_the_schema_states_the_models_bounds():
         assert body["additionalProperties"] is False, name
         optional = sorted(k for k, v in body["properties"].items() if "default" in v)
         assert body["required"] == sorted(set(body["properties"]) - set(optional)), name
-        assert optional == (["scale"] if name == "PlanCurriculum" else []), name
+        assert optional == OPTIONAL.get(name, []), name
     assert schema["$defs"]["PlanCurriculum"]["properties"]["scale"]["default"] == "linear"
 
 
