@@ -52,6 +52,7 @@ from agcl_dsl.plan import Plan
 from runtime import kernels
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.manifest import MANIFEST, record_checkpoint, recorded_digests
+from runtime.shaping import plan_shaping
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
 from runtime.workers import RunInterrupted, finished_futures, finished_refs
@@ -456,7 +457,7 @@ def execute(
                 continue
             jobs = []
             for vid in todo:
-                spec = specs[vid]
+                spec = dataclasses.replace(specs[vid], shaping=plan_shaping(plan, config.gamma))
                 if spec.is_target:
                     used = sum(finished[s].result.interactions for s in sources)
                     budget, threshold = max(0, settings.budget - used), plan.training.threshold

@@ -14,6 +14,18 @@ last node's potential. Where the node does not change F = (γ − 1)·φ(ω), ze
 episode returns stay those of the unshaped task, so thresholds and reported returns are unchanged. F is in the
 product's reward units (scale = the goal reward by default), so the learner's `reward_scale` scales it with
 the env and goal rewards: it acts on the reward the learner sees at the same scale as the goal reward.
+
+A plan's `training.shaping = "dfa_distance"` (`plan_shaping`) shapes every task of the curriculum, sources
+and target, each with the potential of its *own* goal: the spec's product measures the distance to that
+task's accepting nodes (a source's DFA node, the target's accepting set), so φ_v is the task's own. With
+transfer (Σβ·Q, runtime/transfer.py) the rule is: each task learns with its own potential, and the Q it
+inherits is used as it is — not corrected by the sources' potentials. Shaping with φ is equivalent to
+learning unshaped from an initial Q raised by φ (Wiewiora 2003), and a shaped learner's Q* is the unshaped
+Q* − φ; so a successor initialised with Σβ (Q*_src − φ_src) and shaped by φ_dst behaves as an unshaped
+learner initialised with Σβ Q*_src + φ_dst − Σβ φ_src: the unshaped transfer up to a bounded, node-only
+offset (|φ| ≤ scale). The initialisation never changes the fixed point, so the shaped successor still
+converges to its own task's optimal policy; success, termination, the threshold and every reported return
+stay the unshaped task's (the wrapper shapes `reward` only).
 """
 
 from __future__ import annotations
@@ -23,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agcl_dsl.plan import Plan
 from runtime.product import ProductStep, ProductVecEnv
 
 
@@ -36,6 +49,11 @@ class DistanceShaping:
     def wrap(self, env: ProductVecEnv) -> ShapedProductVecEnv:
         scale = env.goal_reward if self.scale is None else float(self.scale)
         return ShapedProductVecEnv(env, distance_potential(env.goal_distance, scale), self.gamma)
+
+
+def plan_shaping(plan: Plan, gamma: float) -> DistanceShaping | None:
+    """The shaping every task of `plan` learns with (`training.shaping`), None when it is "none"."""
+    return DistanceShaping(gamma) if plan.training.shaping == "dfa_distance" else None
 
 
 def distance_potential(goal_distance: np.ndarray, scale: float) -> np.ndarray:
