@@ -1,7 +1,7 @@
 """`agclc` with the solver's `compile` subcommand added to the front end's commands (`agcl_dsl.cli`).
 
     agclc compile task.agcl -o plan.json [--emit dot|svg|json] [--explain] [--seed N]
-                  [--backend cvxpy|highs] [--time] [--kind graph|sequence] [--jump paper|smooth]
+                  [--backend cvxpy|highs] [--time] [--kind auto|graph|sequence] [--jump paper|smooth]
                   [--continuous sample|exact] [--value-limit N] [--cut-limit N] [--time-limit S]
                   [--set KEY=VALUE ...] [--noise-seed N] [--cost-model FILE]
     agclc calibrate RUN_DIR... [-o cost_model.json]
@@ -49,7 +49,9 @@ def _arguments(p: argparse.ArgumentParser) -> None:
         help=f"MILP/LP backend (default {DEFAULT_BACKEND})",
     )
     p.add_argument("--time", action="store_true", help="record the search's wall time in the plan")
-    p.add_argument("--kind", choices=("graph", "sequence"), help="override the file's curriculum kind")
+    p.add_argument(
+        "--kind", choices=("auto", "graph", "sequence"), help="override the file's curriculum kind"
+    )
     p.add_argument("--jump", choices=sorted(JUMPS), help="override the file's jump score")
     p.add_argument(
         "--set",

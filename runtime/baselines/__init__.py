@@ -74,6 +74,7 @@ METHODS: dict[str, str] = {
     "agcl-graph": "runtime.baselines.curriculum:run",
     "agcl-sequence": "runtime.baselines.curriculum:run",
     "agcl-paper": "runtime.baselines.curriculum:run",
+    "agcl-auto": "runtime.baselines.curriculum:run_auto",
     "scratch": "runtime.baselines.scratch:run",
     "teacher-student": "runtime.baselines.teacher_student:run",
     "gsrs": "runtime.baselines.gsrs:run",

@@ -2,7 +2,8 @@
 the executor, reported as a `MethodResult`.
 
 Which curriculum runs is the plan's: the benchmark compiles one plan per variant from the same `.agcl` file
-(`curriculum graph`, `curriculum sequence`, `jump = paper`), and this function runs whichever it is given.
+(`curriculum graph`, `curriculum sequence`, `jump = paper`, `curriculum auto`), and `run` / `run_auto` run
+whichever it is given.
 `scratch.py` is the same run on a one-stage curriculum holding only the target.
 """
 
@@ -54,3 +55,20 @@ def run(
 ) -> MethodResult:
     outcome = execute(plan, out_dir, dataclasses.replace(settings, scratch=False), config, progress)
     return result_of(f"agcl-{plan.curriculum.kind}", outcome, settings)
+
+
+def run_auto(
+    plan: Plan,
+    out_dir: Path,
+    settings: RunSettings,
+    config: DQNConfig,
+    progress: Progress | None = None,
+) -> MethodResult:
+    """`agcl-auto`: the plan `curriculum auto` compiled (its `auto` record says which strategy, with its
+    `training.shaping`), run as any other; the record's choice is kept in the result's details."""
+    outcome = execute(plan, out_dir, dataclasses.replace(settings, scratch=False), config, progress)
+    result = result_of("agcl-auto", outcome, settings)
+    if plan.auto is not None:
+        chosen = {"strategy": plan.auto.strategy, "shaping": plan.auto.shaping}
+        result = dataclasses.replace(result, details={**result.details, "auto": chosen})
+    return result

@@ -17,6 +17,9 @@ experiment in a checkout moved or cloned elsewhere resumes the same runs. The ke
 `solver` report (which backend proved the optimum, how long it took): a compiler that finds the same
 curriculum another way keeps the runs made on it (`training_key`).
 
+agcl-auto → `--kind auto`: none, sequence or graph, with or without shaping, as its plan's `auto` records
+(its plan file is DIR/plans/<task>/auto-<jump>.json).
+
 Jobs are listed seed-major (every task and method of seed 0 first), so a benchmark stopped part-way has the
 same seeds for all methods.
 """
@@ -39,6 +42,7 @@ VARIANTS: dict[str, tuple[str, ...]] = {  # method → the `agclc compile` flags
     "agcl-graph": ("--kind", "graph"),
     "agcl-sequence": ("--kind", "sequence"),
     "agcl-paper": ("--jump", "paper"),
+    "agcl-auto": ("--kind", "auto"),  # `curriculum auto`: the strategy the cost model predicts cheapest
 }
 COMPILER = (sys.executable, "-m", "solver.cli", "compile")  # `agclc compile`, with this interpreter
 
@@ -136,7 +140,8 @@ def _compile(
         raise PlanCheckError(f"{task.file}: `agclc compile` exit {done.returncode}:\n{done.stderr.strip()}")
     plan = plan_from_json(json.loads(done.stdout))  # a bad plan from the compiler is a bug: it propagates
     check_runnable(plan, task.file)
-    name = f"{plan.curriculum.kind}-{plan.curriculum.jump}"
+    kind = "auto" if plan.auto is not None else plan.curriculum.kind  # an auto plan is never another's file
+    name = f"{kind}-{plan.curriculum.jump}"
     if noise_seed is not None:
         name += f"-noise-{noise_seed}"
     text = plan_text(plan)
