@@ -61,8 +61,12 @@ def test_auto_picks_the_least_predicted_mean_and_records_every_candidate():
     assert all(s.low <= s.median <= s.high and s.median <= s.mean for s in a.candidates)
     assert c.plan.training.shaping == a.shaping
     assert a.strategy in a.reason or "curriculum" in a.reason
-    # the curricula weighed are selected by minimise = total: none beats the compiled minimise = total graph
     assert a.strategy != "none"
+    from solver.explain import explain
+
+    text = explain(c)
+    assert "curriculum auto" in text and f"chosen: {a.strategy}, shaping = {a.shaping}" in text
+    assert text.count("source tasks: mean") == len(a.candidates)
 
 
 def test_auto_picks_none_when_the_model_predicts_no_gain(tmp_path):
