@@ -2,7 +2,9 @@
 
 The curriculum kind comes from the model: `sequence` is the argmin of the mean jump over all candidates of all
 trace paths; `graph` is the sub-DAG of at most `max_tasks` source tasks (default `DEFAULT_MAX_TASKS` = 6)
-chosen by `solver.search.graph`. Every user-facing failure becomes an `AgclError` whose diagnostic names the
+chosen by `solver.search.graph`; with `minimise = total` both are the least predicted total of the cost model
+(`solver.total`); `auto` compiles both and chooses among them and the target alone (`solver.auto`).
+Every user-facing failure becomes an `AgclError` whose diagnostic names the
 cause and points at the part of the file responsible (codes E101–E107, warning W101; E107: a work limit,
 `solver.instance.LimitExceeded`, refused before the work).
 

@@ -174,8 +174,8 @@ def explain(c: Compiled) -> str:
     cur = model.curriculum
     refs = [p.ref for p in inst.params]
     lines = [f"task {plan.task_name}: {cur.kind} curriculum, jump = {cur.jump}"]
-    if cur.minimise == "cost":
-        lines[0] += ", minimise = cost"
+    if cur.minimise in ("cost", "total"):
+        lines[0] += f", minimise = {cur.minimise}"
     if cur.scale != "linear":
         lines[0] += f", scale = {cur.scale}"
     if cur.kind == "graph":
