@@ -507,23 +507,19 @@ class _Search:
         fixed: dict[int, int] = {}
 
         def target_vec(s: int) -> np.ndarray | float:
-            """The target's term with every last slot fixed but s (an array over s's configurations)."""
+            """The target's term with every last slot fixed but s: an array over s's configurations, or one
+            value when s is not a last slot."""
             if len(lasts) == 1:
                 return 0.0
-            js = [self.to_target[t] if t == s else float(self.to_target[t][fixed[t]]) for t in lasts]
-            flags = [0.0 if inst.slots[t].node in acc else 1.0 for t in lasts]
-            n = len(next((j for j in js if isinstance(j, np.ndarray)), np.zeros(1)))
-            J = np.stack([np.broadcast_to(np.asarray(j, dtype=float), (n,)) for j in js], axis=1)
-            zero = J <= 0.0
-            nz = zero.sum(axis=1, keepdims=True)
-            with np.errstate(divide="ignore"):
-                inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, J))
-            beta = np.where(
-                nz > 0, zero / np.maximum(nz, 1), inv / np.maximum(inv.sum(axis=1, keepdims=True), 1e-300)
-            )
-            na = beta @ np.array(flags)
-            jump = (beta * J).sum(axis=1)
-            return self.model.target(na, jump)
+            flags = np.array([0.0 if inst.slots[t].node in acc else 1.0 for t in lasts])
+            if s not in lasts:
+                row = np.array([[float(self.to_target[t][fixed[t]]) for t in lasts]])
+                return float(self._target_of(row, flags)[0])
+            n = len(self.to_target[s])
+            cols = [
+                self.to_target[t] if t == s else np.full(n, float(self.to_target[t][fixed[t]])) for t in lasts
+            ]
+            return self._target_of(np.stack(cols, axis=1), flags)
 
         def visit(k: int, g: float) -> None:
             s = order[k]
@@ -573,6 +569,16 @@ class _Search:
             self._order[key] = np.lexsort((np.arange(len(u)), u))
             self._least[key] = float(u[self.tab[s].allowed].min(initial=math.inf))
         return self._unaries[key]
+
+    def _target_of(self, J: np.ndarray, flags: np.ndarray) -> np.ndarray:
+        """The target's term for rows of in-edge jumps J (β ∝ 1/J, or equal shares of the J ≤ 0 edges, as
+        `solver.compile` gives them; `flags`: 1 for an in-edge from a non-accepting node)."""
+        zero = J <= 0.0
+        nz = zero.sum(axis=1, keepdims=True)
+        inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, J))
+        share = inv / np.maximum(inv.sum(axis=1, keepdims=True), 1e-300)
+        beta = np.where(nz > 0, zero / np.maximum(nz, 1), share)
+        return self.model.target(beta @ flags, (beta * J).sum(axis=1))
 
     def _config(self, s: int, c: int) -> Config:
         tab = self.tab[s]

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from agcl_dsl.diagnostics import AgclError
 from agcl_dsl.frontend import check_source, load_model
 from solver.compile import compile_model
-from solver.instance import GoalOp, Instance, ParamSpec
+from solver.instance import GoalOp, Instance, ParamSpec, Slot
 from solver.similarity import Scorer
 from solver.total import best_total, brute_force
 from solver.total_cost import CRAFTING_ID, CostModel, shipped_model
@@ -157,3 +157,45 @@ def test_total_compiles_every_crafting_example_in_under_two_seconds(path):
     start = time.perf_counter()
     compile_model(model)
     assert time.perf_counter() - start < 2.0
+
+
+def _slot(node: int, widths: tuple[float, ...]) -> Slot:
+    return Slot(node, (0, node), (), (widths, (6.0, 7.0), (0.0, 1.0)), (GoalOp(False, 0.0),) * 3)
+
+
+def test_several_last_slots_with_the_last_level_not_one_of_them():
+    """Kept paths (a, x, y), (y) and (b): the target's in-edges come from y and b, and the slot searched last
+    is x (its least position is 1): its configurations all see one target term."""
+    from solver.instance import PathSpec
+    from solver.total import _Search
+
+    params = (
+        ParamSpec("world_size.width", "int", 6.0, 8.0, 8.0, 8.0),
+        ParamSpec("world_size.height", "int", 6.0, 8.0, 8.0, 8.0),
+        ParamSpec("c0.env", "int", 0.0, 1.0, 1.0, 1.0),
+    )
+    slots = (_slot(1, (6.0, 7.0)), _slot(2, (6.0, 8.0)), _slot(3, (7.0, 8.0)), _slot(4, (6.0, 8.0)))
+    paths = (
+        PathSpec((0, 1, 2, 3, 5), ("e",) * 4, (0, 1, 2)),
+        PathSpec((0, 3, 5), ("e",) * 2, (2,)),
+        PathSpec((0, 4, 5), ("e",) * 2, (3,)),
+    )
+    inst = Instance(params, slots, paths, (8.0, 8.0, 1.0), (8.0, 8.0, 1.0), (5,))
+    scorer = Scorer.of(inst, "smooth")
+    for cm in (shipped_model(), _flat_sources(shipped_model())):
+        search = _Search(inst, scorer, cm, CRAFTING_ID, None, 4, None, None)
+        search.solve_set((0, 1, 2))  # x last: the target term is one value
+        assert search.found is not None and search.found.kept == (0, 1, 2)
+        want = brute_force(inst, scorer, cm, CRAFTING_ID, None, 4)
+        got = best_total(inst, scorer, cm, CRAFTING_ID, None, 4)
+        assert want is not None and got is not None
+        assert math.isclose(got.total, want.total, rel_tol=1e-9)
+
+
+def _flat_sources(cm: CostModel) -> CostModel:
+    """Sources nearly free and the jump costly: a model under which more in-edges can pay."""
+    parts = dict(cm.parts)
+    s, t = parts["source"], parts["transfer"]
+    parts["source"] = dataclasses.replace(s, coef=(0.0, *s.coef[1:]))
+    parts["transfer"] = dataclasses.replace(t, coef=(t.coef[0], t.coef[1], 8.0))
+    return dataclasses.replace(cm, parts=parts)
