@@ -45,3 +45,27 @@ def test_agcl_auto_runs_the_chosen_plan(tmp_path):
     assert got.method == "agcl-auto"
     assert got.details["auto"] == {"strategy": plan.auto.strategy, "shaping": plan.auto.shaping}
     assert set(got.details["tasks"]) == {v.id for v in plan.curriculum.vertices}
+
+
+def test_a_plan_of_the_target_alone_runs_as_the_target_alone(tmp_path):
+    """`curriculum auto` choosing none (under a model that prices every transfer high) gives a plan whose one
+    task is the target; it runs, spending all of the budget on the target."""
+    import dataclasses
+
+    from agcl_dsl.frontend import check_source
+    from solver.compile import compile_model
+    from solver.total_cost import shipped_model
+
+    cm = shipped_model()
+    tr = cm.parts["transfer"]
+    cm = dataclasses.replace(
+        cm, parts={**cm.parts, "transfer": dataclasses.replace(tr, coef=(tr.coef[0] + 5, *tr.coef[1:]))}
+    )
+    text = (EXAMPLES / "tree_and_rock.agcl").read_text().replace("curriculum graph {", "curriculum auto {")
+    model = check_source(text, "tree_and_rock.agcl").model
+    assert model is not None
+    plan = compile_model(model, cost_model=cm).plan
+    assert plan.auto is not None and plan.auto.strategy == "none"
+    got = run_method("agcl-auto", plan, tmp_path / "run", RunSettings(budget=800, seed=1, workers=1), TINY)
+    assert got.source_interactions == 0 and set(got.details["tasks"]) == {"target"}
+    assert got.target_interactions == 800 or got.reached
