@@ -162,27 +162,30 @@ def compile_auto(model: Model, cm: CostModel, compile_kind: Callable):
         except AgclError as e:
             errors.append(e)
             unavailable[kind] = e.diagnostics[0].message if e.diagnostics else str(e)
+    no_model = AgclError(
+        [
+            Diagnostic(
+                "E105",
+                "error",
+                f"`curriculum auto` needs a cost model that predicts these tasks; the cost model is for"
+                f" {cm.environment}, not {model.environment.id}",
+                model.span("curriculum") or model.span("task"),
+                (
+                    "use `curriculum graph` or `curriculum sequence`",
+                    "or `--cost-model FILE` for this environment",
+                ),
+            )
+        ]
+    )
     if not compiled:
+        if minimise == "total" and all(d.code == "E105" for e in errors for d in e.diagnostics):
+            raise no_model
         raise errors[0]
     base = compiled.get("sequence") or compiled["graph"]
     shape = Shape.of_plan(base.plan)
     preds = {k: c.prediction for k, c in compiled.items() if c.prediction is not None}
     if len(preds) != len(compiled) or cm.alone(shape) is None:
-        raise AgclError(
-            [
-                Diagnostic(
-                    "E105",
-                    "error",
-                    f"`curriculum auto` needs a cost model that predicts these tasks; {cm.environment}'s"
-                    f" does not cover {model.environment.id}",
-                    model.span("curriculum") or model.span("task"),
-                    (
-                        "use `curriculum graph` or `curriculum sequence`",
-                        "or `--cost-model FILE` for this environment",
-                    ),
-                )
-            ]
-        )
+        raise no_model
     explicit = _written(model, "training.shaping")
     shapings = (model.training.shaping,) if explicit else SHAPINGS
     cands = candidates_of(cm, shape, preds, shapings)

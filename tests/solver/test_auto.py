@@ -116,7 +116,8 @@ def test_auto_is_refused_without_a_cost_model_for_the_environment():
     text = (ROOT / "examples" / "panda.agcl").read_text().replace("curriculum graph {", "curriculum auto {")
     with pytest.raises(AgclError) as e:
         compile_model(_model(text))
-    assert e.value.diagnostics[0].code == "E105" and e.value.diagnostics[0].span is not None
+    d = e.value.diagnostics[0]
+    assert d.code == "E105" and d.span is not None and "`curriculum auto` needs a cost model" in d.message
 
 
 def test_plans_without_auto_keep_their_bytes():
