@@ -199,3 +199,44 @@ def _flat_sources(cm: CostModel) -> CostModel:
     parts["source"] = dataclasses.replace(s, coef=(0.0, *s.coef[1:]))
     parts["transfer"] = dataclasses.replace(t, coef=(t.coef[0], t.coef[1], 8.0))
     return dataclasses.replace(cm, parts=parts)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(cost_models(), st.data())
+def test_chains_of_copies_against_brute_force(cm, data):
+    """`tasks_per_node` chains: node 1 has copies 0 and 1 (the same domains), chosen freely; a copy equal to
+    the previous one is not searched, in both the search and the brute force."""
+    from solver.instance import PathSpec
+
+    sizes = (6.0, 7.0, 8.0)
+
+    def dom():
+        return tuple(sorted(set(data.draw(st.lists(st.sampled_from(sizes), min_size=1, max_size=3)))))
+
+    params = (
+        ParamSpec("world_size.width", "int", 6.0, 8.0, 8.0, 8.0),
+        ParamSpec("world_size.height", "int", 6.0, 8.0, 8.0, 8.0),
+        ParamSpec("c0.env", "int", 0.0, 1.0, 1.0, 1.0),
+    )
+    goal = (GoalOp(False, 0.0),) * 3
+    first = (dom(), dom(), (0.0, 1.0))
+    slots = (
+        Slot(1, (0, 1), (), first, goal),
+        Slot(1, (0, 1), (), first, goal, copy=1),
+        Slot(2, (0, 1, 2), (), (dom(), dom(), (1.0,)), goal),
+    )
+    paths = (
+        PathSpec((0, 1, 2, 3), ("e",) * 3, (0, 2)),
+        PathSpec((0, 1, 2, 3), ("e",) * 3, (0, 1, 2)),
+    )
+    inst = Instance(params, slots, paths, (8.0, 8.0, 1.0), (8.0, 8.0, 1.0), (3,))
+    jump = data.draw(st.sampled_from(["smooth", "paper"]))
+    scorer = Scorer.of(inst, jump)
+    eta = data.draw(st.sampled_from([None, 0.02, 0.05, 0.1]))
+    want = brute_force(inst, scorer, cm, CRAFTING_ID, eta, 3)
+    got = best_total(inst, scorer, cm, CRAFTING_ID, eta, 3)
+    assert (want is None) == (got is None)
+    if want is not None and got is not None:
+        assert math.isclose(got.total, want.total, rel_tol=1e-9)
+        if 1 in got.configs:
+            assert got.configs[1] != got.configs[0]
