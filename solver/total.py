@@ -291,11 +291,14 @@ class _Search:
         tscore = scorer.scores(None, ())
         self.to_target = {s: self._to_fixed(s, tscore) for s in used}
         self.origin: dict[int, np.ndarray] = {}
+        by_first: dict[int, np.ndarray] = {}  # the origin is the first slot's least task: one array per slot
         for i in range(len(inst.paths)):
             o = scorer.origin(i)
             if o is not None:
                 s = inst.paths[i].slots[0]
-                self.origin[i] = self._from_fixed(o, s)
+                if s not in by_first:
+                    by_first[s] = self._from_fixed(o, s)
+                self.origin[i] = by_first[s]
         self.pairs: dict[tuple[int, int], list[np.ndarray]] = {}
         self.free: dict[
             tuple[int, int, str], np.ndarray
@@ -317,20 +320,26 @@ class _Search:
 
     # jumps as arrays
     def _to_fixed(self, s: int, b) -> np.ndarray:
-        tab, n = self.tab[s], len(self.inst.params)
-        out = np.zeros(len(tab.idx))
-        for j in range(n):
-            col = self.scorer.param_jump(j, tab.t[j], tab.g[j], b[0][j], b[1][j])
-            out += np.asarray(col)[tab.idx[:, j]]
-        return out
+        """The jump from each configuration of slot s to the fixed task of scores b."""
+        tab = self.tab[s]
+        cols = [
+            np.broadcast_to(
+                np.asarray(self.scorer.param_jump(j, tab.t[j], tab.g[j], b[0][j], b[1][j])), tab.t[j].shape
+            )
+            for j in range(len(self.inst.params))
+        ]
+        return self._gather(cols, tab.idx)
 
     def _from_fixed(self, a, s: int) -> np.ndarray:
-        tab, n = self.tab[s], len(self.inst.params)
-        out = np.zeros(len(tab.idx))
-        for j in range(n):
-            col = self.scorer.param_jump(j, a[0][j], a[1][j], tab.t[j], tab.g[j])
-            out += np.asarray(col)[tab.idx[:, j]]
-        return out
+        """The jump from the fixed task of scores a to each configuration of slot s."""
+        tab = self.tab[s]
+        cols = [
+            np.broadcast_to(
+                np.asarray(self.scorer.param_jump(j, a[0][j], a[1][j], tab.t[j], tab.g[j])), tab.t[j].shape
+            )
+            for j in range(len(self.inst.params))
+        ]
+        return self._gather(cols, tab.idx)
 
     def pair(self, a: int, b: int) -> list[np.ndarray]:
         """Per parameter, the jump a → b of each (value of a, value of b)."""
