@@ -99,7 +99,7 @@ CODES: dict[str, Code] = {
         _c(
             "E028",
             "check",
-            "unknown choice (curriculum kind, jump, noise kind, threshold metric, training algorithm)",
+            "unknown choice (curriculum kind, jump, minimise, noise kind, threshold metric, training algorithm, shaping)",
         ),
         _c("E030", "check", "a proposition refers to a distractor class"),
         _c("E031", "check", "`collect C` where C lacks `env` or `inv`"),
@@ -188,6 +188,13 @@ CODES: dict[str, Code] = {
             "compile",
             "the total-cost model predicts the curriculum (sources + target after transfer) to cost at "
             "least as much as the target alone (medians); the plan is written all the same, the same bytes",
+            "`curriculum`",
+        ),
+        _c(
+            "W104",
+            "compile",
+            "`curriculum auto`: no curriculum, with or without shaping, is predicted to beat the target alone "
+            "(every prediction in the message); the plan is the target alone",
             "`curriculum`",
         ),
         _c(
