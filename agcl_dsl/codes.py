@@ -99,7 +99,8 @@ CODES: dict[str, Code] = {
         _c(
             "E028",
             "check",
-            "unknown choice (curriculum kind, jump, minimise, noise kind, threshold metric, training algorithm, shaping)",
+            "unknown choice (curriculum kind, jump, minimise, noise kind, threshold metric, training algorithm, "
+            "shaping)",
         ),
         _c("E030", "check", "a proposition refers to a distractor class"),
         _c("E031", "check", "`collect C` where C lacks `env` or `inv`"),
@@ -193,8 +194,8 @@ CODES: dict[str, Code] = {
         _c(
             "W104",
             "compile",
-            "`curriculum auto`: no curriculum, with or without shaping, is predicted to beat the target alone "
-            "(every prediction in the message); the plan is the target alone",
+            "`curriculum auto`: no curriculum, with or without shaping, is predicted to beat the target "
+            "alone (every prediction in the message); the plan is the target alone",
             "`curriculum`",
         ),
         _c(
