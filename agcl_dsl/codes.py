@@ -99,8 +99,8 @@ CODES: dict[str, Code] = {
         _c(
             "E028",
             "check",
-            "unknown choice (curriculum kind, jump, minimise, noise kind, threshold metric, training algorithm, "
-            "shaping)",
+            "unknown choice (curriculum kind, jump, minimise, noise kind, threshold metric, training "
+            "algorithm, shaping)",
         ),
         _c("E030", "check", "a proposition refers to a distractor class"),
         _c("E031", "check", "`collect C` where C lacks `env` or `inv`"),
