@@ -213,6 +213,31 @@ _DQN_OPTIONS = (
         "left out of its successors' Σβ·Q, the other β renormalised",
     ),
     Option("failed_source_floor", "float", 0.1, lo=0, hi=1),
+    Option(
+        "repair_failed_sources",
+        "bool",
+        False,
+        doc="a source that missed its threshold is repaired instead of dropped: an easier replacement the "
+        "solver proposed (plan.json's `repairs` of the vertex) is trained, then the source is retried once "
+        "from its network; its successors get the retry's network, or the replacement's if the retry fails",
+    ),
+    Option("repairs_per_source", "int", 1, lo=1, hi=10, doc="replacements tried per failed source, at most"),
+    Option(
+        "budget_by_prediction",
+        "bool",
+        False,
+        doc="the sources' half of the budget is shared in proportion to each one's predicted interactions "
+        "(the cost model's median, plan.json's `predicted_interactions`) instead of equally",
+    ),
+    Option(
+        "plateau_min_predicted",
+        "float",
+        0.0,
+        lo=0,
+        hi=100,
+        doc="no plateau stop before this multiple of the source's predicted interactions (never below "
+        "plateau_min_interactions; 0: the fixed minimum alone)",
+    ),
 )
 
 LEARNERS: dict[str, Learner] = {

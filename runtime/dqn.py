@@ -80,6 +80,10 @@ class DQNConfig:
     plateau_min_success: float = _DEFAULTS["plateau_min_success"]
     drop_failed_sources: bool = _DEFAULTS["drop_failed_sources"]
     failed_source_floor: float = _DEFAULTS["failed_source_floor"]
+    repair_failed_sources: bool = _DEFAULTS["repair_failed_sources"]
+    repairs_per_source: int = _DEFAULTS["repairs_per_source"]
+    budget_by_prediction: bool = _DEFAULTS["budget_by_prediction"]
+    plateau_min_predicted: float = _DEFAULTS["plateau_min_predicted"]
 
     def __post_init__(self) -> None:
         """Every value of its option's type and within its bounds, as `agcl_dsl.learners.Option.check` says

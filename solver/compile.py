@@ -41,6 +41,7 @@ from solver.instance import VALUE_LIMIT, Config, Instance, IntRange, LimitExceed
 from solver.linear import DEFAULT_BACKEND, TIME_LIMIT
 from solver.linear import time_limit as solver_time_limit
 from solver.physical import CUT_LIMIT
+from solver.repair import with_repairs
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
 from solver.total_cost import CostModel, Prediction, Shape, shipped_model
@@ -651,6 +652,7 @@ def _plan(
         for (a, j), beta in zip(srcs, _betas([j for _, j in srcs]), strict=True):
             edges.append(PlanEdge(a, b, _r(j), _r(beta)))
     # renormalise rounded β so they still sum to 1 exactly enough
+    vertices = with_repairs(model, inst, chosen, edges, vertices, DIGITS)  # when the options ask for them
     stages = _stages([v.id for v in vertices], [(e.src, e.dst) for e in edges])
     order = {vid: k for k, stage in enumerate(stages) for vid in stage}
     vertices.sort(key=lambda v: (order[v.id], v.id))

@@ -2,7 +2,8 @@
 
 `check_integrity(plan)` runs on a well-typed `Plan` (as `agcl_dsl.plan.io` decodes or the compiler builds
 one) and raises `PlanError` at the failing JSON path: the DFA's indices within it, a success threshold in
-[0, 1], initial and goal entries naming declared parameters, the environment's rewards within the bound of
+[0, 1], initial and goal entries naming declared parameters (a repair's naming its vertex's, and only
+source tasks with repairs or predictions), the environment's rewards within the bound of
 the learner's float32 values (`agcl_dsl.rewards`), vertex ids unique, one target vertex with the id
 "target", edges naming known vertices, the β into each vertex summing to 1, and the stages a partition of
 the vertices in topological order (hence an acyclic graph) ending with ["target"]. The runtime relies on
@@ -67,7 +68,8 @@ def _check_dfa(dfa: DFA) -> None:
 
 
 def _check_values(plan: Plan) -> None:
-    """A success threshold lies in [0, 1]; every initial or goal entry names a declared `class.param`."""
+    """A success threshold lies in [0, 1]; every initial or goal entry names a declared `class.param`; only
+    source tasks carry repairs and predictions, each repair naming the vertex's own parameters."""
     for key in ("threshold", "source_threshold"):
         t = getattr(plan.training, key)
         if t.metric == "success" and not 0.0 <= t.value <= 1.0:
@@ -81,6 +83,16 @@ def _check_values(plan: Plan) -> None:
                     f"{unknown[0]!r} is not a parameter of a declared class",
                     f"$.curriculum.vertices[{i}].{key}.{unknown[0]}",
                 )
+        if v.is_target and (v.repairs or v.predicted_interactions is not None):
+            key = "repairs" if v.repairs else "predicted_interactions"
+            raise PlanError("only a source task has one", f"$.curriculum.vertices[{i}].{key}")
+        for k, r in enumerate(v.repairs):
+            for key in ("initial", "goal"):
+                if {ref for ref, _ in getattr(r, key)} != {ref for ref, _ in getattr(v, key)}:
+                    raise PlanError(
+                        "names other parameters than the vertex's own",
+                        f"$.curriculum.vertices[{i}].repairs[{k}].{key}",
+                    )
 
 
 def _check_rewards(plan: Plan) -> None:

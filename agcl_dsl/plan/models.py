@@ -66,6 +66,23 @@ class PlanEnvironment:
 
 
 @dataclass(frozen=True, slots=True)
+class PlanRepair:
+    """An easier task for a source's slot, proposed by the solver (`solver.repair`) for the runtime to train
+    when the source misses its threshold (the learner option `repair_failed_sources`): the same DFA node
+    and accepting set, another initial state."""
+
+    kind: Annotated[
+        Literal["between", "smaller_world"],
+        Doc(
+            "between: each parameter halfway from the task's predecessor's value to its own; smaller_world: "
+            "the task's world side shrunk by a factor, never below the predecessor's"
+        ),
+    ]
+    initial: Annotated[Assignment, Doc("the replacement's OOMDP initial state")]
+    goal: Annotated[Assignment, Doc("its OOMDP goal state (the slot's effects applied)")]
+
+
+@dataclass(frozen=True, slots=True)
 class Vertex:
     """One task of the curriculum. The target vertex has id "target"."""
 
@@ -82,6 +99,20 @@ class Vertex:
     sim_t: float
     sim_g: float
     is_target: bool
+    repairs: Annotated[
+        tuple[PlanRepair, ...],
+        Doc(
+            "easier replacements for this source task, easiest first; written when the plan's training "
+            "options ask for repair (`repair_failed_sources`)"
+        ),
+    ] = optional(())
+    predicted_interactions: Annotated[
+        Annotated[int, Range(minimum=1)] | None,
+        Doc(
+            "the cost model's median of the interactions this source spends; written when the training "
+            "options use it (`budget_by_prediction`, `plateau_min_predicted`)"
+        ),
+    ] = optional(None)
 
     def initial_dict(self) -> dict[str, float]:
         return dict(self.initial)
