@@ -44,7 +44,7 @@ from solver.physical import CUT_LIMIT
 from solver.repair import with_repairs
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
-from solver.total_cost import CostModel, Prediction, Shape, shipped_model
+from solver.total_cost import CostModel, Prediction, Shape, shipped_model, with_predictions
 
 DEFAULT_MAX_TASKS = 6
 PRECHECK_LIMIT = 50_000  # configurations of one slot asked of the environment before the search
@@ -529,7 +529,8 @@ def compile_model(
     prediction = cm.predict(Shape.of_plan(c.plan))
     verdict = _cost_warning(model, prediction, cm)
     warnings = c.warnings + ((verdict,) if verdict is not None else ())
-    return dataclasses.replace(c, prediction=prediction, cost_model=cm, warnings=warnings)
+    plan = with_predictions(c.plan, prediction)  # when the training options use them
+    return dataclasses.replace(c, plan=plan, prediction=prediction, cost_model=cm, warnings=warnings)
 
 
 # what the target-only baselines of `agcl bench` are, for W103's hint

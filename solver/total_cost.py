@@ -22,7 +22,9 @@ scratch part's added where the target after transfer or a baseline is offset by 
 tasks taken as independent). Records of a target that never reached its threshold (a censored run) are
 excluded from the fit and counted; a source's record is its spent interactions, reached or not.
 
-This module knows nothing of files of runs (`solver.calibrate` reads them) and never imports the runtime.
+`with_predictions` writes each source's median into plan.json when the training options read it (the learner
+options `budget_by_prediction`, `plateau_min_predicted`), and only then. This module knows nothing of files of
+runs (`solver.calibrate` reads them) and never imports the runtime.
 """
 
 from __future__ import annotations
@@ -306,6 +308,31 @@ class Prediction:
     def costs_more(self) -> bool:
         """The verdict: the curriculum's predicted total (median) is not below the target alone's."""
         return bool(self.tasks) and self.total.median >= self.alone.median
+
+
+PREDICTION_OPTIONS = ("budget_by_prediction", "plateau_min_predicted")  # learner options that read them
+
+
+def uses_predictions(options: Mapping[str, Any]) -> bool:
+    """Whether training options read the sources' predictions (`budget_by_prediction`, a positive
+    `plateau_min_predicted`): only then does plan.json carry them."""
+    return options.get("budget_by_prediction") is True or float(options.get("plateau_min_predicted", 0)) > 0
+
+
+def with_predictions(plan: Any, prediction: Prediction | None) -> Any:
+    """The `agcl_dsl.plan.Plan` with each source vertex's `predicted_interactions` (the median, rounded) when
+    its training options use them (`uses_predictions`) and the model made a prediction; else `plan`."""
+    if prediction is None or not uses_predictions(dict(plan.training.options)):
+        return plan
+    import dataclasses
+
+    medians = {vid: max(1, round(p.median)) for vid, p in prediction.tasks}
+    cur = plan.curriculum
+    vertices = tuple(
+        dataclasses.replace(v, predicted_interactions=medians[v.id]) if v.id in medians else v
+        for v in cur.vertices
+    )
+    return dataclasses.replace(plan, curriculum=dataclasses.replace(cur, vertices=vertices))
 
 
 # ---- fitting --------------------------------------------------------------------------------------------
