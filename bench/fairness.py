@@ -69,7 +69,7 @@ def one_run(plan_path: Path, variant: str, seed: int, budget: int, out_dir: Path
     wall = time.perf_counter() - start
     run = RunInfo(seed=seed, budget=budget, scratch=settings.scratch, executor="local", workers=1, resumed=())
     sha = hashlib.sha256(plan_path.read_bytes()).hexdigest()
-    results = build_results(plan, sha, outcome.order, outcome.outcomes, run, config, wall)
+    results = build_results(plan, sha, outcome.order, outcome.outcomes, run, config, wall, outcome.repairs)
     write_all(out_dir, results, outcome.order, outcome.outcomes)
     target_task = next(t for t in results.tasks if t.is_target)
     spent = target_task.threshold_interactions

@@ -298,6 +298,7 @@ def _run(args: argparse.Namespace) -> int:
             run_info,
             config,
             time.perf_counter() - start,
+            outcome.repairs,
         )
         write_all(out_dir, results, outcome.order, outcome.outcomes)
         if args.tensorboard:

@@ -31,6 +31,7 @@ import contextlib
 import dataclasses
 import hashlib
 import io
+import math
 import multiprocessing
 import multiprocessing.managers
 import os
@@ -52,6 +53,7 @@ from agcl_dsl.plan import Plan
 from runtime import kernels
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.manifest import MANIFEST, record_checkpoint, recorded_digests
+from runtime.repair import RepairRecord, missed, reason, repair_ids, replacement_spec, retry_spec
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
 from runtime.workers import RunInterrupted, finished_futures, finished_refs
@@ -117,6 +119,39 @@ def task_budgets(plan: Plan, settings: RunSettings, sources: Sequence[str]) -> i
     share = settings.budget // (2 * len(sources))
     given = plan.training.source_budget
     return min(share, given) if given is not None else share
+
+
+def predictions(plan: Plan, sources: Sequence[str]) -> dict[str, int] | None:
+    """Each source's predicted interactions (plan.json's `predicted_interactions`); None unless all have
+    one."""
+    found = {vid: plan.curriculum.vertex(vid).predicted_interactions for vid in sources}
+    if not sources or any(p is None for p in found.values()):
+        return None
+    return {vid: int(p) for vid, p in found.items() if p is not None}
+
+
+def source_budgets(
+    plan: Plan, settings: RunSettings, sources: Sequence[str], config: DQNConfig
+) -> dict[str, int]:
+    """Each source's budget: the equal share of `task_budgets`, or with `config.budget_by_prediction` and a
+    prediction for every source, the same total (#sources × the share) split in proportion to the
+    predictions (rounded down, at least 1, at most plan.training.source_budget)."""
+    share = task_budgets(plan, settings, sources)
+    predicted = predictions(plan, sources) if config.budget_by_prediction else None
+    if predicted is None:
+        return {vid: share for vid in sources}
+    pool, total, given = share * len(sources), sum(predicted.values()), plan.training.source_budget
+    out = {vid: max(1, pool * p // total) for vid, p in predicted.items()}
+    return {vid: min(b, given) if given is not None else b for vid, b in out.items()}
+
+
+def plateau_minimum(plan: Plan, vid: str, config: DQNConfig) -> int:
+    """The source's plateau minimum: `plateau_min_interactions`, or with `plateau_min_predicted` = f > 0 and a
+    prediction P for it, max(plateau_min_interactions, ⌈f·P⌉)."""
+    predicted = plan.curriculum.vertex(vid).predicted_interactions
+    if config.plateau_min_predicted <= 0 or predicted is None:
+        return config.plateau_min_interactions
+    return max(config.plateau_min_interactions, math.ceil(config.plateau_min_predicted * predicted))
 
 
 # --- checkpoints -------------------------------------------------------------------------------------------
@@ -357,9 +392,12 @@ def make_backend(settings: RunSettings) -> LocalBackend | RayBackend:
 
 @dataclass(frozen=True, slots=True)
 class RunOutcome:
-    order: tuple[tuple[str, ...], ...]  # the stages that ran
-    outcomes: dict[str, TaskOutcome]
+    order: tuple[tuple[str, ...], ...]  # the stages that ran (a stage's repair tasks after its vertices)
+    outcomes: dict[str, TaskOutcome]  # every task trained or loaded, repairs included
     resumed: tuple[str, ...]  # vertices loaded from checkpoints, not trained in this invocation
+    repairs: tuple[
+        RepairRecord, ...
+    ] = ()  # `repair_failed_sources`: every repair, in stage and attempt order
 
 
 @dataclass(frozen=True, slots=True)
@@ -439,46 +477,52 @@ def execute(
     """Runs the curriculum; every finished task is checkpointed under out_dir. With `resume`, the tasks
     already checkpointed there are loaded instead of trained (the caller checks that they belong to this
     plan, seed and budget: the CLI keeps DIR/run.json for that; a damaged checkpoint is reported through
-    `on_warning` and its task retrained); without it, existing checkpoints are ignored and overwritten."""
+    `on_warning` and its task retrained); without it, existing checkpoints are ignored and overwritten.
+    With `config.repair_failed_sources`, a source that missed its threshold is repaired after its stage
+    (`runtime.repair`)."""
     order = stages(plan, settings.scratch)
     specs = task_specs(plan)
     sources = [vid for stage in order[:-1] for vid in stage]
-    source_budget = task_budgets(plan, settings, sources)
+    budgets = source_budgets(plan, settings, sources, config)
     all_ids = [vid for stage in order for vid in stage]
-    finished = load_finished(out_dir, all_ids, on_warning) if resume else {}
+    extra = _repair_task_ids(plan, sources, config)
+    finished = load_finished(out_dir, all_ids + extra, on_warning) if resume else {}
     resumed = tuple(sorted(finished))
     report = progress or (lambda *_: None)
     keeps_states = config.distill_before_training  # sources keep replay states for their successors
+    handed: dict[str, TaskOutcome] = {}  # per vertex, the outcome its successors start from
+    records: list[RepairRecord] = []
+    ran: list[tuple[str, ...]] = []
+
+    def job_for(vid: str, spec: TaskSpec, init: InitialNetwork, budget: int) -> TaskJob:
+        threshold = plan.training.threshold if spec.is_target else plan.training.source_threshold
+        job_config = config
+        if not spec.is_target and config.plateau_min_predicted > 0:
+            job_config = dataclasses.replace(
+                config, plateau_min_interactions=plateau_minimum(plan, vid, config)
+            )
+        return TaskJob(
+            spec,
+            job_config,
+            threshold,
+            budget,
+            task_seed(settings.seed, spec.vertex_id),
+            init.network,
+            init_states=init.states,
+            sources=init.sources,
+            stop_on_plateau=config.plateau_stop and not spec.is_target,
+            keep_states=config.distill_states if keeps_states and not spec.is_target else 0,
+        )
+
     with make_backend(settings) as backend:
-        for stage in order:
-            todo = [vid for vid in stage if vid not in finished]
-            if not todo:
-                continue
-            jobs = []
-            for vid in todo:
-                spec = specs[vid]
-                if spec.is_target:
-                    used = sum(finished[s].result.interactions for s in sources)
-                    budget, threshold = max(0, settings.budget - used), plan.training.threshold
-                else:
-                    budget, threshold = source_budget, plan.training.source_threshold
-                init = transfer_init(plan, vid, finished, settings.scratch, config)
-                job = TaskJob(
-                    spec,
-                    config,
-                    threshold,
-                    budget,
-                    task_seed(settings.seed, vid),
-                    init.network,
-                    init_states=init.states,
-                    sources=init.sources,
-                    stop_on_plateau=config.plateau_stop and not spec.is_target,
-                    keep_states=config.distill_states if keeps_states and not spec.is_target else 0,
-                )
-                jobs.append(job)
+
+        def train(jobs: list[TaskJob]) -> None:
+            """Trains the jobs not finished yet, checkpointing each outcome."""
+            todo = [job for job in jobs if job.spec.vertex_id not in finished]
+            for job in todo:
                 if on_start is not None:
                     on_start(job)
-            for outcome in backend.run(jobs, report):
+            for outcome in backend.run(todo, report) if todo else ():
                 try:
                     save_checkpoint(out_dir, outcome)
                 except OSError as exc:
@@ -488,4 +532,151 @@ def execute(
                 finished[outcome.result.vertex_id] = outcome
                 if on_finish is not None:
                     on_finish(outcome)
-    return RunOutcome(order, finished, resumed)
+
+        def room() -> int:
+            """What the sources' half of the budget has left once the tasks so far and the sources of
+            the stages not yet run (their budgets) are paid for."""
+            spent = sum(o.result.interactions for key, o in finished.items() if not specs_of(key).is_target)
+            return max(0, settings.budget // 2 - spent - sum(budgets[v] for v in sources if v not in handed))
+
+        def specs_of(key: str) -> TaskSpec:
+            return specs[key] if key in specs else specs[key.rsplit(".", 1)[0]]
+
+        for stage in order:
+            jobs = []
+            for vid in stage:
+                spec = specs[vid]
+                if spec.is_target:
+                    used = sum(o.result.interactions for key, o in finished.items() if key not in stage)
+                    budget = max(0, settings.budget - used)
+                else:
+                    budget = budgets[vid]
+                jobs.append(
+                    job_for(vid, spec, transfer_init(plan, vid, handed, settings.scratch, config), budget)
+                )
+            train(jobs)
+            handed.update({vid: finished[vid] for vid in stage})
+            repaired: list[str] = []
+            if config.repair_failed_sources and not settings.scratch:
+                todo = [job for job in jobs if missed(finished[job.spec.vertex_id].result)]
+                repaired = _repair(plan, todo, config, settings.seed, room, finished, handed, records, train)
+            ran.append((*stage, *repaired))
+    return RunOutcome(tuple(ran), finished, resumed, tuple(records))
+
+
+def _repair_task_ids(plan: Plan, sources: Sequence[str], config: DQNConfig) -> list[str]:
+    """Every task id a repair could use, checked against the plan's own ids (CurriculumError on a clash)."""
+    if not config.repair_failed_sources:
+        return []
+    ids = [
+        rid
+        for vid in sources
+        for attempt in range(1, config.repairs_per_source + 1)
+        for rid in repair_ids(vid, attempt)
+    ]
+    clash = sorted(set(ids) & {v.id for v in plan.curriculum.vertices})
+    if clash:
+        raise CurriculumError(
+            f"vertex {clash[0]!r} has the id of a repair task; rename it or set repair_failed_sources = false"
+        )
+    return ids
+
+
+def _repair(
+    plan: Plan,
+    failed: list[TaskJob],
+    config: DQNConfig,
+    seed: int,
+    room: Callable[[], int],
+    finished: dict[str, TaskOutcome],
+    handed: dict[str, TaskOutcome],
+    records: list[RepairRecord],
+    train: Callable[[list[TaskJob]], None],
+) -> list[str]:
+    """Repairs the stage's failed sources (`runtime.repair`), attempt by attempt, the replacements of one
+    attempt trained together and then their retries; updates `handed` and `records`; returns the task ids
+    trained (or loaded), in order. Each repair task gets its source's budget, at most what `room()` leaves
+    of the sources' half of the run's budget (handed out in vertex order); one left without any is not
+    trained, and its record says so."""
+    ran: list[str] = []
+    threshold = plan.training.source_threshold
+    why = {job.spec.vertex_id: reason(finished[job.spec.vertex_id].result, threshold) for job in failed}
+
+    def budgeted(jobs: list[TaskJob]) -> list[TaskJob]:
+        # the room before any of these ran (a resumed run loads some of them): the same budgets either way
+        free = room() + sum(
+            finished[j.spec.vertex_id].result.interactions for j in jobs if j.spec.vertex_id in finished
+        )
+        out = []
+        for job in jobs:
+            budget = min(job.budget, free)
+            if job.spec.vertex_id in finished or budget >= job.config.num_envs:
+                out.append(dataclasses.replace(job, budget=budget))
+                free -= budget
+        return out
+
+    for job in failed:
+        if not plan.curriculum.vertex(job.spec.vertex_id).repairs:
+            vid = job.spec.vertex_id
+            records.append(RepairRecord(vid, 1, why[vid], None, None, (), False, None, False, vid))
+    pending = [job for job in failed if plan.curriculum.vertex(job.spec.vertex_id).repairs]
+    for attempt in range(1, config.repairs_per_source + 1):
+        pending = [j for j in pending if len(plan.curriculum.vertex(j.spec.vertex_id).repairs) >= attempt]
+        if not pending:
+            break
+        tried = []
+        for job in pending:
+            vid = job.spec.vertex_id
+            proposal = plan.curriculum.vertex(vid).repairs[attempt - 1]
+            rep_id, _ = repair_ids(vid, attempt)
+            spec = replacement_spec(job.spec, proposal, rep_id)
+            tried.append((job, proposal, dataclasses.replace(job, spec=spec, seed=task_seed(seed, rep_id))))
+        reps = budgeted([rep for _, _, rep in tried])
+        train(reps)
+        ran += [rep.spec.vertex_id for rep in reps]
+        retries = []
+        for job, _, rep in tried:
+            rep_id = rep.spec.vertex_id
+            if rep_id in finished and finished[rep_id].result.reached_threshold:
+                _, retry_id = repair_ids(job.spec.vertex_id, attempt)
+                retries.append(
+                    dataclasses.replace(
+                        job,
+                        spec=retry_spec(job.spec, retry_id),
+                        seed=task_seed(seed, retry_id),
+                        init=finished[rep_id].network,
+                        init_states=None,
+                        sources=(SourceUse(rep_id, 1.0, 1.0, False),),
+                    )
+                )
+        retries = budgeted(retries)
+        train(retries)
+        ran += [r.spec.vertex_id for r in retries]
+        still = []
+        for job, proposal, rep in tried:
+            vid, rep_id = job.spec.vertex_id, rep.spec.vertex_id
+            _, retry_id = repair_ids(vid, attempt)
+            trained = rep_id in finished
+            learned = trained and finished[rep_id].result.reached_threshold
+            retried = learned and retry_id in finished
+            retry_ok = retried and finished[retry_id].result.reached_threshold
+            handed_on = retry_id if retry_ok else rep_id if learned else vid
+            records.append(
+                RepairRecord(
+                    vid,
+                    attempt,
+                    why[vid] + ("" if trained else "; no budget left for the replacement"),
+                    proposal.kind,
+                    rep_id if trained else None,
+                    proposal.initial,
+                    learned,
+                    retry_id if retried else None,
+                    retry_ok,
+                    handed_on,
+                )
+            )
+            handed[vid] = finished[handed_on]
+            if trained and not learned:
+                still.append(job)
+        pending = still
+    return ran

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Sequence
 from pathlib import Path
 from typing import IO
 
@@ -24,6 +25,7 @@ from agcl_dsl.files import write_atomic
 from agcl_dsl.plan import Plan
 from runtime import kernels
 from runtime.dqn import DQNConfig
+from runtime.repair import RepairRecord
 from runtime.results_io import check_results, results_text
 from runtime.results_model import (
     RESULTS_VERSION,
@@ -55,13 +57,14 @@ def build_results(
     run: RunInfo,
     config: DQNConfig,
     wall_time_s: float,
+    repairs: Sequence[RepairRecord] = (),
 ) -> Results:
     """The results.json document, with this process's platform and kernels (its workers inherit them: see
     `runtime.kernels`); a value its models refuse (a NaN, a negative count) is a bug, raised as
     typedjson.ShapeError (a ValueError) naming its JSON path."""
     tasks: list[TaskRow] = []
     offset = 0
-    handoffs = handoff(outcomes)
+    handoffs = handoff(outcomes, repairs)
     for stage_index, stage in enumerate(order):
         for vid in stage:
             res = outcomes[vid].result
@@ -98,19 +101,26 @@ def build_results(
         total_interactions=offset,
         wall_time_s=wall_time_s,
         platform=kernels.platform(),
+        repairs=tuple(repairs),
     )
     check_results(results)
     return results
 
 
-def handoff(outcomes: dict[str, TaskOutcome]) -> dict[str, Handoff]:
-    """What became of each task's network: "transferred" into a successor's initial network, or "dropped"
-    (it missed its threshold and was left out); tasks without successors (the target) are absent."""
+def handoff(outcomes: dict[str, TaskOutcome], repairs: Sequence[RepairRecord] = ()) -> dict[str, Handoff]:
+    """What became of each task's network: "transferred" into a successor's initial network, "dropped"
+    (it missed its threshold and was left out), or "replaced" (a repair task's network went on in its
+    place, and that task gets the slot's handoff); tasks without successors (the target) are absent."""
     out: dict[str, Handoff] = {}
     for outcome in outcomes.values():
         for use in outcome.result.sources:
             if not use.dropped or use.vertex_id not in out:
                 out[use.vertex_id] = "dropped" if use.dropped else "transferred"
+    for r in repairs:
+        if r.handed_on != r.vertex_id and r.vertex_id in out:
+            out[r.handed_on], out[r.vertex_id] = out[r.vertex_id], "replaced"
+        if r.retry is not None and r.handed_on != r.retry:
+            out[r.retry] = "replaced"
     return out
 
 
@@ -226,7 +236,24 @@ def summary_table(results: Results) -> Table:
         f"time-to-threshold: {verdict} {target.time_to_threshold:,} interactions "
         f"(curriculum {results.curriculum_interactions:,})"
     )
+    if results.repairs:
+        table.caption += "\n" + "\n".join(repair_line(r) for r in results.repairs)
     return table
+
+
+def repair_line(r: RepairRecord) -> str:
+    """One repair in words, for the summary."""
+    head = f"repair {r.vertex_id} #{r.attempt} ({r.reason}): "
+    if r.kind is None:
+        return head + f"no easier task in the plan; {r.vertex_id} handed on as it is"
+    if r.replacement is None:
+        return head + f"{r.kind} not trained; {r.vertex_id} handed on as it is"
+    task = ", ".join(f"{k}={v:g}" for k, v in r.initial)
+    learned = "reached" if r.replacement_reached else "missed"
+    retry = ""
+    if r.retry is not None:
+        retry = f", retry {r.retry} {'reached' if r.retry_reached else 'missed'} its threshold"
+    return head + f"{r.kind} {r.replacement} ({task}) {learned} its threshold{retry}; handed on {r.handed_on}"
 
 
 UNBOUNDED = 100_000  # columns: wider than any table, for measuring one's natural width

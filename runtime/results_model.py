@@ -20,9 +20,10 @@ from dataclasses import dataclass, fields
 from typing import Annotated, Literal
 
 from agcl_dsl.plan import PlanThreshold
-from agcl_dsl.typedjson import Doc, Pattern, Range
+from agcl_dsl.typedjson import Doc, Pattern, Range, optional
 from runtime.dqn import DQNConfig
 from runtime.kernels import Platform
+from runtime.repair import RepairRecord
 from runtime.stopping import StopReason
 from runtime.train import InitKind, SourceUse, TaskResult
 
@@ -32,7 +33,7 @@ Count = Annotated[int, Range(minimum=0)]
 Seconds = Annotated[float, Range(minimum=0)]
 Rate = Annotated[float, Range(0, 1)]
 Sha256 = Annotated[str, Pattern(r"^[0-9a-f]{64}$")]
-Handoff = Literal["transferred", "dropped"]
+Handoff = Literal["transferred", "dropped", "replaced"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,8 +108,9 @@ class TaskRow:
     handoff: Annotated[
         Handoff | None,
         Doc(
-            "transferred into a successor's initial network, or dropped from it (missed its threshold); "
-            "null without successors"
+            "transferred into a successor's initial network, dropped from it (missed its threshold), or "
+            "replaced (a repair's network went on in its place: results.json's `repairs`); null without "
+            "successors"
         ),
     ]
 
@@ -154,3 +156,10 @@ class Results:
     total_interactions: Count
     wall_time_s: Seconds
     platform: Annotated[Platform, Doc("the machine, library versions and numeric kernels the run trained on")]
+    repairs: Annotated[
+        tuple[RepairRecord, ...],
+        Doc(
+            "every repair of a source that missed its threshold (`repair_failed_sources`), with its reason; "
+            "the repair tasks are rows of `tasks` too (absent when there were none)"
+        ),
+    ] = optional(())
