@@ -42,11 +42,12 @@ def test_the_schema_states_the_models_bounds():
     assert task["final_success"] == {"type": "number", "minimum": 0, "maximum": 1}
     assert task["threshold_interactions"]["type"] == ["integer", "null"]
     assert task["stop_reason"]["enum"] == ["threshold", "plateau", "budget"]
-    assert task["handoff"]["anyOf"] == [{"enum": ["transferred", "dropped"]}, {"type": "null"}]
+    assert task["handoff"]["anyOf"] == [{"enum": ["transferred", "dropped", "replaced"]}, {"type": "null"}]
     assert schema["$defs"]["RunInfo"]["properties"]["workers"] == {"type": "integer", "minimum": 1}
+    optional = {"Results": {"repairs"}}  # absent from a run without repairs (and from older files)
     for name, body in [("Results", schema), *schema["$defs"].items()]:
         assert body["additionalProperties"] is False, name
-        assert body["required"] == sorted(body["properties"]), name
+        assert body["required"] == sorted(set(body["properties"]) - optional.get(name, set())), name
 
 
 def test_the_records_the_run_writes_from_are_the_schemas():
