@@ -7,15 +7,22 @@ a copy) or from scratch when it has none. A source that missed its threshold (bu
 plateaued) with a final rolling success below `DQNConfig.failed_source_floor` learned nothing worth
 handing on: it is left out of that sum and the β of the others are rescaled to the same total
 (`DQNConfig.drop_failed_sources`); a task whose sources all failed so starts from scratch. A source that
-missed its threshold but reached the floor is handed on. A Σβ·Q wider than the base width is distilled to it
-before the task trains, on the replay states its sources kept (`DQNConfig.distill_before_training`,
-`distill_states`), so every task trains a base-width network. Source tasks also stop when their curve
-plateaus (`runtime.stopping`).
+missed its threshold but reached the floor is handed on. With `DQNConfig.repair_failed_sources`, a source
+that missed its threshold is repaired first (`runtime.repair`: the plan's easier replacement is trained, the
+source retried from it, and the network its successors get is the retry's or the replacement's; the repair
+tasks run after their stage, are checkpointed and resumed like any task). A Σβ·Q wider than the base width
+is distilled to it before the task trains, on the replay states its sources kept
+(`DQNConfig.distill_before_training`, `distill_states`), so every task trains a base-width network. Source
+tasks also stop when their curve plateaus (`runtime.stopping`).
 
 Budgets, with N the run's total budget in interactions (sources included): each source task gets
 min(plan.training.source_budget, N / (2·#sources)) — together the sources never take more than half of N —
-and stops early when plan.training.source_threshold holds; the target gets N minus what the sources used and
-stops when plan.training.threshold holds. `scratch=True` trains the target alone with the whole N.
+(with `budget_by_prediction`, the same total split in proportion to plan.json's predicted interactions of
+each source) and stops early when plan.training.source_threshold holds or, with a plateau minimum that
+`plateau_min_predicted` may raise from the source's prediction, on a plateau; a repair task gets its
+source's budget, at most what the sources' half has left; the target gets N minus what the sources (and
+repairs) used and stops when plan.training.threshold holds. `scratch=True` trains the target alone with the
+whole N.
 
 Seeds: each task's seed is derived from (run seed, vertex id) by SHA-256, never from execution order, so a
 stage's tasks may finish in any order and `resume` gives the same numbers as an uninterrupted run. After each

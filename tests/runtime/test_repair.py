@@ -185,6 +185,17 @@ def test_a_second_attempt_tries_the_next_replacement(tmp_path, monkeypatch):
     assert _same_network(jobs["target"].init, handed)
 
 
+def test_a_plan_without_repairs_gets_a_record_of_none_and_hands_the_source_on(tmp_path, monkeypatch):
+    jobs: dict[str, TaskJob] = {}
+    _scripted(monkeypatch, {**ALL_REACH, "n3": False}, jobs)
+    run = execute(_plan("tree_and_rock"), tmp_path, SETTINGS, REPAIR)
+    (record,) = run.repairs
+    assert (record.vertex_id, record.kind, record.replacement, record.handed_on) == ("n3", None, None, "n3")
+    assert set(run.outcomes) == {"n1", "n2", "n3", "target"}
+    caption = str(summary_table(_results(_plan("tree_and_rock"), run, REPAIR)).caption)
+    assert "no easier task in the plan; n3 handed on as it is" in caption
+
+
 def test_a_repair_with_no_budget_left_is_recorded_and_not_trained(tmp_path, monkeypatch):
     jobs: dict[str, TaskJob] = {}
     _scripted(monkeypatch, {**ALL_REACH, "n3": False}, jobs)

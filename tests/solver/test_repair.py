@@ -12,7 +12,7 @@ import pytest
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.overrides import with_overrides
-from agcl_dsl.plan import plan_text
+from agcl_dsl.plan import Plan, plan_text
 from solver.compile import compile_model
 from solver.cost import task_cost
 from solver.instance import GoalOp, Instance, IntRange, ParamSpec, PathSpec, Slot
@@ -131,3 +131,32 @@ def test_the_predictions_are_written_when_the_options_read_them(item):
     assert got == medians and all(m >= 1 for m in medians.values())
     assert c.plan.curriculum.vertex("target").predicted_interactions is None
     assert not any(v.repairs for v in c.plan.curriculum.vertices)
+
+
+def test_the_plan_refuses_repairs_on_the_target_and_repairs_of_other_parameters(tmp_path):
+    import dataclasses
+
+    from agcl_dsl.plan import PlanError, check_integrity, load_plan
+
+    plan = _compiled("repair_failed_sources = true").plan
+    cur = plan.curriculum
+    n7 = cur.vertex("n7")
+
+    def with_vertex(vid: str, **changes) -> Plan:
+        vertices = tuple(dataclasses.replace(v, **changes) if v.id == vid else v for v in cur.vertices)
+        return dataclasses.replace(plan, curriculum=dataclasses.replace(cur, vertices=vertices))
+
+    where = {v.id: i for i, v in enumerate(cur.vertices)}
+    with pytest.raises(PlanError) as e:
+        check_integrity(with_vertex("target", repairs=n7.repairs))
+    assert e.value.path == f"$.curriculum.vertices[{where['target']}].repairs"
+    with pytest.raises(PlanError) as e:
+        check_integrity(with_vertex("target", predicted_interactions=5))
+    assert e.value.path == f"$.curriculum.vertices[{where['target']}].predicted_interactions"
+    short = dataclasses.replace(n7.repairs[0], initial=n7.repairs[0].initial[1:])
+    with pytest.raises(PlanError) as e:
+        check_integrity(with_vertex("n7", repairs=(short,)))
+    assert e.value.path == f"$.curriculum.vertices[{where['n7']}].repairs[0].initial"
+    path = tmp_path / "plan.json"
+    path.write_text(plan_text(plan), encoding="utf-8")
+    assert load_plan(path) == plan  # the repairs read back as written
