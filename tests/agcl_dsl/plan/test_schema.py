@@ -47,7 +47,8 @@ def test_the_schema_states_the_models_bounds():
         assert body["additionalProperties"] is False, name
         optional = sorted(k for k, v in body["properties"].items() if "default" in v)
         assert body["required"] == sorted(set(body["properties"]) - set(optional)), name
-        assert optional == (["scale"] if name == "PlanCurriculum" else []), name
+        expected = {"PlanCurriculum": ["scale"], "Vertex": ["predicted_interactions", "repairs"]}
+        assert optional == expected.get(name, []), name
     assert schema["$defs"]["PlanCurriculum"]["properties"]["scale"]["default"] == "linear"
 
 
