@@ -1,19 +1,18 @@
 """Running a plan's curriculum: topological stages, parallel tasks (process pool or Ray), checkpoints, resume.
 
 Order: the plan's stages, a topological order of the curriculum's edges ending with the target alone (as
-`agcl_dsl.plan.check_integrity` checks on load); the tasks of one stage are independent and run in
-parallel. A task's Q-network starts as Σ β Q* of its sources (`transfer.combine`; one source with β = 1 is
-a copy) or from scratch when it has none. A source that missed its threshold (budget spent, or its curve
-plateaued) with a final rolling success below `DQNConfig.failed_source_floor` learned nothing worth
-handing on: it is left out of that sum and the β of the others are rescaled to the same total
-(`DQNConfig.drop_failed_sources`); a task whose sources all failed so starts from scratch. A source that
-missed its threshold but reached the floor is handed on. With `DQNConfig.repair_failed_sources`, a source
-that missed its threshold is repaired first (`runtime.repair`: the plan's easier replacement is trained, the
-source retried from it, and the network its successors get is the retry's or the replacement's; the repair
-tasks run after their stage, are checkpointed and resumed like any task). A Σβ·Q wider than the base width
-is distilled to it before the task trains, on the replay states its sources kept
-(`DQNConfig.distill_before_training`, `distill_states`), so every task trains a base-width network. Source
-tasks also stop when their curve plateaus (`runtime.stopping`).
+`agcl_dsl.plan.check_integrity` checks on load); the tasks of one stage are independent and run in parallel. A
+task's Q-network starts as Σ β Q* of its sources (`transfer.combine`; one source with β = 1 is a copy) or from
+scratch when it has none. A source that missed its threshold (budget spent, or its curve plateaued) with a
+final rolling success below `DQNConfig.failed_source_floor` learned nothing worth handing on: it is left out
+of that sum and the β of the others are rescaled to the same total (`DQNConfig.drop_failed_sources`); a task
+whose sources all failed so starts from scratch. A source that missed its threshold but reached the floor is
+handed on. With `DQNConfig.repair_failed_sources`, a source that missed its threshold below the floor is
+repaired first (`runtime.repair`: the plan's easier replacement is trained, the source retried from it, and
+the network its successors get is the retry's or the replacement's; the repair tasks run after their stage,
+are checkpointed and resumed like any task). A Σβ·Q wider than the base width is distilled to it before the
+task trains, on the replay states its sources kept (`DQNConfig.distill_before_training`, `distill_states`), so
+every task trains a base-width network. Source tasks also stop when their curve plateaus (`runtime.stopping`).
 
 Budgets, with N the run's total budget in interactions (sources included): each source task gets
 min(plan.training.source_budget, N / (2·#sources)) — together the sources never take more than half of N —
@@ -60,7 +59,7 @@ from agcl_dsl.plan import Plan
 from runtime import kernels
 from runtime.dqn import DQNConfig, network_from_state, network_state
 from runtime.manifest import MANIFEST, record_checkpoint, recorded_digests
-from runtime.repair import RepairRecord, missed, reason, repair_ids, replacement_spec, retry_spec
+from runtime.repair import RepairRecord, needs_repair, reason, repair_ids, replacement_spec, retry_spec
 from runtime.train import CurvePoint, SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec, train_task
 from runtime.transfer import combine, needs_distillation
 from runtime.workers import RunInterrupted, finished_futures, finished_refs
@@ -485,8 +484,8 @@ def execute(
     already checkpointed there are loaded instead of trained (the caller checks that they belong to this
     plan, seed and budget: the CLI keeps DIR/run.json for that; a damaged checkpoint is reported through
     `on_warning` and its task retrained); without it, existing checkpoints are ignored and overwritten.
-    With `config.repair_failed_sources`, a source that missed its threshold is repaired after its stage
-    (`runtime.repair`)."""
+    With `config.repair_failed_sources`, a source that missed its threshold below `failed_source_floor` is
+    repaired after its stage (`runtime.repair`)."""
     order = stages(plan, settings.scratch)
     specs = task_specs(plan)
     sources = [vid for stage in order[:-1] for vid in stage]
@@ -565,7 +564,8 @@ def execute(
             handed.update({vid: finished[vid] for vid in stage})
             repaired: list[str] = []
             if config.repair_failed_sources and not settings.scratch:
-                todo = [job for job in jobs if missed(finished[job.spec.vertex_id].result)]
+                floor = config.failed_source_floor
+                todo = [job for job in jobs if needs_repair(finished[job.spec.vertex_id].result, floor)]
                 repaired = _repair(plan, todo, config, settings.seed, room, finished, handed, records, train)
             ran.append((*stage, *repaired))
     return RunOutcome(tuple(ran), finished, resumed, tuple(records))

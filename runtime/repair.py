@@ -3,15 +3,16 @@ learner option `repair_failed_sources` is on, and the record each repair leaves 
 
 The easier tasks are the solver's (`solver.repair`, written into plan.json as each source vertex's `repairs`,
 easiest first); the runtime never computes one. For a source S that missed its threshold (stopped on a plateau
-or at its budget), attempt k = 1 … `repairs_per_source` trains the k-th replacement R_k (task id
-"S.repair<k>": S's spec with the replacement's initial state, S's initial network, S's budget, the source
-threshold); when R_k reaches it, S is retried once ("S.retry<k>", S's own task, from R_k's network, the same
-budget), and S's successors get the retry's network if it reached the threshold, else R_k's: the slot is
-then done. A replacement that misses its threshold leads to the next attempt; when none is left, S's
-successors get S's own network, as without repair (and the floor rule of `drop_failed_sources` applies to
-it). Every task trained so is paid: its interactions count in the run's total like any source's. A source
-with no replacement in the plan gets a record saying so and is handed on as it is. A repair task's seed is
-derived from (run seed, its task id) like every task's.
+or at its budget) with a final success below `failed_source_floor` — the source the floor rule of
+`drop_failed_sources` would drop; `failed_source_floor = 1` repairs every one that missed —, attempt k = 1 …
+`repairs_per_source` trains the k-th replacement R_k (task id "S.repair<k>": S's spec with the replacement's
+initial state, S's initial network, S's budget, the source threshold); when R_k reaches it, S is retried once
+("S.retry<k>", S's own task, from R_k's network, the same budget), and S's successors get the retry's network
+if it reached the threshold, else R_k's: the slot is then done. A replacement that misses its threshold leads
+to the next attempt; when none is left, S's successors get S's own network, as without repair (and the floor
+rule of `drop_failed_sources` applies to it). Every task trained so is paid: its interactions count in the
+run's total like any source's. A source with no replacement in the plan gets a record saying so and is handed
+on as it is. A repair task's seed is derived from (run seed, its task id) like every task's.
 """
 
 from __future__ import annotations
@@ -48,9 +49,10 @@ def repair_ids(vid: str, attempt: int) -> tuple[str, str]:
     return f"{vid}.repair{attempt}", f"{vid}.retry{attempt}"
 
 
-def missed(result: TaskResult) -> bool:
-    """A source that stopped without its threshold (on a plateau or at its budget)."""
-    return not result.is_target and not result.reached_threshold
+def needs_repair(result: TaskResult, floor: float) -> bool:
+    """A source that stopped without its threshold (on a plateau or at its budget) with a final success below
+    `floor` (`failed_source_floor`): the one the floor rule would drop."""
+    return not result.is_target and not result.reached_threshold and result.final_success < floor
 
 
 def reason(result: TaskResult, threshold: PlanThreshold) -> str:

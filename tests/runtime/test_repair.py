@@ -51,9 +51,11 @@ def repair_plan() -> Plan:
     return _plan("tree_and_rock", "repair_failed_sources = true")
 
 
-def _scripted(monkeypatch, reached: dict[str, bool], jobs: dict[str, TaskJob]) -> None:
+def _scripted(
+    monkeypatch, reached: dict[str, bool], jobs: dict[str, TaskJob], failed_success: float = 0.0
+) -> None:
     """train_task as it is, but a task named in `reached` reports that it reached its threshold or missed it
-    (on a plateau, with success 0); the others report what they did. Every job is recorded."""
+    (on a plateau, with success `failed_success`); the others report what they did. Every job is recorded."""
 
     def scripted(job, progress=None):
         jobs[job.spec.vertex_id] = job
@@ -67,7 +69,7 @@ def _scripted(monkeypatch, reached: dict[str, bool], jobs: dict[str, TaskJob]) -
             reached_threshold=ok,
             threshold_interactions=outcome.result.interactions if ok else None,
             stop_reason="threshold" if ok else "plateau",
-            final_success=1.0 if ok else 0.0,
+            final_success=1.0 if ok else failed_success,
         )
         return dataclasses.replace(outcome, result=result)
 
@@ -183,6 +185,18 @@ def test_a_second_attempt_tries_the_next_replacement(tmp_path, monkeypatch):
     assert second.handed_on == ("n7.retry2" if second.retry_reached else "n7.repair2")
     handed = run.outcomes[second.handed_on].network
     assert _same_network(jobs["target"].init, handed)
+
+
+@pytest.mark.parametrize("floor", [0.1, 1.0])
+def test_only_a_source_the_floor_rule_would_drop_is_repaired(tmp_path, monkeypatch, floor):
+    """A source that missed its threshold at success 0.3 is handed on (the default floor 0.1 keeps it), so it
+    is not repaired; with failed_source_floor = 1 every source that missed is."""
+    jobs: dict[str, TaskJob] = {}
+    _scripted(monkeypatch, {**ALL_REACH, "n3": False}, jobs, failed_success=0.3)
+    config = dataclasses.replace(REPAIR, failed_source_floor=floor)
+    run = execute(repair_plan(), tmp_path, SETTINGS, config)
+    assert [r.vertex_id for r in run.repairs] == ([] if floor < 0.3 else ["n3"])
+    assert ("n3.repair1" in run.outcomes) == (floor > 0.3)
 
 
 def test_a_plan_without_repairs_gets_a_record_of_none_and_hands_the_source_on(tmp_path, monkeypatch):
@@ -311,6 +325,7 @@ def test_agcl_run_prints_and_records_the_repairs(tmp_path, capsys):
             ("hidden", "16,16"),
             ("learning_starts", 200),
             ("num_envs", 8),
+            ("failed_source_floor", 1.0),  # every source that missed is repaired
         ),
         source_budget=256,
     )
