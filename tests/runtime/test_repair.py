@@ -301,14 +301,19 @@ def test_the_plateau_minimum_follows_the_prediction_and_never_falls_below_the_fi
     )
 
 
-def test_the_jobs_carry_the_predicted_plateau_minimum(tmp_path, monkeypatch):
-    plan = _plan("tree_and_rock", "plateau_min_predicted = 40.0")
+def test_the_jobs_carry_the_predicted_plateau_minimum_and_budgets(tmp_path, monkeypatch):
+    plan = _plan("tree_and_rock", "plateau_min_predicted = 40.0", "budget_by_prediction = true")
+    plan = dataclasses.replace(plan, training=dataclasses.replace(plan.training, source_budget=None))
     jobs: dict[str, TaskJob] = {}
     _scripted(monkeypatch, ALL_REACH, jobs)
-    config = dataclasses.replace(TINY, plateau_min_predicted=40.0)
-    execute(plan, tmp_path, RunSettings(budget=3_072, seed=0, workers=1), config)
+    config = dataclasses.replace(TINY, plateau_min_predicted=40.0, budget_by_prediction=True)
+    settings = RunSettings(budget=3_072, seed=0, workers=1)
+    execute(plan, tmp_path, settings, config)
+    budgets = source_budgets(plan, settings, ["n1", "n2", "n3"], config)
+    assert len(set(budgets.values())) > 1  # n3's prediction differs from n1's and n2's
     for vid in ("n1", "n2", "n3"):
         assert jobs[vid].config.plateau_min_interactions == plateau_minimum(plan, vid, config) > 20_000
+        assert jobs[vid].budget == budgets[vid]
     assert jobs["target"].config.plateau_min_interactions == 20_000 and not jobs["target"].stop_on_plateau
 
 
