@@ -6,8 +6,9 @@ reaching it, the per-parameter domains from which that prefix executes). A repla
 same node, prefix and goal map, so it is the same objective) and takes another configuration, two kinds:
 - `between`: each parameter halfway from the task's predecessor's value p to its own x (its in-edge of the
   largest β, ties by vertex id), (p + x) / 2, an integer rounded toward p;
-- `smaller_world`: x with the world's side (`world_size.width`, `world_size.height`, `solver.physical`)
-  shrunk by `SHRINK`, rounded down, never below the predecessor's side where that is smaller than x's.
+- `smaller_world`: x with each parameter the solver's cost terms price (`solver.cost`: on `agcl/Crafting-v0`
+  the world's side, `world_size.width` and `.height`) shrunk by `SHRINK`, rounded down when an integer,
+  never below the predecessor's value where that is smaller than x's.
 Each value is then projected onto the slot's domain (the nearest value the prefix can execute from, ties
 toward p), so the replacement is a task of P(ω) the search itself could have chosen. A proposal is kept only
 when it differs from x, is no dearer than x by the solver's own cost terms (`solver.cost.task_cost`), honours
@@ -32,12 +33,10 @@ from agcl_dsl.model import Model
 from agcl_dsl.plan import PlanEdge, PlanRepair, Vertex
 from solver.cost import task_cost
 from solver.instance import Config, Domain, Instance, IntRange, Slot, matches
-from solver.physical import SIZE_CLASS
 
 RepairKind = Literal["between", "smaller_world"]
 KINDS: tuple[RepairKind, ...] = ("between", "smaller_world")
 SHRINK = 0.8  # smaller_world: the side's factor
-SIDES = (f"{SIZE_CLASS}.width", f"{SIZE_CLASS}.height")
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,14 +91,14 @@ def between(inst: Instance, slot: Slot, config: Config, predecessor: Config) -> 
 
 
 def smaller_world(inst: Instance, slot: Slot, config: Config, predecessor: Config | None) -> Config | None:
-    """`config` with its world's side shrunk (module docstring); None when the task has no world size."""
-    refs = [p.ref for p in inst.params]
-    if not all(r in refs for r in SIDES):
+    """`config` with its world shrunk (module docstring); None when no parameter has a cost term."""
+    sized = [j for j, p in enumerate(inst.params) if p.cost[0] > 0]
+    if not sized:
         return None
     values = list(config)
-    for ref in SIDES:
-        j = refs.index(ref)
-        side = math.floor(config[j] * SHRINK)
+    for j in sized:
+        side = config[j] * SHRINK
+        side = float(math.floor(side)) if inst.params[j].kind == "int" else side
         if predecessor is not None and predecessor[j] < config[j]:
             side = max(side, predecessor[j])
         values[j] = float(side)
