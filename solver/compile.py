@@ -43,9 +43,10 @@ from solver.instance import VALUE_LIMIT, Config, Instance, IntRange, LimitExceed
 from solver.linear import DEFAULT_BACKEND, TIME_LIMIT
 from solver.linear import time_limit as solver_time_limit
 from solver.physical import CUT_LIMIT
+from solver.repair import with_repairs
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
-from solver.total_cost import CostModel, Prediction, Shape, shipped_model
+from solver.total_cost import CostModel, Prediction, Shape, shipped_model, with_predictions
 
 DEFAULT_MAX_TASKS = 6
 PRECHECK_LIMIT = 50_000  # configurations of one slot asked of the environment before the search
@@ -605,7 +606,8 @@ def compile_model(
     prediction = cm.predict(Shape.of_plan(c.plan))
     verdict = _cost_warning(model, prediction, cm)
     warnings = c.warnings + ((verdict,) if verdict is not None else ())
-    return dataclasses.replace(c, prediction=prediction, cost_model=cm, warnings=warnings)
+    plan = with_predictions(c.plan, prediction)  # when the training options use them
+    return dataclasses.replace(c, plan=plan, prediction=prediction, cost_model=cm, warnings=warnings)
 
 
 # what the target-only baselines of `agcl bench` are, for W103's hint
@@ -738,6 +740,7 @@ def _plan(
         for (a, j), beta in zip(srcs, _betas([j for _, j in srcs]), strict=True):
             edges.append(PlanEdge(a, b, _r(j), _r(beta)))
     # renormalise rounded β so they still sum to 1 exactly enough
+    vertices = with_repairs(model, inst, chosen, edges, vertices, DIGITS)  # when the options ask for them
     stages = _stages([v.id for v in vertices], [(e.src, e.dst) for e in edges])
     order = {vid: k for k, stage in enumerate(stages) for vid in stage}
     vertices.sort(key=lambda v: (order[v.id], v.id))

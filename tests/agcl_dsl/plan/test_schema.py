@@ -38,6 +38,7 @@ OPTIONAL = {
     "Plan": ["auto"],
     "PlanTraining": ["shaping"],
     "PlanAuto": ["unavailable"],
+    "Vertex": ["predicted_interactions", "repairs"],
 }
 
 
