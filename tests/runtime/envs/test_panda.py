@@ -15,6 +15,7 @@ from agcl_dsl.frontend import load_model
 from agcl_dsl.ltlf.construct import to_dfa
 from agcl_dsl.plan import PlanClass, PlanProposition
 from runtime.envs import PANDA_ID, EnvironmentConfigError, make_vec_env
+from runtime.envs.controllers import panda_action
 from runtime.envs.panda import (
     BOX_X,
     CLOSE,
@@ -31,8 +32,6 @@ from runtime.envs.panda import (
     PandaScene,
 )
 from runtime.product import ProductVecEnv
-
-from .controllers import panda_action
 
 EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "panda.agcl"
 SMALL = {"world_size.length": 20.0, "world_size.width": 20.0, "world_size.height": 20.0, "objects.count": 1}

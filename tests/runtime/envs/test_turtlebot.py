@@ -20,13 +20,13 @@ from runtime.envs import SURROGATE_ID, TURTLEBOT_ID, make_vec_env
 from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
 from runtime.envs.continuous import OBJECT_RADIUS, ROBOT_RADIUS, SEPARATION, WALL_MARGIN, Scene, SceneSpec
 from runtime.envs.continuous import sample_scene as sample
+from runtime.envs.controllers import TurtlebotController
 from runtime.envs.errors import EnvironmentConfigError
 from runtime.envs.robot import BREAK, CRAFT, FORWARD, LEFT, RIGHT, TARGET_CONFIG
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
 from runtime.envs.world import episode_rng
 from runtime.product import ProductVecEnv
 
-from .controllers import TurtlebotController
 from .worlds import LAYOUT, POGO_CLASSES
 
 TARGET = {"world_size.width": 4.0, "world_size.height": 4.0, "trees.env": 4, "rocks.env": 2}
