@@ -4,6 +4,7 @@
                                  [--workers N] [--resume DIR] [--scratch]
     agcl bench EXPERIMENT [--seeds N] [--budget N] [--methods a,b] [--tasks a,b] [--workers N]
                           [--executor local|ray] [--out DIR]
+    agcl render plan.json --run DIR [--task ID] [--out IMAGE.gif|.png] [--seed S] [--max-steps N]
 
 Everything about the input is checked before anything is written: a plan failing its schema, an unknown
 environment, a bad environment setting or training option, or a cyclic curriculum is a `UserError` (each with
@@ -11,7 +12,9 @@ its code and the plan's JSON path): one clear message, exit 2. A run that stops 
 died, a write failed, Ctrl-C) prints how to continue and exits 75; `--resume DIR` then skips the finished
 tasks. Any other failure is a bug: exit 70, the traceback with `agcl --debug`. The codes and their mapping are
 `agcl_dsl.clitools`'s, shared with `agclc`. `agcl bench` (runtime/bench/) follows the same codes; rerunning it
-with the same DIR skips the finished runs.
+with the same DIR skips the finished runs. `agcl render` draws one greedy episode of a trained task of the run
+in DIR (its checkpoint, verified against DIR/run.json) as a GIF or a PNG strip (`runtime.render`); a missing
+run, a task the plan or the run does not have, or a run of another plan is a `UsageError` (exit 2).
 """
 
 from __future__ import annotations
@@ -89,6 +92,21 @@ def _parser() -> argparse.ArgumentParser:
         help="a DQN option (runtime.dqn.DQNConfig) for every method, over the experiment's [dqn]",
     )
     bench.set_defaults(run=_bench)
+    render = sub.add_parser(
+        "render", help="draw one greedy episode of a trained task of a run (a GIF or a PNG strip)"
+    )
+    render.add_argument("plan", type=Path, help="the plan.json the run in DIR was made with")
+    render.add_argument(
+        "--run", dest="run_dir", type=Path, required=True, metavar="DIR", help="the run's directory"
+    )
+    render.add_argument("--task", help="the task (vertex id) to draw (default: the target)")
+    render.add_argument(
+        "--out", type=Path, help="IMAGE.gif (every step) or IMAGE.png (a strip); default DIR/render/TASK.gif"
+    )
+    render.add_argument("--seed", type=int, default=0, help="the episode's seed (default 0)")
+    render.add_argument("--max-steps", type=int, help="stop the episode after N steps (default: its horizon)")
+    render.add_argument("--frames", type=int, default=8, help="frames in a PNG strip (default 8)")
+    render.set_defaults(run=_render)
     return parser
 
 
@@ -388,6 +406,80 @@ def _bench(args: argparse.Namespace) -> int:
     print(
         f"results: {out / 'results.json'}  table: {out / 'table.md'}  plots: {out / 'curves.png'}, "
         f"{out / 'survival.png'}"
+    )
+    return EXIT_OK
+
+
+def _render(args: argparse.Namespace) -> int:
+    """`agcl render`: everything checked first (UsageError, exit 2), then the episode drawn and written."""
+    from agcl_dsl.plan import PlanError, load_plan
+    from runtime.manifest import recorded_digests
+
+    run_dir: Path = args.run_dir
+    if not run_dir.is_dir():
+        raise UsageError(f"{run_dir} is not a run directory (it does not exist)", path="--run")
+    for name, value, low in (("--max-steps", args.max_steps, 1), ("--frames", args.frames, 1)):
+        if value is not None and value < low:
+            raise UsageError(f"must be at least {low}", path=name)
+    try:
+        raw = args.plan.read_bytes()
+    except OSError as exc:
+        raise PlanError(f"cannot read the plan ({exc.strerror})", "", code="E201").at(args.plan) from None
+    try:
+        plan = load_plan(args.plan)
+    except UserError as exc:
+        raise exc.at(args.plan) from None
+    manifest = read_manifest(run_dir) or {}
+    made_with = manifest.get("plan_sha256")
+    if isinstance(made_with, str) and made_with != hashlib.sha256(raw).hexdigest():
+        raise UsageError(
+            f"the run in {run_dir} was made with another plan",
+            path="--run",
+            hints=(f"give the plan that {run_dir / MANIFEST} names by its sha256",),
+        )
+    ids = [v.id for v in plan.curriculum.vertices]
+    task = args.task if args.task is not None else next(v.id for v in plan.curriculum.vertices if v.is_target)
+    if task not in ids:
+        raise UsageError(f"the plan has no task {task!r} (its tasks: {', '.join(ids)})", path="--task")
+    out: Path = args.out if args.out is not None else run_dir / "render" / f"{task}.gif"
+    if out.suffix.lower() not in (".gif", ".png"):
+        raise UsageError(f"{out.name}: the image must be a .gif or a .png", path="--out")
+
+    from runtime.executor import (
+        UnverifiedCheckpoint,
+        checkpoint_path,
+        load_checkpoint,
+        task_specs,
+        verified_bytes,
+    )
+    from runtime.render import NotDrawable, greedy_frames, write_images
+
+    path = checkpoint_path(run_dir, task)
+    if not path.is_file():
+        done = [v for v in ids if checkpoint_path(run_dir, v).is_file()]
+        raise UsageError(
+            f"task {task!r} has no checkpoint in {run_dir} (not trained, or trained in another run)",
+            path="--task",
+            hints=(f"tasks with a checkpoint there: {', '.join(done) if done else 'none'}",),
+        )
+    try:
+        outcome = load_checkpoint(path, verified_bytes(path, recorded_digests(run_dir).get(task)))
+    except UnverifiedCheckpoint as exc:
+        raise UsageError(f"checkpoint {path} {exc}", path="--run") from None
+    try:
+        episode = greedy_frames(task_specs(plan)[task], outcome.network, args.seed, args.max_steps)
+    except NotDrawable as exc:
+        raise UsageError(str(exc), path="plan") from None
+    try:
+        write_images(episode.frames, out, strip=args.frames)
+    except OSError as exc:
+        raise UsageError(f"cannot write {out}: {exc.strerror or exc}", path="--out") from None
+    res = outcome.result
+    print(
+        f"{out}: one greedy episode of task {task!r} (seed {args.seed}), {len(episode.frames)} frames: "
+        f"{'reached its goal' if episode.success else 'did not reach its goal'} in {episode.length} steps; "
+        f"the network after {res.interactions} interactions "
+        f"({'threshold reached' if res.reached_threshold else 'threshold not reached'})"
     )
     return EXIT_OK
 
