@@ -163,6 +163,15 @@ _DQN_OPTIONS = (
         hi=10**12,
         doc="interactions over which ε decays linearly to eps_end",
     ),
+    Option(
+        "eps_decay_horizons",
+        "float",
+        0.0,
+        lo=0,
+        hi=1e6,
+        doc="when > 0, ε decays over this many episode horizons per sub-env instead of eps_decay: "
+        "eps_decay_horizons × max_steps × num_envs interactions of the task (0: eps_decay)",
+    ),
     Option("num_envs", "int", 16, lo=1, hi=1_024, doc="sub-envs stepped together (memory: ≤ 1024)"),
     Option(
         "reward_scale",

@@ -13,6 +13,7 @@ operations and no autograd graph. tests/runtime/test_dqn.py checks it against th
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -65,6 +66,7 @@ class DQNConfig:
     eps_start_transfer: float = _DEFAULTS["eps_start_transfer"]
     eps_end: float = _DEFAULTS["eps_end"]
     eps_decay: int = _DEFAULTS["eps_decay"]
+    eps_decay_horizons: float = _DEFAULTS["eps_decay_horizons"]
     num_envs: int = _DEFAULTS["num_envs"]
     reward_scale: float = _DEFAULTS["reward_scale"]
     distill_before_training: bool = _DEFAULTS["distill_before_training"]
@@ -119,6 +121,7 @@ class DQNConfig:
 
 
 _LEARNER = LEARNERS["dqn"]
+_LEARNER_OPTION_HI = {o.name: o.hi for o in _LEARNER.options}
 _EXPECTS = {"int": "an int", "float": "a float", "bool": "true or false", "widths": "integers like 64,64"}
 
 
@@ -149,6 +152,18 @@ def linear_layers(net: nn.Sequential) -> list[nn.Linear]:
 
 def hidden_widths(net: nn.Sequential) -> tuple[int, ...]:
     return tuple(layer.out_features for layer in linear_layers(net)[:-1])
+
+
+def sized_to_task(config: DQNConfig, horizon: int) -> DQNConfig:
+    """`config` with its ε schedule sized to a task whose episodes last at most `horizon` interactions per
+    sub-env (its `max_steps`): with eps_decay_horizons = h > 0, eps_decay becomes round(h · horizon ·
+    num_envs) interactions (h full-length episodes in every sub-env; at most eps_decay's upper bound);
+    with h = 0, `config` itself."""
+    if config.eps_decay_horizons <= 0:
+        return config
+    cap = int(_LEARNER_OPTION_HI["eps_decay"])
+    decay = min(cap, round(config.eps_decay_horizons * horizon * config.num_envs))
+    return dataclasses.replace(config, eps_decay=decay)
 
 
 def epsilon(config: DQNConfig, interactions: int, transferred: bool) -> float:

@@ -40,8 +40,9 @@ from runtime.dqn import (
     mlp,
     network_from_state,
     network_state,
+    sized_to_task,
 )
-from runtime.envs import make_vec_env
+from runtime.envs import episode_horizon, make_vec_env
 from runtime.loop import CurvePoint, LearningLog, ProgressFn, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
@@ -142,7 +143,9 @@ def make_product_env(spec: TaskSpec, num_envs: int, seed: int) -> ProductVecEnv 
 def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
     """Trains one task (see the module docstring); deterministic in the job."""
     start = time.perf_counter()
-    config, spec = job.config, job.spec
+    spec = job.spec
+    horizon = episode_horizon(spec.env_id, dict(spec.settings))
+    config = sized_to_task(job.config, horizon)  # ε's decay from eps_decay_horizons, when set
     configure_torch(job.seed)
     rng = np.random.default_rng(job.seed)
     env = make_product_env(spec, config.num_envs, job.seed)

@@ -56,7 +56,9 @@ from runtime.dqn import (
     epsilon,
     epsilon_greedy,
     mlp,
+    sized_to_task,
 )
+from runtime.envs import episode_horizon
 from runtime.executor import RunSettings
 from runtime.loop import LearningLog, UpdateSchedule
 from runtime.product import ProductVecEnv
@@ -132,6 +134,7 @@ def run(
     """QRM on the plan's target (see the module docstring); deterministic in settings.seed."""
     job = target_job(plan, settings, config)
     spec, threshold = job.spec, job.threshold
+    config = sized_to_task(config, episode_horizon(spec.env_id, dict(spec.settings)))  # eps_decay_horizons
     configure_torch(job.seed)
     rng = np.random.default_rng(job.seed)
     env = make_product_env(dataclasses.replace(spec, observe_dfa_state=False), config.num_envs, job.seed)

@@ -80,7 +80,9 @@ from runtime.dqn import (
     epsilon_greedy,
     mlp,
     network_state,
+    sized_to_task,
 )
+from runtime.envs import episode_horizon
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
 from runtime.loop import LearningLog, UpdateSchedule
@@ -144,6 +146,8 @@ class SelfPlayRun:
         config: DQNConfig,
         progress: Progress | None = None,
     ):
+        horizon = episode_horizon(spec.env_id, dict(spec.settings))
+        config = sized_to_task(config, horizon)  # ε's decay from eps_decay_horizons, when set
         self.spec, self.settings, self.config = spec, settings, config
         self.target: ProductVecEnv = make_product_env(
             spec, config.num_envs, task_seed(settings.seed, spec.vertex_id)

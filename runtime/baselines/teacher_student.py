@@ -39,7 +39,17 @@ import numpy as np
 
 from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
-from runtime.dqn import DQNConfig, ReplayBuffer, TDLearner, configure_torch, epsilon, epsilon_greedy, mlp
+from runtime.dqn import (
+    DQNConfig,
+    ReplayBuffer,
+    TDLearner,
+    configure_torch,
+    epsilon,
+    epsilon_greedy,
+    mlp,
+    sized_to_task,
+)
+from runtime.envs import episode_horizon
 from runtime.executor import RunSettings, stages, task_seed, task_specs
 from runtime.loop import UpdateSchedule, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
@@ -211,6 +221,7 @@ def run(
     target = order[-1]
     envs = make_envs(plan, order, config.num_envs, settings.seed)
     env = envs[target]
+    config = sized_to_task(config, episode_horizon(plan.environment.id, dict(plan.environment.settings)))
     student = Student(env.observation_size, env.num_actions, config, task_seed(settings.seed, NAME))
     teacher = Teacher(order, teacher_settings)
     teacher_rng = np.random.default_rng(task_seed(settings.seed, f"{NAME}:teacher"))

@@ -133,6 +133,12 @@ def _steps_and_reward(env_id: str, settings: Mapping[str, Any]) -> tuple[int, fl
     return int(max_steps), _number(settings, "step_reward", DEFAULT_STEP_REWARD)
 
 
+def episode_horizon(env_id: str, settings: Mapping[str, Any]) -> int:
+    """The most env steps an episode of `env_id` lasts under `settings`: `max_steps`, the catalogue's
+    default when the settings do not say (the settings are checked as `make_vec_env` checks them)."""
+    return _steps_and_reward(env_id, settings)[0]
+
+
 def make_vec_env(
     env_id: str,
     classes: tuple[PlanClass, ...],
@@ -202,6 +208,7 @@ __all__ = [
     "TurtlebotVecEnv",
     "UnknownEnvironment",
     "UnknownTask",
+    "episode_horizon",
     "make_env",
     "make_vec_env",
 ]
