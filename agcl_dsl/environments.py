@@ -37,7 +37,14 @@ class EnvironmentEntry:
         return ", ".join((*self.settings, *(f"{p}<class>" for p in self.prefixes)))
 
 
-_CRAFTING_SETTINGS = ("max_steps", "step_reward", "goal_reward", "craft_station", "beam_encoding")
+_CRAFTING_SETTINGS = (
+    "max_steps",
+    "step_reward",
+    "goal_reward",
+    "craft_station",
+    "beam_encoding",
+    "action_repeat",
+)
 ENVIRONMENTS: dict[str, EnvironmentEntry] = {
     e.id: e
     for e in (
@@ -62,7 +69,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
         ),
         EnvironmentEntry(
             "agcl/PandaPickPlace-v0",
-            ("max_steps", "step_reward", "goal_reward", "max_objects"),
+            ("max_steps", "step_reward", "goal_reward", "max_objects", "action_repeat"),
             (),
             "a Panda arm reaching, picking and placing, in PyBullet",
             "panda.agcl",

@@ -7,7 +7,9 @@ vectorised step is one array lookup. A task succeeds when the DFA enters a node 
 target's accepting nodes, or a source task's DFA node): the goal reward is added and the episode terminates.
 Entering a node from which no node of `accepting` can be reached with the possible letters terminates the
 episode as a failure. Reaching the env's time limit first truncates it. Finished envs are reset inside
-`step`: `next_obs` is what the action led to (for the replay buffer), `obs` is what to act on next.
+`step`: `next_obs` is what the action led to (for the replay buffer), `obs` is what to act on next. A step is
+one action per sub-env; with action repeat (`runtime.envs.repeat`) it covers up to k env steps, and
+`episode_length` and `env_steps` (the step's interactions) count env steps.
 """
 
 from __future__ import annotations
@@ -57,8 +59,10 @@ class ProductStep:
     done: np.ndarray  # (N,) bool: terminated | truncated
     success: np.ndarray  # (N,) bool
     episode_return: np.ndarray  # (N,) float64, valid where done
-    episode_length: np.ndarray  # (N,) int64, valid where done
+    episode_length: np.ndarray  # (N,) int64 env steps, valid where done
     event: np.ndarray  # (N,) int16: the env's event this step (index into env.event_names, -1 for none)
+    env_steps: int  # env steps this step took, summed over sub-envs: its interactions (num_envs, or more
+    # with action repeat: `runtime.envs.repeat`)
 
 
 def letters_by_event(
@@ -157,7 +161,8 @@ class ProductVecEnv:
         done = terminated | truncated
         reward = (out.reward + np.float32(self.goal_reward) * success).astype(np.float32)
         self._return += reward
-        self._length += 1
+        steps = getattr(out, "steps", None)  # env steps per sub-env (action repeat), else one each
+        self._length += 1 if steps is None else steps
         episode_return, episode_length = self._return.copy(), self._length.copy()
         next_obs = self._observe(out.obs)
         obs = next_obs
@@ -178,6 +183,7 @@ class ProductVecEnv:
             episode_return,
             episode_length,
             out.event,
+            self.num_envs if steps is None else int(steps.sum()),
         )
 
     def _observe(self, env_obs: np.ndarray) -> np.ndarray:

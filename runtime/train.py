@@ -173,7 +173,7 @@ def train_task(job: TaskJob, progress: ProgressFn | None = None) -> TaskOutcome:
         actions = epsilon_greedy(learner.online, obs, eps, env.num_actions, rng)
         step = env.step(actions)
         buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
-        interactions += env.num_envs
+        interactions += step.env_steps  # env steps: num_envs, or more with action repeat
         log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs
         schedule.run(interactions, rng)  # the gradient steps due, and the target syncs

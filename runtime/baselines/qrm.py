@@ -153,7 +153,7 @@ def run(
         env_reward = step.reward - np.float32(env.goal_reward) * step.success
         letter = step.event.astype(np.int64) + 1
         buffer.add(obs, actions, env_reward * config.reward_scale, step.next_obs, letter)
-        interactions += env.num_envs
+        interactions += step.env_steps  # env steps (more than num_envs with action repeat)
         log.record(step, interactions)
         obs = step.obs
         schedule.run(interactions, rng)

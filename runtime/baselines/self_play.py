@@ -82,7 +82,7 @@ from runtime.dqn import (
     network_state,
     sized_to_task,
 )
-from runtime.envs import episode_horizon
+from runtime.envs import action_repeat, episode_horizon
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
 from runtime.loop import LearningLog, UpdateSchedule
@@ -146,6 +146,11 @@ class SelfPlayRun:
         config: DQNConfig,
         progress: Progress | None = None,
     ):
+        if action_repeat(dict(spec.settings)) != 1:
+            raise ValueError(
+                "asymmetric self-play counts its games in env steps (Alice's and Bob's turns), so it does "
+                "not run with the environment setting action_repeat; leave it at 1"
+            )
         horizon = episode_horizon(spec.env_id, dict(spec.settings))
         config = sized_to_task(config, horizon)  # ε's decay from eps_decay_horizons, when set
         self.spec, self.settings, self.config = spec, settings, config

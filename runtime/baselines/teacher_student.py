@@ -142,7 +142,7 @@ class Student:
         actions = epsilon_greedy(self.learner.online, obs, eps, env.num_actions, self.rng)
         step = env.step(actions)
         self.buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
-        self.interactions += env.num_envs
+        self.interactions += step.env_steps  # env steps (more than num_envs with action repeat)
         self.schedule.run(self.interactions, self.rng)
         return step
 
@@ -185,7 +185,7 @@ def play_round(
         if student.interactions >= budget:
             return None
         step = student.step(env, obs)
-        log.interactions += n
+        log.interactions += step.env_steps
         for i in np.flatnonzero(step.done & (finished < episodes_per_env)):
             success[i, finished[i]] = step.success[i]
             returns[i, finished[i]] = step.episode_return[i]

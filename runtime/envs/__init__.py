@@ -18,7 +18,9 @@ The settings each accepts are declared in `agcl_dsl.environments` (what `agclc c
 one is refused here too. Read here: `max_steps` (the catalogue's default: 150 on the grid, 300 for the
 Turtlebot, 100 for the Panda) and `step_reward` (default −1); the crafting worlds' `recipe.<class>`,
 `craft_station` and `beam_encoding` (see `runtime.envs.layout`), the Panda's `max_objects`
-(`runtime.envs.panda`); `goal_reward` belongs to the env × DFA product and is accepted here unread.
+(`runtime.envs.panda`), and every env's `action_repeat` (default 1; k > 1 wraps the vectorised env in
+`runtime.envs.repeat.RepeatVecEnv`, each action applied up to k env steps; the gymnasium form refuses it);
+`goal_reward` belongs to the env × DFA product and is accepted here unread.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from agcl_dsl.environments import DEFAULT_STEP_REWARD, ENVIRONMENTS, unknown_set
 from agcl_dsl.plan import PlanClass
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
+from runtime.envs.repeat import MAX_ACTION_REPEAT, RepeatVecEnv
 from runtime.envs.tasks import EnvTask, example_task, plan_task
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
 
@@ -42,7 +45,7 @@ if TYPE_CHECKING:
     from runtime.envs.bullet_turtlebot import TurtlebotEnv, TurtlebotVecEnv
     from runtime.envs.panda import PandaLayout, PandaPickPlaceEnv, PandaPickPlaceVecEnv
 
-    VecEnv = CraftingVecEnv | TurtlebotVecEnv | SurrogateTurtlebotVecEnv | PandaPickPlaceVecEnv
+    VecEnv = CraftingVecEnv | TurtlebotVecEnv | SurrogateTurtlebotVecEnv | PandaPickPlaceVecEnv | RepeatVecEnv
     Layout = CraftingLayout | PandaLayout
     SingleEnv = CraftingEnv | TurtlebotEnv | SurrogateTurtlebotEnv | PandaPickPlaceEnv
 
@@ -150,7 +153,19 @@ def make_vec_env(
     """The vectorised env `env_id` for one task (config = its OOMDP initial state)."""
     kind = _kind(env_id)
     max_steps, step_reward = _steps_and_reward(env_id, settings)
-    return kind.vec(kind.layout(classes, settings), config, num_envs, seed, max_steps, step_reward)
+    repeat = action_repeat(settings)
+    vec = kind.vec(kind.layout(classes, settings), config, num_envs, seed, max_steps, step_reward)
+    return vec if repeat == 1 else RepeatVecEnv(vec, repeat)
+
+
+def action_repeat(settings: Mapping[str, Any]) -> int:
+    """The setting `action_repeat` (default 1: none), a whole number in [1, MAX_ACTION_REPEAT]."""
+    value = settings.get("action_repeat", 1)
+    if isinstance(value, bool) or not isinstance(value, int | float) or value != int(value):
+        raise EnvironmentConfigError(f"action_repeat must be a whole number, got {value!r}")
+    if not 1 <= value <= MAX_ACTION_REPEAT:
+        raise EnvironmentConfigError(f"action_repeat must be in [1, {MAX_ACTION_REPEAT}], got {value!r}")
+    return int(value)
 
 
 def make_env(
@@ -165,6 +180,11 @@ def make_env(
     spec: EnvTask = example_task(env_id) if plan is None else plan_task(plan, task or "target")
     settings = dict(spec.settings)
     max_steps, step_reward = _steps_and_reward(env_id, settings)
+    if action_repeat(settings) != 1:
+        raise EnvironmentConfigError(
+            "action_repeat is applied to the vectorised env training steps (make_vec_env); the gymnasium "
+            "form takes one env step per action (wrap it in a repeat of your own)"
+        )
     built = {
         "layout": kind.layout(spec.classes, settings),
         "config": dict(spec.initial),
@@ -208,6 +228,7 @@ __all__ = [
     "TurtlebotVecEnv",
     "UnknownEnvironment",
     "UnknownTask",
+    "action_repeat",
     "episode_horizon",
     "make_env",
     "make_vec_env",

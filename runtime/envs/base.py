@@ -38,6 +38,7 @@ class EnvStep:
     reward: np.ndarray  # (N,) float32
     truncated: np.ndarray  # (N,) bool: the episode hit max_steps
     event: np.ndarray  # (N,) int16: index into event_names, -1 for none
+    steps: np.ndarray | None = None  # (N,) int64 env steps each sub-env took (action repeat); None: one each
 
 
 class VecEnvBase(ABC, Generic[S]):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from agcl_dsl.frontend import check_source
@@ -74,3 +75,161 @@ def test_a_bad_value_is_refused_by_the_runtime_and_by_agclc_check():
     assert "E027" in codes
     ok = BASE.replace("training { ", "training { eps_decay_horizons = 25; ", 1)
     assert not [d for d in check_source(ok, "ok.agcl").diagnostics if d.severity == "error"]
+
+
+# --- action repeat -----------------------------------------------------------------------------------------
+
+
+def _surrogate(config: dict, num_envs: int, repeat: int, max_steps: int = 300):
+    from runtime.envs import SURROGATE_ID, make_vec_env
+
+    settings = {"max_steps": max_steps, "action_repeat": repeat}
+    return make_vec_env(SURROGATE_ID, ROBOT_CLASSES, config, num_envs, 0, settings)
+
+
+ROBOT_CLASSES = task_specs(compiled_plan("turtlebot"))["target"].classes
+ROW = {"world_size.width": 3.0, "world_size.height": 2.0, "trees.env": 1}
+
+
+def _scene(tree: tuple[float, float], pose: tuple[float, float, float]):
+    from runtime.envs.continuous import Scene
+
+    return Scene(np.array([tree], dtype=float), *pose, (0, 0))
+
+
+def test_no_repeat_builds_the_env_itself():
+    from runtime.envs import CRAFTING_ID, make_vec_env
+    from runtime.envs.repeat import RepeatVecEnv
+
+    spec = task_specs(compiled_plan("tree_and_rock"))["target"]
+    plain = make_vec_env(CRAFTING_ID, spec.classes, dict(spec.initial), 2, 0, dict(spec.settings))
+    assert not isinstance(plain, RepeatVecEnv)
+    wrapped = make_vec_env(
+        CRAFTING_ID, spec.classes, dict(spec.initial), 2, 0, {**dict(spec.settings), "action_repeat": 3}
+    )
+    assert isinstance(wrapped, RepeatVecEnv) and wrapped.repeat == 3
+
+
+def test_a_repeated_action_is_k_env_steps_and_ends_at_the_first_event():
+    """Sub-env 0 breaks the tree in front of it on its first step (its repeat ends there: one event, one
+    step, the steps the others took undone for it); sub-env 1 faces open floor and drives k = 3 steps, as
+    three plain steps do."""
+    from runtime.envs.robot import BREAK, FORWARD
+
+    env, plain = _surrogate(ROW, 2, 3), _surrogate(ROW, 2, 1)
+    for vec in (env.inner, plain):
+        vec.reset()
+        vec.load_scene(0, _scene((1.25, 1.0), (1.0, 1.0, 0.0)))  # the tree's surface 0.05 m ahead
+        vec.load_scene(1, _scene((2.5, 1.7), (0.5, 0.5, 0.0)))
+    out = env.step(np.array([BREAK, FORWARD]))
+    first = plain.step(np.array([BREAK, FORWARD]))
+    after_one = plain.state(0)
+    for _ in range(2):
+        last = plain.step(np.array([FORWARD, FORWARD]))  # sub-env 0's row is compared after one step only
+    assert out.steps.tolist() == [1, 3]
+    assert env.event_names[out.event[0]] == "collect trees" and out.event[1] == -1
+    assert out.reward.tolist() == [-1.0, -3.0]
+    np.testing.assert_array_equal(out.obs[0], first.obs[0])
+    np.testing.assert_array_equal(out.obs[1], last.obs[1])
+    assert env.inner.state(0)[1:] == after_one[1:]  # pose and inventory: one step's
+    assert env.inner.state(1)[1] == plain.state(1)[1]
+    assert env.inner._t.tolist() == [1, 3]
+
+
+def test_a_repeat_stops_at_the_time_limit():
+    from runtime.envs.robot import LEFT
+
+    env = _surrogate(ROW, 1, 4, max_steps=5)
+    env.reset()
+    first = env.step(np.array([LEFT]))
+    second = env.step(np.array([LEFT]))
+    assert first.steps.tolist() == [4] and not first.truncated[0]
+    assert second.steps.tolist() == [1] and second.truncated[0]
+    assert env.inner._t.tolist() == [5]
+
+
+def test_repeat_on_pybullet_matches_the_surrogate():
+    """The PyBullet Turtlebot under action repeat (k = 4, a 30-step horizon): the same steps, events and
+    poses as its surrogate, repeats ending early at events (trees in reach) and at the time limit."""
+    from runtime.envs import TURTLEBOT_ID, make_vec_env
+    from runtime.envs.continuous import Scene
+    from runtime.envs.robot import BREAK, FORWARD
+
+    spec = task_specs(compiled_plan("turtlebot"))["n4"]  # a rock and a tree
+    settings = {**dict(spec.settings), "action_repeat": 4, "max_steps": 30}
+    ids = (TURTLEBOT_ID, SURROGATE)
+    envs = [make_vec_env(i, spec.classes, dict(spec.initial), 4, 5, settings) for i in ids]
+    for e in envs:
+        e.reset()
+        for i, gap in enumerate((0.05, 0.3, 0.45, 0.9)):  # the tree ahead; the rock (placed first) aside
+            objects = np.array([[1.0, 2.2], [1.0 + 0.2 + gap + 0.1, 1.0]])
+            e.inner.load_scene(i, Scene(objects, 1.0, 1.0, 0.0, (0, 0)))
+    rng = np.random.default_rng(0)
+    plan = [np.full(4, BREAK), np.full(4, FORWARD), np.full(4, BREAK)]
+    short = events = 0
+    at_limit: dict[int, int] = {}  # sub-env → its step count when its first truncation came
+    for k in range(20):
+        actions = plan[k] if k < len(plan) else rng.integers(6, size=4)
+        a, b = (e.step(actions) for e in envs)
+        assert a.steps.tolist() == b.steps.tolist() and a.event.tolist() == b.event.tolist()
+        for i in range(4):
+            assert envs[0].inner.state(i)[1] == pytest.approx(envs[1].inner.state(i)[1], abs=1e-9)
+        short += int((a.steps < 4).sum())
+        events += int((a.event >= 0).sum())
+        for i in np.flatnonzero(a.truncated).tolist():
+            at_limit.setdefault(i, int(envs[0].inner._t[i]))
+        if len(at_limit) == 4:
+            break
+    assert at_limit == {i: 30 for i in range(4)}  # no repeat stepped past the horizon
+    assert events >= 2 and short >= events + 2  # repeats ended early at events and at the horizon
+    envs[0].close()
+
+
+SURROGATE = "agcl/TurtlebotSurrogate-v0"
+
+
+def test_training_counts_env_steps_and_is_deterministic():
+    """With action_repeat = 2 the loop counts env steps: the budget is spent in env steps (so about half the
+    decisions), episodes last at most max_steps env steps, and the same job gives the same numbers."""
+    spec = task_specs(compiled_plan("tree_and_rock"))["target"]
+    settings = tuple(sorted({**dict(spec.settings), "action_repeat": 2}.items()))
+    repeated = dataclasses.replace(spec, settings=settings)
+    job = TaskJob(repeated, TINY, NEVER, 2_400, 0, None)
+    a, b = train_task(job), train_task(job)
+    assert a.result.numbers() == b.result.numbers()
+    assert 2_400 <= a.result.interactions < 2_400 + 2 * TINY.num_envs
+    default = train_task(_job(TINY))
+    assert default.result.interactions == 2_400
+    # the update ratio is per env step: as many gradient steps as without repeat, within one vectorised step
+    assert abs(a.result.updates - default.result.updates) <= 2 * TINY.num_envs // TINY.interactions_per_update
+    assert a.result.episodes <= default.result.episodes + 2 * TINY.num_envs
+
+
+@pytest.mark.parametrize("value", [0, 2.5, -1, True, "2"])
+def test_a_bad_action_repeat_is_refused(value):
+    from runtime.envs import EnvironmentConfigError
+
+    with pytest.raises(EnvironmentConfigError, match="action_repeat"):
+        _surrogate(ROW, 1, value)
+
+
+def test_the_gymnasium_form_refuses_action_repeat(tmp_path):
+    import json
+
+    import gymnasium as gym
+
+    from runtime.envs import EnvironmentConfigError
+    from tests.runtime.compiled import write_plan
+
+    path = write_plan("tree_and_rock", tmp_path / "plan.json")
+    data = json.loads(path.read_text())
+    data["environment"]["settings"]["action_repeat"] = 2
+    path.write_text(json.dumps(data))
+    with pytest.raises(EnvironmentConfigError, match="action_repeat"):
+        gym.make("agcl/Crafting-v0", plan=str(path))
+
+
+def test_agclc_check_accepts_the_setting():
+    source = BASE.replace("{ max_steps = 150; }", "{ max_steps = 150; action_repeat = 4; }", 1)
+    assert source != BASE
+    assert not [d for d in check_source(source, "repeat.agcl").diagnostics if d.severity == "error"]

@@ -161,7 +161,7 @@ def test_every_environment_key_the_runtime_reads_the_check_accepts(env_id):
 
 def test_every_environment_key_the_check_accepts_the_runtime_accepts():
     values = {"max_steps": "20", "step_reward": "-0.5", "goal_reward": "100", "beam_encoding": '"paper"'}
-    values |= {"craft_station": "trees"}
+    values |= {"craft_station": "trees", "action_repeat": "2"}
     entry = ENVIRONMENTS[CRAFTING_ID]
     text = " ".join(f"{k} = {values[k]};" for k in entry.settings) + " recipe.trees = 1;"
     result = check_source(BASE.replace("max_steps = 150;", text, 1), "env.agcl")
@@ -169,7 +169,7 @@ def test_every_environment_key_the_check_accepts_the_runtime_accepts():
     settings = result.model.environment.settings_dict()
     assert set(settings) == {*entry.settings, "recipe.trees"}
     env = make_vec_env(CRAFTING_ID, POGO_CLASSES, TARGET, 1, 0, settings)
-    assert env.max_steps == 20
+    assert env.max_steps == 20 and env.repeat == 2
 
 
 def test_a_training_typo_gets_a_did_you_mean_at_its_line():
