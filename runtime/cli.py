@@ -5,6 +5,7 @@
     agcl bench EXPERIMENT [--seeds N] [--budget N] [--methods a,b] [--tasks a,b] [--workers N]
                           [--executor local|ray] [--out DIR]
     agcl render plan.json --run DIR [--task ID] [--out IMAGE.gif|.png] [--seed S] [--max-steps N]
+                          [--epsilon E] [--frames K]
 
 Everything about the input is checked before anything is written: a plan failing its schema, an unknown
 environment, a bad environment setting or training option, or a cyclic curriculum is a `UserError` (each with
@@ -106,6 +107,12 @@ def _parser() -> argparse.ArgumentParser:
     render.add_argument("--seed", type=int, default=0, help="the episode's seed (default 0)")
     render.add_argument("--max-steps", type=int, help="stop the episode after N steps (default: its horizon)")
     render.add_argument("--frames", type=int, default=8, help="frames in a PNG strip (default 8)")
+    render.add_argument(
+        "--epsilon",
+        type=float,
+        default=0.0,
+        help="act ε-greedily with this ε, as training does (default 0: greedy)",
+    )
     render.set_defaults(run=_render)
     return parser
 
@@ -421,6 +428,8 @@ def _render(args: argparse.Namespace) -> int:
     for name, value, low in (("--max-steps", args.max_steps, 1), ("--frames", args.frames, 1)):
         if value is not None and value < low:
             raise UsageError(f"must be at least {low}", path=name)
+    if not 0.0 <= args.epsilon <= 1.0:
+        raise UsageError("must lie in [0, 1]", path="--epsilon")
     try:
         raw = args.plan.read_bytes()
     except OSError as exc:
@@ -467,7 +476,8 @@ def _render(args: argparse.Namespace) -> int:
     except UnverifiedCheckpoint as exc:
         raise UsageError(f"checkpoint {path} {exc}", path="--run") from None
     try:
-        episode = greedy_frames(task_specs(plan)[task], outcome.network, args.seed, args.max_steps)
+        spec = task_specs(plan)[task]
+        episode = greedy_frames(spec, outcome.network, args.seed, args.max_steps, args.epsilon)
     except NotDrawable as exc:
         raise UsageError(str(exc), path="plan") from None
     try:
@@ -476,7 +486,8 @@ def _render(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {out}: {exc.strerror or exc}", path="--out") from None
     res = outcome.result
     print(
-        f"{out}: one greedy episode of task {task!r} (seed {args.seed}), {len(episode.frames)} frames: "
+        f"{out}: one {'greedy' if args.epsilon == 0 else f'ε-greedy (ε = {args.epsilon:g})'} episode of task "
+        f"{task!r} (seed {args.seed}), {len(episode.frames)} frames: "
         f"{'reached its goal' if episode.success else 'did not reach its goal'} in {episode.length} steps; "
         f"the network after {res.interactions} interactions "
         f"({'threshold reached' if res.reached_threshold else 'threshold not reached'})"

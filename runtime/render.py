@@ -62,11 +62,13 @@ class Episode:
 
 
 def greedy_frames(
-    spec: TaskSpec, network: dict[str, Any], seed: int, max_steps: int | None = None
+    spec: TaskSpec, network: dict[str, Any], seed: int, max_steps: int | None = None, eps: float = 0.0
 ) -> Episode:
     """One greedy episode of task `spec` under `network` (a `network_state`), drawn (module docstring);
-    `max_steps` stops it earlier than the task's horizon."""
+    `max_steps` stops it earlier than the task's horizon. With `eps` > 0 each action is replaced by a uniform
+    one with that probability (ε-greedy, as training acts; drawn from a generator seeded with `seed`)."""
     net = network_from_state(network)
+    rng = np.random.default_rng([seed, 2])
     product = make_product_env(spec, 1, seed)
     vec = base_env(product)
     draw = _drawer(vec)
@@ -77,6 +79,8 @@ def greedy_frames(
         while max_steps is None or length < max_steps:
             with torch.no_grad():
                 action = net(torch.from_numpy(obs)).argmax(1).numpy()
+            if eps > 0 and rng.random() < eps:
+                action = rng.integers(product.num_actions, size=1)
             before = int(product.dfa_nodes[0])
             out = _step_before_reset(product, action, lambda: frames.append(draw(0)))
             length += 1

@@ -60,6 +60,27 @@ def test_the_episode_is_the_same_for_the_same_seed(grid_run, tmp_path):
     assert paths[0].read_bytes() == paths[1].read_bytes()
 
 
+def test_epsilon_acts_like_training_and_is_seeded(grid_run, tmp_path, capsys):
+    plan, run = grid_run
+    paths = [tmp_path / f"{k}.png" for k in range(3)]
+    for path, eps in zip(paths, ("1", "1", "0"), strict=True):
+        args = [
+            "render",
+            str(plan),
+            "--run",
+            str(run),
+            "--out",
+            str(path),
+            "--max-steps",
+            "30",
+            "--epsilon",
+            eps,
+        ]
+        assert main(args) == 0
+    assert paths[0].read_bytes() == paths[1].read_bytes() != paths[2].read_bytes()  # uniform actions, seeded
+    assert "ε-greedy (ε = 1) episode" in capsys.readouterr().out
+
+
 def test_a_pybullet_world_is_drawn_by_tinyrenderer(tmp_path):
     plan = write_plan_with_options("turtlebot", tmp_path / "plan.json", OPTIONS)
     run = tmp_path / "run"
@@ -107,6 +128,7 @@ def test_write_images_refuses_other_formats(tmp_path):
         (["--run", "{run}", "--task", "{source}"], "has no checkpoint"),
         (["--run", "{run}", "--out", "{tmp}/x.jpg"], "must be a .gif or a .png"),
         (["--run", "{run}", "--max-steps", "0"], "at least 1"),
+        (["--run", "{run}", "--epsilon", "1.5"], "must lie in [0, 1]"),
     ],
 )
 def test_bad_input_is_a_clear_error(grid_run, tmp_path, capsys, args, said):
