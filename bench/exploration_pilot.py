@@ -9,8 +9,8 @@ environment settings such as `action_repeat=4` over the plan's) for `--budget` i
 seed, against the plan's threshold for it (`source_threshold` for a source, `threshold` for the target),
 without the plateau stop, so every seed runs until the threshold or the budget. Printed per seed: the
 interactions when the threshold first held (or "-"), the episodes, the final and the best rolling success,
-the gradient steps and the wall time; the same command gives the same numbers (wall time aside). With
-`--out DIR`, each seed's trained network is kept as a run directory DIR/seed-S (run.json and
+the gradient steps and the training's wall time; the same command gives the same numbers (wall time
+aside). With `--out DIR`, each seed's trained network is kept as a run directory DIR/seed-S (run.json and
 checkpoints/TASK.pt, as `agcl run` writes them), so `agcl render PLAN --run DIR/seed-S --task TASK` draws it
 (unless `--env-set` changed the env: the render builds the plan's).
 
@@ -28,7 +28,6 @@ import argparse
 import dataclasses
 import hashlib
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -146,7 +145,6 @@ def main(argv: list[str] | None = None) -> None:
     line = f"{head[0]:>4} {head[1]:>12} {head[2]:>8} {head[3]:>6} {head[4]:>6} {head[5]:>8} {head[6]:>7}"
     print(line + ("  fresh: greedy  ε-greedy" if args.evaluate else ""))
     for seed in (int(s) for s in args.seeds.split(",")):
-        start = time.perf_counter()
         if args.from_runs is not None:
             outcome = load_checkpoint(checkpoint_path(args.from_runs / f"seed-{seed}", args.task))
             res, network = outcome.result, outcome.network
@@ -159,7 +157,7 @@ def main(argv: list[str] | None = None) -> None:
         at = f"{res.threshold_interactions:,}" if res.threshold_interactions is not None else "-"
         text = (
             f"{seed:>4} {at:>12} {res.episodes:>8} {res.final_success:>6.3f} {best:>6.3f} {res.updates:>8} "
-            f"{time.perf_counter() - start:>7.1f}"
+            f"{res.wall_time_s:>7.1f}"
         )
         if args.evaluate:
             spec = _spec(args.plan, args.task, env_settings)
