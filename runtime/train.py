@@ -44,8 +44,9 @@ from runtime.dqn import (
     mlp,
     network_from_state,
     network_state,
+    sized_to_task,
 )
-from runtime.envs import make_vec_env
+from runtime.envs import episode_horizon, make_vec_env
 from runtime.loop import CurvePoint, LearningLog, ProgressFn, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
@@ -172,7 +173,9 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
     with one batched update for several loops. Everything else, the global torch seed and the network's
     initialisation included, happens inside the loop, between its yields."""
     start = time.perf_counter()
-    config, spec = job.config, job.spec
+    spec = job.spec
+    horizon = episode_horizon(spec.env_id, dict(spec.settings))
+    config = sized_to_task(job.config, horizon)  # ε's decay from eps_decay_horizons, when set
     configure_torch(job.seed)
     rng = np.random.default_rng(job.seed)
     env = make_product_env(spec, config.num_envs, job.seed)
@@ -200,7 +203,7 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         actions = epsilon_greedy(learner.online, obs, eps, env.num_actions, rng)
         step = env.step(actions)
         buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
-        interactions += env.num_envs
+        interactions += step.env_steps  # env steps: num_envs, or more with action repeat
         log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs
         batches = schedule.due(interactions, rng)  # the gradient steps due (and their target syncs)

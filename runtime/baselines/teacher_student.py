@@ -39,7 +39,17 @@ import numpy as np
 
 from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
-from runtime.dqn import DQNConfig, ReplayBuffer, TDLearner, configure_torch, epsilon, epsilon_greedy, mlp
+from runtime.dqn import (
+    DQNConfig,
+    ReplayBuffer,
+    TDLearner,
+    configure_torch,
+    epsilon,
+    epsilon_greedy,
+    mlp,
+    sized_to_task,
+)
+from runtime.envs import episode_horizon
 from runtime.executor import RunSettings, stages, task_seed, task_specs
 from runtime.loop import UpdateSchedule, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
@@ -132,7 +142,7 @@ class Student:
         actions = epsilon_greedy(self.learner.online, obs, eps, env.num_actions, self.rng)
         step = env.step(actions)
         self.buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
-        self.interactions += env.num_envs
+        self.interactions += step.env_steps  # env steps (more than num_envs with action repeat)
         self.schedule.run(self.interactions, self.rng)
         return step
 
@@ -175,7 +185,7 @@ def play_round(
         if student.interactions >= budget:
             return None
         step = student.step(env, obs)
-        log.interactions += n
+        log.interactions += step.env_steps
         for i in np.flatnonzero(step.done & (finished < episodes_per_env)):
             success[i, finished[i]] = step.success[i]
             returns[i, finished[i]] = step.episode_return[i]
@@ -211,6 +221,7 @@ def run(
     target = order[-1]
     envs = make_envs(plan, order, config.num_envs, settings.seed)
     env = envs[target]
+    config = sized_to_task(config, episode_horizon(plan.environment.id, dict(plan.environment.settings)))
     student = Student(env.observation_size, env.num_actions, config, task_seed(settings.seed, NAME))
     teacher = Teacher(order, teacher_settings)
     teacher_rng = np.random.default_rng(task_seed(settings.seed, f"{NAME}:teacher"))
