@@ -11,7 +11,9 @@ Reads, as plain JSON (the solver never imports the runtime):
 What a run gives: `scratch` the target alone; `agcl-*` (and a run's non-scratch plan) each source's spent
 interactions and the target's own (time to threshold less the sources'); any other method (GSRS, QRM, ...)
 its time to threshold, as a ratio to scratch. Runs on environments the model has no features for are skipped
-and counted. Mistakes (a folder with no runs, a file that is not a run, a missing plan) are E108, exit 2.
+and counted. Mistakes (a folder with no runs, a file that is not a run, a missing plan, runs whose plans
+train with different learner settings — `training` less its budgets and seed count — which one model cannot
+describe) are E108, exit 2.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from solver.total_cost import (
     CRAFTING_ID,
     PRIORS,
     CostModel,
+    LogNormal,
     Record,
     Shape,
     fit,
@@ -62,6 +65,7 @@ class Run:
     reached: bool
     version: str | None
     commit: str | None
+    learner: str | None = None  # the plan's learner settings (`learner_key`); None: the plan names none
 
     @classmethod
     def of(
@@ -74,6 +78,7 @@ class Run:
         total: int,
         reached: bool,
         platform: dict[str, Any],
+        learner: str | None = None,
     ) -> Run:
         """A run read from `path`, with the agcl version and commit its `platform` record names."""
         versions = platform.get("versions") or {}
@@ -87,6 +92,7 @@ class Run:
             reached,
             versions.get("agcl"),
             platform.get("source_commit"),
+            learner,
         )
 
 
@@ -113,7 +119,21 @@ def training_key(text: str) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def _shape(path: Path, want: str | None, run_file: Path) -> Shape:
+# `training` entries that change only when a run stops, not how fast it learns
+NOT_LEARNER = ("budget", "source_budget", "seeds")
+
+
+def learner_key(plan: Any) -> str | None:
+    """The plan's learner settings as canonical JSON: its `training` section (algorithm, options,
+    thresholds, shaping, ...) less `NOT_LEARNER`; None when the plan has no `training` section."""
+    training = plan.get("training") if isinstance(plan, dict) else None
+    if not isinstance(training, dict):
+        return None
+    kept = {k: v for k, v in training.items() if k not in NOT_LEARNER}
+    return json.dumps(kept, sort_keys=True, separators=(",", ":"))
+
+
+def _shape(path: Path, want: str | None, run_file: Path) -> tuple[Shape, str | None]:
     try:
         raw = path.read_bytes()
     except OSError as e:
@@ -125,7 +145,8 @@ def _shape(path: Path, want: str | None, run_file: Path) -> Shape:
             f"the plan {path} is not the one it ran (plan_sha256 {want[:12]}… differs)", file=run_file
         )
     try:
-        return Shape.of_json(json.loads(raw))
+        doc = json.loads(raw)
+        return Shape.of_json(doc), learner_key(doc)
     except (ValueError, KeyError, TypeError, UnicodeDecodeError) as e:
         raise CalibrationError(f"not a plan ({type(e).__name__}: {e})", file=path) from None
 
@@ -167,7 +188,7 @@ def _bench_run(root: Path, path: Path) -> Run | tuple[str, str]:
         raise CalibrationError(f"not an `agcl bench` run file (schema {BENCH_SCHEMA})", file=path)
     try:
         task, method, res = str(doc["task"]), str(doc["method"]), doc["result"]
-        shape = _shape(root / str(doc["plan"]), doc.get("plan_sha256"), path)
+        shape, learner = _shape(root / str(doc["plan"]), doc.get("plan_sha256"), path)
         if not has_features(shape):
             return shape.env, str(path)
         platform = doc.get("platform") or {}
@@ -186,7 +207,7 @@ def _bench_run(root: Path, path: Path) -> Run | tuple[str, str]:
             records = (Record("method", {"intercept": 1.0}, total, reached, task, method, x0),)
     except (KeyError, TypeError, ValueError) as e:
         raise CalibrationError(f"not an `agcl bench` run file ({type(e).__name__}: {e})", file=path) from None
-    return Run.of(task, method, path, shape, records, total, reached, platform)
+    return Run.of(task, method, path, shape, records, total, reached, platform, learner)
 
 
 def _run_plan(folder: Path, sha: str, results: Path) -> Path:
@@ -213,7 +234,7 @@ def _agcl_run(folder: Path) -> Run | tuple[str, str]:
         raise CalibrationError(f"not an `agcl run` results file (schema {RESULTS_SCHEMA})", file=path)
     try:
         plan = doc["plan"]
-        shape = _shape(_run_plan(folder, str(plan["plan_sha256"]), path), None, path)
+        shape, learner = _shape(_run_plan(folder, str(plan["plan_sha256"]), path), None, path)
         if not has_features(shape):
             return shape.env, str(path)
         target = doc["target"]
@@ -236,11 +257,13 @@ def _agcl_run(folder: Path) -> Run | tuple[str, str]:
         raise CalibrationError(
             f"not an `agcl run` results file ({type(e).__name__}: {e})", file=path
         ) from None
-    return Run.of(task, method, path, shape, records, total, reached, platform)
+    return Run.of(task, method, path, shape, records, total, reached, platform, learner)
 
 
 def read_runs(folders: Sequence[Path]) -> Reading:
-    """Every finished run in `folders`; CalibrationError for a folder that holds none."""
+    """Every finished run in `folders`; CalibrationError for a folder that holds none, or when the runs'
+    plans train with different learner settings (`learner_key`; plans without a `training` section are
+    taken to agree with any)."""
     reading = Reading()
     for folder in folders:
         if not folder.is_dir():
@@ -266,6 +289,17 @@ def read_runs(folders: Sequence[Path]) -> Reading:
                 reading.runs.append(r)
             else:
                 reading.skipped_env[r[0]] += 1
+    settings: dict[str, Run] = {}
+    for r in reading.runs:
+        if r.learner is not None:
+            settings.setdefault(r.learner, r)
+    if len(settings) > 1:
+        raise CalibrationError(
+            "the runs train with different learner settings, which one cost model cannot describe: "
+            + "; ".join(f"{r.source}: {key}" for key, r in settings.items()),
+            file=", ".join(str(f) for f in folders),
+            hints=("calibrate the folders of each learner setting separately",),
+        )
     return reading
 
 
@@ -311,19 +345,24 @@ def km_median(values: Sequence[tuple[int, bool]]) -> float | None:
     return None
 
 
+def predicted_total(model: CostModel, method: str, shape: Shape) -> LogNormal | None:
+    """The model's total for a run of `method` on `shape`: the target alone for `scratch`, the curriculum's
+    total (sources + target after transfer) for `agcl-*`, a baseline's own part otherwise; None when the
+    model cannot predict it."""
+    if method == "scratch":
+        return model.alone(shape)
+    if method.startswith("agcl-"):
+        p = model.predict(shape)
+        return None if p is None else p.total
+    return model.method(method, shape)
+
+
 def checks(model: CostModel, runs: Sequence[Run]) -> list[dict[str, Any]]:
     """Per task and method: the model's median against the measured median (in-sample)."""
     out = []
     for task, method in sorted({(r.task, r.method) for r in runs}):
         rs = [r for r in runs if (r.task, r.method) == (task, method)]
-        shape = rs[0].shape
-        if method == "scratch":
-            pred = model.alone(shape)
-        elif method.startswith("agcl-"):
-            p = model.predict(shape)
-            pred = None if p is None else p.total
-        else:
-            pred = model.method(method, shape)
+        pred = predicted_total(model, method, rs[0].shape)
         med = km_median([(r.total, r.reached) for r in rs])
         out.append(
             {

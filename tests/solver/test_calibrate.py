@@ -70,10 +70,10 @@ def _bench_result(method: str, seed: int, sha: str, tasks: dict[str, tuple[int, 
     }
 
 
-def write_bench(root: Path) -> Path:
+def write_bench(root: Path, plan_doc: dict | None = None) -> Path:
     plan = root / "plans" / "toy" / "graph-smooth.json"
     plan.parent.mkdir(parents=True)
-    plan.write_text(json.dumps(PLAN), encoding="utf-8")
+    plan.write_text(json.dumps(PLAN if plan_doc is None else plan_doc), encoding="utf-8")
     sha = hashlib.sha256(plan.read_bytes()).hexdigest()
     runs = {
         ("agcl-graph", 0): ({"n1": (2000, True), "n2": (8000, True), "target": (9000, True)}, 19000, True),
@@ -171,6 +171,29 @@ def test_a_plan_that_is_not_the_one_that_ran_is_refused(tmp_path):
     with pytest.raises(CalibrationError, match="is not the one it ran") as e:
         read_runs([bench])
     assert e.value.code == "E108"
+
+
+def _training(budget: int, **options: int) -> dict:
+    return {
+        "algorithm": "dqn",
+        "budget": budget,
+        "seeds": 5,
+        "source_budget": None,
+        "options": options,
+        "threshold": {"metric": "success", "value": 0.8, "window": 40},
+    }
+
+
+def test_runs_with_different_learner_settings_are_refused_and_budgets_may_differ(tmp_path):
+    a = write_bench(tmp_path / "a", {**PLAN, "training": _training(1_600_000)})
+    b = write_bench(tmp_path / "b", {**PLAN, "training": _training(2_000_000)})  # only the budget differs
+    assert len(read_runs([a, b]).runs) == 16
+    c = write_bench(tmp_path / "c", {**PLAN, "training": _training(1_600_000, interactions_per_update=4)})
+    with pytest.raises(CalibrationError, match="different learner settings") as e:
+        read_runs([a, c])
+    assert e.value.code == "E108" and "interactions_per_update" in str(e.value)
+    assert main(["calibrate", str(a), str(c), "-o", str(tmp_path / "m.json")]) == 2
+    assert not (tmp_path / "m.json").exists()
 
 
 def test_km_median():
