@@ -515,18 +515,19 @@ class _Search:
         sorted_idx = {s: self._order[key[s]] for s in used}
         fixed: dict[int, int] = {}
 
-        def target_vec(s: int) -> np.ndarray | float:
-            """The target's term with every last slot fixed but s: an array over s's configurations, or one
-            value when s is not a last slot."""
+        def target_vec(s: int, cand: np.ndarray) -> np.ndarray | float:
+            """The target's term with every last slot fixed but s: an array over s's configurations `cand`,
+            or one value when s is not a last slot."""
             if len(lasts) == 1:
                 return 0.0
             flags = np.array([0.0 if inst.slots[t].node in acc else 1.0 for t in lasts])
             if s not in lasts:
                 row = np.array([[float(self.to_target[t][fixed[t]]) for t in lasts]])
                 return float(self._target_of(row, flags)[0])
-            n = len(self.to_target[s])
+            n = len(cand)
             cols = [
-                self.to_target[t] if t == s else np.full(n, float(self.to_target[t][fixed[t]])) for t in lasts
+                self.to_target[t][cand] if t == s else np.full(n, float(self.to_target[t][fixed[t]]))
+                for t in lasts
             ]
             return self._target_of(np.stack(cols, axis=1), flags)
 
@@ -540,8 +541,10 @@ class _Search:
                 mask[fixed[prev_copy[s]]] = False
             cand = sorted_idx[s][mask[sorted_idx[s]]]
             if k + 1 == len(order):  # the last slot: every configuration's exact total at once
-                tv = target_vec(s)
-                tot = g + u[cand] + (tv[cand] if isinstance(tv, np.ndarray) else tv)
+                # the target's term only where its lower bound (tail_target) leaves the incumbent beatable
+                cand = cand[g + u[cand] + tail_target < self.best * (1.0 - TIE_TOL)]
+                tv = target_vec(s, cand)
+                tot = g + u[cand] + tv
                 for o in np.lexsort((cand, tot)):
                     if tot[o] >= self.best * (1.0 - TIE_TOL):
                         break
