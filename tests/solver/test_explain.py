@@ -66,7 +66,11 @@ def test_the_verdict_warns_for_pogo_stick_and_leaves_the_plan_unchanged(tmp_path
         err,
     )
     assert "hint: training the target alone (`agcl run plan.json --scratch`) is predicted cheaper" in err
-    assert "gsrs (reward shaping)" in err
+    # a target-only method is named when the model predicts it below the curriculum's total
+    p = compile_model(load_model(EXAMPLE)).prediction
+    assert p is not None
+    gsrs = dict(p.methods)["gsrs"]
+    assert ("gsrs (reward shaping)" in err) == (gsrs.median < p.total.median)
     # a model under which the curriculum is cheaper: no warning, the same plan
     doc = model_doc(shipped_model())
     doc["parts"]["scratch"]["coefficients"]["intercept"] += 2.0
