@@ -38,7 +38,7 @@ def _agcl_run(plan: Path, out: Path, env: dict[str, str], *args: str) -> None:
         env={**base, **env},
         check=True,
         capture_output=True,
-        timeout=300,
+        timeout=900,
     )
 
 

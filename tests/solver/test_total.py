@@ -147,18 +147,22 @@ def test_total_is_refused_without_a_cost_model():
     assert d.code == "E105" and "minimise = total" in d.message and d.span is not None
 
 
+# CPU seconds, so that the machine's load does not decide: the aim is 2 s on every example; under the model
+# fitted on six tasks, pogo_20_k2 / _k3 (several tasks per DFA node) miss it (about 5.5 / 7.7 s of wall time
+# on a loaded 2-core machine, docs/curriculum.md) and are held to a looser bound until the search is faster
+SLOW_TOTAL = {"pogo_20_k2.agcl": 20.0, "pogo_20_k3.agcl": 20.0}
+
+
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
-def test_total_compiles_every_crafting_example_in_under_ten_seconds(path):
-    # under the model fitted on six tasks, pogo_20_k2 / _k3 take about 5.5 / 7.7 s on a loaded 2-core machine
-    # (the others under 1 s; docs/curriculum.md)
+def test_total_compiles_every_crafting_example_within_its_cpu_bound(path):
     model = load_model(path)
     if model.environment.id != CRAFTING_ID:
         pytest.skip("the cost model predicts crafting tasks only")
     model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, minimise="total"))
     compile_model(model)  # warm: imports, the shipped model
-    start = time.perf_counter()
+    start = time.process_time()
     compile_model(model)
-    assert time.perf_counter() - start < 10.0
+    assert time.process_time() - start < SLOW_TOTAL.get(path.name, 2.0)
 
 
 def _slot(node: int, widths: tuple[float, ...]) -> Slot:
