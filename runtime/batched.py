@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import torch
 
-from runtime.dqn import ADAM_BETAS, ADAM_EPS, CLIP_EPS, Batch, TDLearner
+from runtime.adam import adam_step
+from runtime.dqn import CLIP_EPS, Batch, TDLearner
 
 BMM_BLAS_MIN = 400  # torch's bmm below this many multiply-adds per matrix: its own loop, not the BLAS call
 
@@ -143,16 +144,16 @@ def batched_update(learners: StackedLearners, batch: StackedBatch) -> torch.Tens
     grad = learners.grad
     norm = torch.linalg.vector_norm(grad, dim=1, keepdim=True)
     grad.mul_((config.max_grad_norm / (norm + CLIP_EPS)).clamp_(max=1.0))
-    # per-learner Adam step (torch.optim.Adam's update, as TDLearner._adam_step, with per-row step counts)
-    beta1, beta2 = ADAM_BETAS
+    # per-learner Adam step, each row with its own learner's step count
     for learner in learners.learners:
         learner.steps += 1
-    steps = learners.steps
-    root_bc2 = torch.tensor([(1 - beta2**s) ** 0.5 for s in steps]).unsqueeze_(1)
-    step_size = torch.tensor([-config.lr / (1 - beta1**s) for s in steps]).unsqueeze_(1)
-    learners.exp_avg.lerp_(grad, 1 - beta1)
-    learners.exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
-    torch.sqrt(learners.exp_avg_sq, out=learners.denom).div_(root_bc2).add_(ADAM_EPS)
-    # addcdiv's kernel computes self + (value · t1) / t2; value per row as a tensor, the same operations
-    learners.online.add_(torch.mul(learners.exp_avg, step_size).div_(learners.denom))
+    adam_step(
+        learners.online,
+        grad,
+        learners.exp_avg,
+        learners.exp_avg_sq,
+        learners.steps,
+        config.lr,
+        learners.denom,
+    )
     return norm

@@ -7,8 +7,9 @@ at `max_grad_norm`, one Adam step. It runs on flat buffers: the online network's
 and Adam's moments are each one tensor (the `nn.Sequential` Q-network's parameters are views into the first),
 and the backward pass of Linear/ReLU/Huber is written out with torch ops, so an update is a few dozen tensor
 operations and no autograd graph. tests/runtime/test_dqn.py checks it against the plain autograd +
-`torch.optim.Adam` update. Everything random is drawn from generators seeded by the caller;
-`configure_torch` pins the numeric kernels (`runtime.kernels`), as every process that trains must.
+`torch.optim.Adam` update (the Adam step is `runtime.adam`'s). Everything random is drawn from generators
+seeded by the caller; `configure_torch` pins the numeric kernels (`runtime.kernels`), as every process that
+trains must.
 """
 
 from __future__ import annotations
@@ -25,9 +26,8 @@ from torch import nn
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.learners import LEARNERS, OptionValueError
 from runtime import kernels
+from runtime.adam import adam_step
 
-ADAM_BETAS = (0.9, 0.999)  # torch.optim.Adam's defaults
-ADAM_EPS = 1e-8
 CLIP_EPS = 1e-6  # as in torch.nn.utils.clip_grad_norm_: scale = max_norm / (norm + CLIP_EPS), at most 1
 _DEFAULTS: dict[str, Any] = LEARNERS["dqn"].defaults  # the one copy of the defaults
 
@@ -350,18 +350,10 @@ class TDLearner:
                 grad_out = torch.ops.aten.threshold_backward(grad_out @ self.online.weights[i], inputs, 0)
         norm = torch.linalg.vector_norm(self.grad)
         self.grad.mul_((config.max_grad_norm / (norm + CLIP_EPS)).clamp_(max=1.0))
-        self._adam_step()
-
-    def _adam_step(self) -> None:
-        """torch.optim.Adam's update (no weight decay, no amsgrad) on the flat buffers."""
-        beta1, beta2 = ADAM_BETAS
         self.steps += 1
-        self.exp_avg.lerp_(self.grad, 1 - beta1)
-        self.exp_avg_sq.mul_(beta2).addcmul_(self.grad, self.grad, value=1 - beta2)
-        bias_correction1 = 1 - beta1**self.steps
-        bias_correction2 = 1 - beta2**self.steps
-        torch.sqrt(self.exp_avg_sq, out=self.denom).div_(bias_correction2**0.5).add_(ADAM_EPS)
-        self.online.flat.addcdiv_(self.exp_avg, self.denom, value=-self.config.lr / bias_correction1)
+        adam_step(
+            self.online.flat, self.grad, self.exp_avg, self.exp_avg_sq, self.steps, config.lr, self.denom
+        )
 
 
 def epsilon_greedy(

@@ -23,7 +23,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from runtime.dqn import ADAM_BETAS, ADAM_EPS, hidden_widths, linear_layers, mlp
+from runtime.adam import adam_step
+from runtime.dqn import hidden_widths, linear_layers, mlp
 
 
 def combine(networks: Sequence[nn.Sequential], betas: Sequence[float]) -> nn.Sequential:
@@ -81,17 +82,11 @@ def distill(
         y_all = teacher(x_all)
     params = list(student.parameters())
     moments = [(torch.zeros_like(p), torch.zeros_like(p)) for p in params]
-    beta1, beta2 = ADAM_BETAS
     for step in range(1, steps + 1):
         idx = torch.randint(0, len(x_all), (batch_size,), generator=gen)
         loss = nn.functional.mse_loss(student(x_all[idx]), y_all[idx])
         grads = torch.autograd.grad(loss, params)
-        with (
-            torch.no_grad()
-        ):  # torch.optim.Adam's update, written out: constructing one imports torch._dynamo
-            correction1, correction2 = 1 - beta1**step, (1 - beta2**step) ** 0.5
+        with torch.no_grad():
             for p, g, (m, v) in zip(params, grads, moments, strict=True):
-                m.lerp_(g, 1 - beta1)
-                v.mul_(beta2).addcmul_(g, g, value=1 - beta2)
-                p.addcdiv_(m, v.sqrt().div_(correction2).add_(ADAM_EPS), value=-lr / correction1)
+                adam_step(p, g, m, v, step, lr)
     return student

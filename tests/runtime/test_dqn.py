@@ -10,9 +10,8 @@ import pytest
 import torch
 from torch import nn
 
+from runtime.adam import ADAM_BETAS, ADAM_EPS
 from runtime.dqn import (
-    ADAM_BETAS,
-    ADAM_EPS,
     Batch,
     DQNConfig,
     FlatMLP,
