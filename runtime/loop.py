@@ -1,7 +1,7 @@
 """The bookkeeping every DQN training loop of the runtime shares, written once: the update ratio and the log.
 
 `runtime.train.train_task`, QRM, asymmetric self-play and Teacher–Student each act, store and learn in their
-own way; around that they keep the same books, and these two classes are those books:
+own way; around that they keep the same books, and these classes are those books:
 
 - `UpdateSchedule`: the update ratio. On the loop's clock (its interactions so far), one gradient step per
   `interactions_per_update` interactions after `learning_starts`; all the steps due at once are sampled in
@@ -14,18 +14,23 @@ own way; around that they keep the same books, and these two classes are those b
   the threshold's window of finished episodes, the interactions at which the threshold first held, and the
   learning curve, one `CurvePoint` every `log_every` interactions and at the end (the threshold reached or
   the budget spent), each reported to `progress`.
+- `Agent`: one DQN learner as a loop holds it: its `TDLearner`, its replay buffer, its `UpdateSchedule`,
+  and ε-greedy actions by its online network.
 """
 
 from __future__ import annotations
 
+import copy
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import torch
+from torch import nn
 
 from agcl_dsl.plan import PlanThreshold
-from runtime.dqn import Batch, DQNConfig, ReplayBuffer, TDLearner
+from runtime.dqn import Batch, DQNConfig, ReplayBuffer, TDLearner, epsilon_greedy, linear_layers
 from runtime.product import ProductStep
 
 ProgressFn = Callable[[str, int, float], None]  # (task id, interactions so far, rolling success)
@@ -90,6 +95,37 @@ class UpdateSchedule:
         self.updates += 1
         if self.updates % self.config.target_update == 0:
             self.learner.sync_target()
+
+
+class Agent:
+    """A Q-network `net` and its learner, a replay buffer for its inputs and its update ratio
+    (`UpdateSchedule`, with `min_buffer`); `act` picks ε-greedy actions among `num_actions` (by default the
+    network's outputs)."""
+
+    def __init__(
+        self, net: nn.Sequential, learner: TDLearner, min_buffer: int = 0, num_actions: int | None = None
+    ):
+        layers = linear_layers(net)
+        self.net, self.learner = net, learner
+        self.buffer = ReplayBuffer(learner.config.buffer_size, layers[0].in_features)
+        self.schedule = UpdateSchedule(learner, self.buffer, learner.config, min_buffer)
+        self.num_actions = layers[-1].out_features if num_actions is None else num_actions
+
+    @classmethod
+    def on(cls, net: nn.Sequential, config: DQNConfig, min_buffer: int = 0) -> Agent:
+        """`net` learnt by a `TDLearner`, its target network a copy of it."""
+        return cls(net, TDLearner(net, copy.deepcopy(net), config), min_buffer)
+
+    def act(
+        self,
+        obs: np.ndarray,
+        eps: float,
+        rng: np.random.Generator,
+        values: Callable[[torch.Tensor], torch.Tensor] | None = None,
+    ) -> np.ndarray:
+        """`runtime.dqn.epsilon_greedy` by the online network's Q-values, or by `values` of the obs."""
+        net = self.learner.online if values is None else values
+        return epsilon_greedy(net, obs, eps, self.num_actions, rng)
 
 
 class LearningLog:

@@ -20,7 +20,6 @@ base-width network. A job with `keep_states` returns a uniform sample of that ma
 
 from __future__ import annotations
 
-import copy
 import time
 from collections.abc import Generator
 from dataclasses import dataclass
@@ -37,17 +36,15 @@ from runtime.dqn import (
     Batch,
     DQNConfig,
     ReplayBuffer,
-    TDLearner,
     configure_torch,
     epsilon,
-    epsilon_greedy,
     mlp,
     network_from_state,
     network_state,
     sized_to_task,
 )
 from runtime.envs import episode_horizon, make_vec_env
-from runtime.loop import CurvePoint, LearningLog, ProgressFn, UpdateSchedule
+from runtime.loop import Agent, CurvePoint, LearningLog, ProgressFn, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
@@ -192,15 +189,14 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         else None
     )
     plateau = False
-    learner = TDLearner(online, copy.deepcopy(online), config)
-    buffer = ReplayBuffer(config.buffer_size, env.observation_size)
-    schedule = UpdateSchedule(learner, buffer, config)
+    agent = Agent.on(online, config)
+    buffer, schedule = agent.buffer, agent.schedule
     log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached and not plateau:
         eps = epsilon(config, interactions, transferred)
-        actions = epsilon_greedy(learner.online, obs, eps, env.num_actions, rng)
+        actions = agent.act(obs, eps, rng)
         step = env.step(actions)
         buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
         interactions += step.env_steps  # env steps: num_envs, or more with action repeat

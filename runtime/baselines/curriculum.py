@@ -23,51 +23,40 @@ def result_of(name: str, outcome: RunOutcome, settings: RunSettings) -> MethodRe
     target_id = outcome.order[-1][0]
     sources = sum(o.result.interactions for vid, o in outcome.outcomes.items() if vid != target_id)
     target = outcome.outcomes[target_id].result
-    reached = target.threshold_interactions is not None
-    spent = target.threshold_interactions if reached else target.interactions
-    curve = tuple((sources + p.interactions, p.success) for p in target.curve)
+    held = target.threshold_interactions
+    reached_at = None if held is None else sources + int(held)
     details = {
         "tasks": {
             vid: {"interactions": o.result.interactions, "reached": o.result.reached_threshold}
             for vid, o in sorted(outcome.outcomes.items())
         }
     }
-    return MethodResult(
-        method=name,
-        seed=settings.seed,
-        budget=settings.budget,
-        reached=reached,
-        time_to_threshold=sources + int(spent),
-        source_interactions=sources,
-        target_interactions=target.interactions,
-        final_success=target.final_success,
-        curve=curve,
-        details=details,
+    return MethodResult.of(
+        name,
+        settings,
+        reached_at,
+        sources + int(target.interactions),
+        sources,
+        target.interactions,
+        target.final_success,
+        ((sources + p.interactions, p.success) for p in target.curve),
+        details,
     )
 
 
 def run(
-    plan: Plan,
-    out_dir: Path,
-    settings: RunSettings,
-    config: DQNConfig,
-    progress: Progress | None = None,
+    plan: Plan, out_dir: Path, settings: RunSettings, config: DQNConfig, progress: Progress | None = None
 ) -> MethodResult:
     outcome = execute(plan, out_dir, dataclasses.replace(settings, scratch=False), config, progress)
     return result_of(f"agcl-{plan.curriculum.kind}", outcome, settings)
 
 
 def run_auto(
-    plan: Plan,
-    out_dir: Path,
-    settings: RunSettings,
-    config: DQNConfig,
-    progress: Progress | None = None,
+    plan: Plan, out_dir: Path, settings: RunSettings, config: DQNConfig, progress: Progress | None = None
 ) -> MethodResult:
     """`agcl-auto`: the plan `curriculum auto` compiled (its `auto` record says which strategy, with its
     `training.shaping`), run as any other; the record's choice is kept in the result's details."""
-    outcome = execute(plan, out_dir, dataclasses.replace(settings, scratch=False), config, progress)
-    result = result_of("agcl-auto", outcome, settings)
+    result = dataclasses.replace(run(plan, out_dir, settings, config, progress), method="agcl-auto")
     if plan.auto is not None:
         chosen = {"strategy": plan.auto.strategy, "shaping": plan.auto.shaping}
         result = dataclasses.replace(result, details={**result.details, "auto": chosen})

@@ -6,7 +6,8 @@ It is scratch's run with one change: the target's spec carries `DistanceShaping(
 F = γ·φ(ω′) − φ(ω) and φ(ω) = −goal_reward · d(ω)/d_max from the DFA distance to acceptance
 (runtime/shaping.py states the potential, the dead-end and terminal conventions and the scale). Same env,
 product, DQN, seed, budget and threshold as scratch, through the same `train_task`; success, episode returns
-and the threshold are the unshaped task's.
+and the threshold are the unshaped task's. The method's registry entry (`runtime.baselines.METHODS`) trains
+the one job built here and reports it as scratch's.
 
 Simplifications: φ depends on the DFA node only (no term from the env state), linearly in the fewest letters
 to acceptance over the letters the env can produce, scaled so that the whole drop from the farthest live
@@ -16,33 +17,14 @@ is the learner's γ. Nothing else of the automaton (edge weights, how hard a let
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from agcl_dsl.plan import Plan
-from runtime.baselines import MethodResult, Progress
-from runtime.baselines.curriculum import result_of
-from runtime.baselines.target import finished, target_job
+from runtime.baselines.target import target_job
 from runtime.dqn import DQNConfig
 from runtime.executor import RunSettings
 from runtime.shaping import DistanceShaping
-from runtime.train import TaskJob, TaskOutcome, train_task
+from runtime.train import TaskJob
 
 
 def job(plan: Plan, settings: RunSettings, config: DQNConfig) -> TaskJob:
     """The one task the method trains: the target, shaped."""
     return target_job(plan, settings, config, DistanceShaping(config.gamma))
-
-
-def result(out_dir: Path, outcome: TaskOutcome, settings: RunSettings) -> MethodResult:
-    """The trained target, checkpointed under out_dir as the executor would, in the benchmark's terms."""
-    return result_of("gsrs", finished(out_dir, outcome), settings)
-
-
-def run(
-    plan: Plan,
-    out_dir: Path,
-    settings: RunSettings,
-    config: DQNConfig,
-    progress: Progress | None = None,
-) -> MethodResult:
-    return result(out_dir, train_task(job(plan, settings, config), progress), settings)

@@ -47,20 +47,10 @@ from torch import nn
 from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_job
-from runtime.dqn import (
-    Batch,
-    DQNConfig,
-    ReplayBuffer,
-    TDLearner,
-    configure_torch,
-    epsilon,
-    epsilon_greedy,
-    mlp,
-    sized_to_task,
-)
+from runtime.dqn import Batch, DQNConfig, TDLearner, configure_torch, epsilon, mlp, sized_to_task
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings
-from runtime.loop import LearningLog, UpdateSchedule
+from runtime.loop import Agent, LearningLog
 from runtime.product import ProductVecEnv
 from runtime.train import make_product_env
 
@@ -125,11 +115,7 @@ class QRMLearner(TDLearner):
 
 
 def run(
-    plan: Plan,
-    out_dir: Path,
-    settings: RunSettings,
-    config: DQNConfig,
-    progress: Progress | None = None,
+    plan: Plan, out_dir: Path, settings: RunSettings, config: DQNConfig, progress: Progress | None = None
 ) -> MethodResult:
     """QRM on the plan's target (see the module docstring); deterministic in settings.seed."""
     job = target_job(plan, settings, config)
@@ -141,14 +127,14 @@ def run(
     assert isinstance(env, ProductVecEnv)  # the spec has no shaping
     online = mlp(env.observation_size, config.hidden, env.table.shape[0] * env.num_actions)
     learner = QRMLearner(online, env, config)
-    buffer = ReplayBuffer(config.buffer_size, env.observation_size)
-    schedule = UpdateSchedule(learner, buffer, config)
+    agent = Agent(online, learner, num_actions=env.num_actions)
+    buffer, schedule = agent.buffer, agent.schedule
     log = LearningLog(threshold, config.log_every, job.budget, spec.vertex_id, progress)
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached:
         eps = epsilon(config, interactions, False)
-        actions = epsilon_greedy(learner.act_values(env.dfa_nodes), obs, eps, env.num_actions, rng)
+        actions = agent.act(obs, eps, rng, learner.act_values(env.dfa_nodes))
         step = env.step(actions)
         env_reward = step.reward - np.float32(env.goal_reward) * step.success
         letter = step.event.astype(np.int64) + 1
@@ -158,20 +144,13 @@ def run(
         obs = step.obs
         schedule.run(interactions, rng)
         log.point(interactions, eps)
-    return MethodResult(
-        method="qrm",
-        seed=settings.seed,
-        budget=settings.budget,
-        reached=log.reached,
-        time_to_threshold=log.reached_at if log.reached_at is not None else interactions,
-        source_interactions=0,
-        target_interactions=interactions,
-        final_success=log.success,
-        curve=tuple((p.interactions, p.success) for p in log.curve),
-        details={
-            "episodes": log.episodes,
-            "updates": schedule.updates,
-            "final_return": log.mean_return,
-            "replayed_nodes": [int(u) for u in learner.nodes],
-        },
+    details = {
+        "episodes": log.episodes,
+        "updates": schedule.updates,
+        "final_return": log.mean_return,
+        "replayed_nodes": [int(u) for u in learner.nodes],
+    }
+    curve = ((p.interactions, p.success) for p in log.curve)
+    return MethodResult.of(
+        "qrm", settings, log.reached_at, interactions, 0, interactions, log.success, curve, details
     )

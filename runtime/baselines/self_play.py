@@ -60,7 +60,6 @@ Panda have them); any other env is a `ValueError` with a message, which the call
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
@@ -71,21 +70,11 @@ import numpy as np
 from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_spec
-from runtime.dqn import (
-    DQNConfig,
-    ReplayBuffer,
-    TDLearner,
-    configure_torch,
-    epsilon,
-    epsilon_greedy,
-    mlp,
-    network_state,
-    sized_to_task,
-)
+from runtime.dqn import DQNConfig, ReplayBuffer, configure_torch, epsilon, mlp, network_state, sized_to_task
 from runtime.envs import action_repeat, episode_horizon
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
-from runtime.loop import LearningLog, UpdateSchedule
+from runtime.loop import Agent, LearningLog
 from runtime.product import ProductVecEnv
 from runtime.train import TaskSpec, make_product_env
 
@@ -120,19 +109,10 @@ def _one_hot(nodes: np.ndarray, num_nodes: int) -> np.ndarray:
     return out
 
 
-class _Agent:
-    """One DQN learner (Q-network, target network, replay buffer) on the run's update clock: the steps that
-    fall due while its buffer holds less than a batch are skipped."""
-
-    def __init__(self, inputs: int, num_actions: int, config: DQNConfig):
-        self.net = mlp(inputs, config.hidden, num_actions)
-        self.learner = TDLearner(self.net, copy.deepcopy(self.net), config)
-        self.buffer = ReplayBuffer(config.buffer_size, inputs)
-        self.schedule = UpdateSchedule(self.learner, self.buffer, config, min_buffer=config.batch_size)
-        self.num_actions = num_actions
-
-    def act(self, obs: np.ndarray, eps: float, rng: np.random.Generator) -> np.ndarray:
-        return epsilon_greedy(self.learner.online, obs, eps, self.num_actions, rng)
+def _agent(inputs: int, num_actions: int, config: DQNConfig) -> Agent:
+    """One DQN learner on the run's update clock: the steps that fall due while its buffer holds less than a
+    batch are skipped."""
+    return Agent.on(mlp(inputs, config.hidden, num_actions), config, min_buffer=config.batch_size)
 
 
 class SelfPlayRun:
@@ -173,8 +153,8 @@ class SelfPlayRun:
         configure_torch(seed)
         self.rng = np.random.default_rng(seed)
         obs_size = self.target.observation_size
-        self.bob = _Agent(obs_size + self.goal_size + 1, self.target.num_actions, config)
-        self.alice = _Agent(obs_size + self.goal_size, self.target.num_actions + 1, config)
+        self.bob = _agent(obs_size + self.goal_size + 1, self.target.num_actions, config)
+        self.alice = _agent(obs_size + self.goal_size, self.target.num_actions + 1, config)
         self.stop = self.target.num_actions  # Alice's extra action
         self.no_goal = np.zeros((self.n, self.goal_size + 1), dtype=np.float32)
         self.log = LearningLog(threshold, config.log_every, settings.budget, spec.vertex_id, progress)
@@ -316,18 +296,16 @@ class SelfPlayRun:
             "bob_updates": self.bob.schedule.updates,
             "match": f"{self.play.env.goal_rule} and DFA node",
         }
-        reached_at = self.log.reached_at
-        return MethodResult(
-            method=METHOD,
-            seed=self.settings.seed,
-            budget=self.settings.budget,
-            reached=reached_at is not None,
-            time_to_threshold=reached_at if reached_at is not None else self.interactions,
-            source_interactions=self.alice_interactions + self.bob_interactions,
-            target_interactions=self.target_interactions,
-            final_success=self.log.success,
-            curve=tuple((p.interactions, p.success) for p in self.log.curve),
-            details=details,
+        return MethodResult.of(
+            METHOD,
+            self.settings,
+            self.log.reached_at,
+            self.interactions,
+            self.alice_interactions + self.bob_interactions,
+            self.target_interactions,
+            self.log.success,
+            ((p.interactions, p.success) for p in self.log.curve),
+            details,
         )
 
     def networks(self) -> dict[str, Any]:
@@ -403,11 +381,7 @@ def _matches(
 
 
 def run(
-    plan: Plan,
-    out_dir: Path,
-    settings: RunSettings,
-    config: DQNConfig,
-    progress: Progress | None = None,
+    plan: Plan, out_dir: Path, settings: RunSettings, config: DQNConfig, progress: Progress | None = None
 ) -> MethodResult:
     selfplay = SelfPlayRun(target_spec(plan), plan.training.threshold, settings, config, progress)
     selfplay.train()

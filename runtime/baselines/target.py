@@ -4,7 +4,7 @@
 threshold, the whole budget, the seed `task_seed(run seed, target id)` and no initial network. GSRS trains
 it with shaping on; QRM reads its env, seed, budget and threshold. `finished` turns one trained target into
 the executor's `RunOutcome` (checkpointed under the run's folder as the executor would), so
-`curriculum.result_of` reports it.
+`curriculum.result_of` reports it (`runtime.baselines.Method.result`).
 """
 
 from __future__ import annotations

@@ -29,7 +29,6 @@ the teacher's score is success (not return) for every task, and a round cut by t
 
 from __future__ import annotations
 
-import copy
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -39,19 +38,10 @@ import numpy as np
 
 from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
-from runtime.dqn import (
-    DQNConfig,
-    ReplayBuffer,
-    TDLearner,
-    configure_torch,
-    epsilon,
-    epsilon_greedy,
-    mlp,
-    sized_to_task,
-)
+from runtime.dqn import DQNConfig, configure_torch, epsilon, mlp, sized_to_task
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings, stages, task_seed, task_specs
-from runtime.loop import UpdateSchedule, rolling_mean, threshold_holds
+from runtime.loop import Agent, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
 from runtime.train import make_product_env
 
@@ -130,16 +120,14 @@ class Student:
         configure_torch(seed)
         self.config = config
         self.rng = np.random.default_rng(seed)
-        online = mlp(observation_size, config.hidden, num_actions)
-        self.learner = TDLearner(online, copy.deepcopy(online), config)
-        self.buffer = ReplayBuffer(config.buffer_size, observation_size)
-        self.schedule = UpdateSchedule(self.learner, self.buffer, config)
+        self.agent = Agent.on(mlp(observation_size, config.hidden, num_actions), config)
+        self.learner, self.buffer, self.schedule = self.agent.learner, self.agent.buffer, self.agent.schedule
         self.interactions = 0
 
     def step(self, env: ProductVecEnv, obs: np.ndarray) -> ProductStep:
         config = self.config
         eps = epsilon(config, self.interactions, False)
-        actions = epsilon_greedy(self.learner.online, obs, eps, env.num_actions, self.rng)
+        actions = self.agent.act(obs, eps, self.rng)
         step = env.step(actions)
         self.buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
         self.interactions += step.env_steps  # env steps (more than num_envs with action repeat)
@@ -259,15 +247,14 @@ def run(
             for vid, log in logs.items()
         },
     }
-    return MethodResult(
-        method=NAME,
-        seed=settings.seed,
-        budget=settings.budget,
-        reached=reached_at is not None,
-        time_to_threshold=reached_at if reached_at is not None else total,
-        source_interactions=source_interactions,
-        target_interactions=logs[target].interactions,
-        final_success=logs[target].success,
-        curve=tuple(curve),
-        details=details,
+    return MethodResult.of(
+        NAME,
+        settings,
+        reached_at,
+        total,
+        source_interactions,
+        logs[target].interactions,
+        logs[target].success,
+        curve,
+        details,
     )

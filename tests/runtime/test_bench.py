@@ -51,7 +51,8 @@ def _toml(tmp_path: Path, body: str) -> Path:
 
 def test_every_method_gets_the_same_env_dqn_seeds_and_budget(tmp_path, monkeypatch):
     for name in AGCL_METHODS:
-        monkeypatch.setitem(runtime.baselines.METHODS, name, "tests.runtime.bench.fake_methods:record")
+        fake = runtime.baselines.Method(name, runs="tests.runtime.bench.fake_methods:record")
+        monkeypatch.setitem(runtime.baselines.METHODS, name, fake)
     fake_methods.CALLS.clear()
     out = tmp_path / "out"
     argv = ["bench", str(TINY), "--workers", "1", "--seeds", "2", "--budget", "2500", "--set", "lr=0.002"]
