@@ -1,7 +1,8 @@
 """`VecEnvBase`: what every vectorised event env shares (the gridworld, both Turtlebots, the Panda), once.
 
 The constructor (`(layout, config, num_envs, seed, max_steps, step_reward, first_stream)`: the task's spec is
-`spec_class.from_config(layout, config)`, `max_steps` defaults to the class's `default_max_steps`), the
+`spec_class.from_config(layout, config)`, `max_steps` and `step_reward` default to the class's `catalogue`
+entry's, `agcl_dsl.environments`), the
 settings and the per-sub-env generators (sub-env i draws from stream `first_stream + i` of `seed`), the
 step counter and the "reset at least once" flag, the full observation array (a fresh array after every
 reset, restore and step, never modified afterwards), `reset` / `reset_where`, `snapshot` /
@@ -25,6 +26,7 @@ from typing import Any, ClassVar, Generic, TypeVar
 
 import numpy as np
 
+from agcl_dsl.environments import EnvironmentEntry
 from runtime.envs.batch import checked_mask, checked_num_envs
 from runtime.envs.snapshot import restore_arrays, take_snapshot
 from runtime.envs.world import episode_rng
@@ -45,7 +47,7 @@ class VecEnvBase(ABC, Generic[S]):
     """The shared state and bookkeeping of a vectorised env (module docstring)."""
 
     num_actions: ClassVar[int]
-    default_max_steps: ClassVar[int]
+    catalogue: ClassVar[EnvironmentEntry]  # its defaults: max_steps, step_reward
     spec_class: ClassVar[Any]  # its `from_config(layout, config)` is the task's spec
     snapshot_class: ClassVar[type]  # the dataclass `snapshot` returns
     snapshot_extra: ClassVar[
@@ -58,15 +60,15 @@ class VecEnvBase(ABC, Generic[S]):
         config: Mapping[str, float],
         num_envs: int,
         seed: int,
-        max_steps: int | None = None,
-        step_reward: float = -1.0,
+        max_steps: int | None = None,  # None: the catalogue's default
+        step_reward: float | None = None,  # None: the catalogue's default
         first_stream: int = 0,
     ):
         self.num_envs = n = checked_num_envs(num_envs)
         self.layout = layout
         self.spec = self.spec_class.from_config(layout, config)
-        self.max_steps = int(self.default_max_steps if max_steps is None else max_steps)
-        self.step_reward = float(step_reward)
+        self.max_steps = int(self.catalogue.max_steps if max_steps is None else max_steps)
+        self.step_reward = float(self.catalogue.step_reward if step_reward is None else step_reward)
         self.observation_size = layout.observation_size
         self.first_stream = int(first_stream)
         self.reseed(seed)

@@ -260,7 +260,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
 
     num_actions = NUM_ACTIONS
     event_names = EVENTS
-    default_max_steps = ENVIRONMENTS[PANDA_ID].max_steps
+    catalogue = ENVIRONMENTS[PANDA_ID]
     spec_class = PandaSpec
     snapshot_class = PandaSnapshot
     snapshot_extra = ("joints",)
@@ -431,7 +431,7 @@ class PandaPickPlaceEnv(OneEnv):
         layout: PandaLayout | None = None,
         config: Mapping[str, float] | None = None,
         max_steps: int | None = None,  # None: the vec class's default (the catalogue's)
-        step_reward: float = -1.0,
+        step_reward: float | None = None,  # None: the vec class's default (the catalogue's)
         seed: int | None = None,
         stream: int = 0,
     ):

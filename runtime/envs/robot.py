@@ -43,8 +43,7 @@ from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
 from runtime.envs.continuous import FACING, ROBOT_RADIUS, STEP, TURN, Scene, SceneSpec, sample_scene
 from runtime.envs.gym_form import OneEnv
-from runtime.envs.snapshot import InventoryGoal
-from runtime.envs.world import Rules
+from runtime.envs.world import CraftingVec
 
 FORWARD, BACKWARD, LEFT, RIGHT, BREAK, CRAFT = range(6)
 NUM_ACTIONS = 6
@@ -66,27 +65,22 @@ class RobotSnapshot:
     started: np.ndarray  # (N,) bool: whether the sub-env had been reset (a state to restore) at all
 
 
-class CraftingRobotVecEnv(InventoryGoal, VecEnvBase[RobotSnapshot]):
+class CraftingRobotVecEnv(CraftingVec, VecEnvBase[RobotSnapshot]):
     """Many Turtlebot crafting worlds stepped together; subclasses supply the geometry (module docstring)."""
 
     num_actions = NUM_ACTIONS
-    default_max_steps = ENVIRONMENTS[TURTLEBOT_ID].max_steps  # the surrogate's too (a test checks)
+    catalogue = ENVIRONMENTS[TURTLEBOT_ID]  # the surrogate's defaults too (a test checks)
     spec_class = SceneSpec
     snapshot_class = RobotSnapshot
-    layout: CraftingLayout
     spec: SceneSpec
 
-    def _allocate(self) -> None:
-        layout = self.layout
-        self.event_names = layout.event_names
-        self._rules = Rules.from_layout(layout)
+    def _allocate_world(self) -> None:
         n, k = self.num_envs, len(self.spec.codes)
         self._codes = np.array(self.spec.codes, dtype=np.int64)
         self._centres = np.zeros((n, k, 2))
         self._present = np.zeros((n, k), dtype=bool)
         self._pos = np.zeros((n, 2))
         self._heading = np.zeros(n)
-        self._inventory = np.zeros((n, len(layout.inventory_classes)), dtype=np.int32)
         self._fresh = np.zeros(n, dtype=bool)
 
     # Geometry hooks (see the module docstring).
@@ -211,7 +205,7 @@ class CraftingRobotEnv(OneEnv):
         layout: CraftingLayout | None = None,
         config: Mapping[str, float] | None = None,
         max_steps: int | None = None,  # None: the vec class's default (the catalogue's)
-        step_reward: float = -1.0,
+        step_reward: float | None = None,  # None: the vec class's default (the catalogue's)
         seed: int | None = None,
         stream: int = 0,
     ):

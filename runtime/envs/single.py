@@ -52,15 +52,16 @@ class CraftingEnv(gym.Env[np.ndarray, np.int64]):
         layout: CraftingLayout,
         config: Mapping[str, float],
         max_steps: int | None = None,  # None: the catalogue's default
-        step_reward: float = -1.0,
+        step_reward: float | None = None,  # None: the catalogue's default
         seed: int | None = None,
         stream: int = 0,
         render_mode: str | None = None,
     ):
         self.layout = layout
         self.spec_world = WorldSpec.from_config(layout, config)
-        self.max_steps = int(ENVIRONMENTS[CRAFTING_ID].max_steps if max_steps is None else max_steps)
-        self.step_reward = float(step_reward)
+        entry = ENVIRONMENTS[CRAFTING_ID]
+        self.max_steps = int(entry.max_steps if max_steps is None else max_steps)
+        self.step_reward = float(entry.step_reward if step_reward is None else step_reward)
         self.stream = int(stream)
         self.render_mode = render_mode
         self.event_names = layout.event_names

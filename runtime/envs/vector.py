@@ -19,10 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from agcl_dsl.environments import CRAFTING_ID, ENVIRONMENTS
-from agcl_dsl.layout import NUM_BEAMS, CraftingLayout, WorldSpec
+from agcl_dsl.layout import NUM_BEAMS, WorldSpec
 from runtime.envs.base import EnvStep, VecEnvBase
 from runtime.envs.batch import checked_actions
-from runtime.envs.snapshot import InventoryGoal
 from runtime.envs.world import (
     BEAM_DX,
     BEAM_DY,
@@ -33,7 +32,7 @@ from runtime.envs.world import (
     HEADING_DX,
     HEADING_DY,
     NUM_ACTIONS,
-    Rules,
+    CraftingVec,
     World,
     beam_values,
     sample_world,
@@ -66,20 +65,17 @@ class CraftingSnapshot:
         )
 
 
-class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
+class CraftingVecEnv(CraftingVec, VecEnvBase[CraftingSnapshot]):
     """Many crafting gridworlds stepped together (module docstring); built as `VecEnvBase` says."""
 
     num_actions = NUM_ACTIONS
-    default_max_steps = ENVIRONMENTS[CRAFTING_ID].max_steps
+    catalogue = ENVIRONMENTS[CRAFTING_ID]
     spec_class = WorldSpec
     snapshot_class = CraftingSnapshot
-    layout: CraftingLayout
     spec: WorldSpec
 
-    def _allocate(self) -> None:
+    def _allocate_world(self) -> None:
         layout = self.layout
-        self.event_names = layout.event_names
-        self._rules = Rules.from_layout(layout)
         n, h, w = self.num_envs, self.spec.height, self.spec.width
         self._beam_value = beam_values(layout.beam_encoding, w, h)
         self._grid = np.zeros((n, h, w), dtype=np.int8)
@@ -87,7 +83,6 @@ class CraftingVecEnv(InventoryGoal, VecEnvBase[CraftingSnapshot]):
         self._x = np.zeros(n, dtype=np.int64)
         self._y = np.zeros(n, dtype=np.int64)
         self._heading = np.zeros(n, dtype=np.int64)
-        self._inventory = np.zeros((n, len(layout.inventory_classes)), dtype=np.int32)
 
     def _sample(self, rng: np.random.Generator) -> World:
         return sample_world(rng, self.spec)

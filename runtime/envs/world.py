@@ -16,11 +16,13 @@ object). The agent then takes a uniformly random free interior cell and a unifor
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
 from agcl_dsl.layout import CraftingLayout, WorldSpec
+from runtime.envs.snapshot import InventoryGoal
 
 FORWARD, LEFT, RIGHT, BREAK, CRAFT = range(5)
 NUM_ACTIONS = 5
@@ -163,3 +165,23 @@ class Rules:
                 inventory[crafted] -= self.recipe
                 event[crafted] = self.craft_event
         return broken
+
+
+class CraftingVec(InventoryGoal):
+    """What the vectorised crafting worlds (the grid, both Turtlebots) share on top of `VecEnvBase`: a
+    `CraftingLayout`, its event names and break/craft `Rules`, the sub-envs' inventory counts, and the goal
+    rule of the inventory counts (`InventoryGoal`). `_allocate` sets these up, then `_allocate_world` the
+    world's own arrays."""
+
+    layout: CraftingLayout
+    num_envs: int
+
+    def _allocate(self) -> None:
+        layout = self.layout
+        self.event_names = layout.event_names
+        self._rules = Rules.from_layout(layout)
+        self._inventory = np.zeros((self.num_envs, len(layout.inventory_classes)), dtype=np.int32)
+        self._allocate_world()
+
+    @abstractmethod
+    def _allocate_world(self) -> None: ...

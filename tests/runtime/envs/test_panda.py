@@ -33,6 +33,8 @@ from runtime.envs.panda import (
 )
 from runtime.product import ProductVecEnv
 
+from .restore import RESTORED, acted, check_restore
+
 EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "panda.agcl"
 SMALL = {"world_size.length": 20.0, "world_size.width": 20.0, "world_size.height": 20.0, "objects.count": 1}
 UP, DOWN = 4, 5
@@ -150,19 +152,6 @@ def test_observation_stays_in_its_space_and_the_gripper_in_the_box():
             env.reset()
 
 
-def _steps(env, actions):
-    return [(out.obs.copy(), out.reward, out.truncated, out.event) for out in (env.step(a) for a in actions)]
-
-
-def _acted(env, act, n: int):
-    """n steps, each by `act()` on the live state: the actions taken and what each step gave."""
-    actions, steps = [], []
-    for _ in range(n):
-        actions.append(act())
-        steps += _steps(env, actions[-1:])
-    return actions, steps
-
-
 def test_restore_gives_the_snapshot_observation_and_the_same_future():
     """Mid-episode (cubes moved or held), new scenes, then a restore: the same observation and the same steps
     (the arm's joints are restored too: the next inverse-kinematics call starts from them)."""
@@ -179,24 +168,13 @@ def test_restore_gives_the_snapshot_observation_and_the_same_future():
     for _ in range(25):
         obs = env.step(act()).obs
     snap = env.snapshot()
-    actions, first = _acted(env, act, 70)
+    actions, first = acted(env, act, 70)
     arm = [env.arm_error(i) for i in range(4)]
-    env.reset_where(np.array([True, False, True, False]))
-    mask = np.array([True, True, False, True])
-    before = env.step(np.full(4, UP)).obs
-    restored = env.restore_where(mask, snap)
-    np.testing.assert_array_equal(restored[mask], obs[mask])
-    np.testing.assert_array_equal(restored[~mask], before[~mask])
-    env.restore_where(~mask, snap)
-    second = _steps(env, actions)
-    fired = {int(e) for *_, event in first for e in event if e >= 0}
-    assert EVENTS.index("pick") in fired and any(truncated.any() for _, _, truncated, _ in first)
-    for t, (a, b) in enumerate(zip(first, second, strict=True)):
-        for x, y in zip(a, b, strict=True):
-            np.testing.assert_array_equal(x, y, err_msg=f"step {t}")
+    check_restore(env, snap, obs, actions, first, UP)
+    assert EVENTS.index("pick") in {int(e) for *_, event in first for e in event if e >= 0}
     assert [env.arm_error(i) for i in range(4)] == arm  # the arm's pose too, not only the commanded state
     with pytest.raises(ValueError, match="before these sub-envs were reset"):
-        env.restore_where(mask, unstarted)
+        env.restore_where(RESTORED, unstarted)
 
 
 def test_the_goal_rule_is_the_cube_held_and_every_cube_within_the_place_tolerance():

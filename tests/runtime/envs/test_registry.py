@@ -97,7 +97,7 @@ def test_an_env_built_without_max_steps_runs_the_catalogues_episode_length(env_i
     """The catalogue states each id's default `max_steps` once: the vectorised class's default is read from
     it, and the single env, built directly without the keyword, leaves it to that default."""
     vec_name, single_name = VEC_AND_SINGLE[env_id]
-    assert getattr(runtime.envs, vec_name).default_max_steps == ENVIRONMENTS[env_id].max_steps
+    assert getattr(runtime.envs, vec_name).catalogue.max_steps == ENVIRONMENTS[env_id].max_steps
     single = getattr(runtime.envs, single_name)
     assert inspect.signature(single).parameters["max_steps"].default is None
     default = ENVIRONMENTS[env_id].max_steps
@@ -105,3 +105,18 @@ def test_an_env_built_without_max_steps_runs_the_catalogues_episode_length(env_i
         assert single(CraftingLayout.from_classes(POGO_CLASSES), TARGET).max_steps == default
     if env_id == SURROGATE_ID:  # no physics engine: cheap to build (the paper's target task)
         assert single()._vec.max_steps == default
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_an_env_built_without_step_reward_pays_the_catalogues_step_reward(env_id):
+    """The catalogue states each id's default `step_reward` once: the vectorised class reads it from there,
+    and the single env leaves it to that default."""
+    vec_name, single_name = VEC_AND_SINGLE[env_id]
+    assert getattr(runtime.envs, vec_name).catalogue.step_reward == ENVIRONMENTS[env_id].step_reward
+    single = getattr(runtime.envs, single_name)
+    assert inspect.signature(single).parameters["step_reward"].default is None
+    if env_id == CRAFTING_ID:
+        env = single(CraftingLayout.from_classes(POGO_CLASSES), TARGET)
+        assert env.step_reward == ENVIRONMENTS[env_id].step_reward
+    if env_id == SURROGATE_ID:
+        assert single()._vec.step_reward == ENVIRONMENTS[env_id].step_reward

@@ -27,6 +27,7 @@ from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecE
 from runtime.envs.world import episode_rng
 from runtime.product import ProductVecEnv
 
+from .restore import RESTORED, acted, check_restore
 from .worlds import LAYOUT, POGO_CLASSES
 
 TARGET = {"world_size.width": 4.0, "world_size.height": 4.0, "trees.env": 4, "rocks.env": 2}
@@ -268,19 +269,6 @@ def test_the_surrogate_fires_the_same_events_as_pybullet(seed):
     assert np.mean(agree) > 0.995
 
 
-def _steps(env, actions):
-    return [(out.obs.copy(), out.reward, out.truncated, out.event) for out in (env.step(a) for a in actions)]
-
-
-def _acted(env, act, n: int):
-    """n steps, each by `act()` on the live state: the actions taken and what each step gave."""
-    actions, steps = [], []
-    for _ in range(n):
-        actions.append(act())
-        steps += _steps(env, actions[-1:])
-    return actions, steps
-
-
 @pytest.mark.parametrize("vec_class", [TurtlebotVecEnv, SurrogateTurtlebotVecEnv])
 def test_restore_gives_the_snapshot_observation_and_the_same_future(vec_class):
     """Both worlds, through the shared code: a restore after new scenes gives back the observation and then
@@ -300,21 +288,9 @@ def test_restore_gives_the_snapshot_observation_and_the_same_future(vec_class):
     snap = env.snapshot()
     assert not snap.present.all() and snap.inventory.any()
     np.testing.assert_array_equal(env.goal_of(snap), snap.inventory.astype(np.float32))
-    actions, first = _acted(env, act, 80)  # runs past max_steps: truncation comes at the same step again
-    env.reset_where(np.array([True, False, True, False]))  # new scenes in some sub-envs
-    mask = np.array([True, True, False, True])
-    before = env.step(np.full(4, LEFT)).obs
-    restored = env.restore_where(mask, snap)
-    np.testing.assert_array_equal(restored[mask], obs[mask])
-    np.testing.assert_array_equal(restored[~mask], before[~mask])
-    env.restore_where(~mask, snap)
-    second = _steps(env, actions)
-    assert any((event >= 0).any() for *_, event in first)  # the futures compared include breaks
-    assert any(truncated.any() for _, _, truncated, _ in first)
-    for t, (a, b) in enumerate(zip(first, second, strict=True)):
-        for x, y in zip(a, b, strict=True):
-            np.testing.assert_array_equal(x, y, err_msg=f"step {t}")
+    actions, first = acted(env, act, 80)  # runs past max_steps: truncation comes at the same step again
+    check_restore(env, snap, obs, actions, first, LEFT)  # new scenes in some sub-envs meanwhile
     env.reset()  # new scenes with every object present, as in `start`: only the positions differ
     np.testing.assert_array_equal(env.restore_where(np.ones(4, dtype=bool), start), start_obs)
     with pytest.raises(ValueError, match="before these sub-envs were reset"):
-        env.restore_where(mask, unstarted)
+        env.restore_where(RESTORED, unstarted)

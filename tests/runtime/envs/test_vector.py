@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv
+from runtime.envs.world import FORWARD
 
+from .restore import check_restore, rollout
 from .worlds import LAYOUT, POGO_CLASSES, TARGET, world_config
 
 CONFIGS = {
@@ -96,10 +98,6 @@ def test_truncation_and_bad_inputs():
         vec.reset_where(np.ones(5, dtype=bool))
 
 
-def _rollout(vec: CraftingVecEnv, actions: np.ndarray) -> list[tuple[np.ndarray, ...]]:
-    return [(out.obs.copy(), out.reward, out.truncated, out.event) for out in (vec.step(a) for a in actions)]
-
-
 @pytest.mark.parametrize("name", sorted(CONFIGS))
 def test_restore_gives_the_snapshot_observation_and_the_same_future(name):
     vec = CraftingVecEnv(LAYOUT, CONFIGS[name], 4, seed=3, max_steps=30)
@@ -109,20 +107,8 @@ def test_restore_gives_the_snapshot_observation_and_the_same_future(name):
         obs = vec.step(a).obs
     snap = vec.snapshot()
     actions = rng.choice(5, size=(60, 4), p=[0.3, 0.15, 0.15, 0.25, 0.15])
-    first = _rollout(vec, actions)  # runs past max_steps: truncation comes at the same step after a restore
-    vec.reset_where(np.array([True, False, True, False]))
-    mask = np.array([True, True, False, True])
-    before = vec.step(np.zeros(4, dtype=np.int64)).obs
-    restored = vec.restore_where(mask, snap)
-    np.testing.assert_array_equal(restored[mask], obs[mask])
-    np.testing.assert_array_equal(restored[~mask], before[~mask])
-    vec.restore_where(~mask, snap)
-    second = _rollout(vec, actions)
-    assert any((event >= 0).any() for *_, event in first)  # the futures compared include breaks
-    assert any(truncated.any() for _, _, truncated, _ in first)
-    for t, (a, b) in enumerate(zip(first, second, strict=True)):
-        for x, y in zip(a, b, strict=True):
-            np.testing.assert_array_equal(x, y, err_msg=f"step {t}")
+    first = rollout(vec, actions)  # runs past max_steps: truncation comes at the same step after a restore
+    check_restore(vec, snap, obs, actions, first, FORWARD)
 
 
 def test_snapshot_is_a_copy_and_its_world_is_the_single_envs_start():
