@@ -29,8 +29,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from runtime.batched import StackedBatch, StackedLearners, batched_update, bitwise_batchable
+from runtime.bookkeeping import ProgressFn
 from runtime.dqn import TDLearner
-from runtime.loop import ProgressFn
 from runtime.train import TaskJob, TaskOutcome, UpdatesDue, training
 
 

@@ -7,7 +7,8 @@ transitions, take one gradient step per `interactions_per_update` interactions (
 sync the target network every `target_update` steps, and stop as soon as the rolling success rate (or mean
 return) over the last `window` episodes reaches the threshold, or (with `job.stop_on_plateau`, which the
 executor sets for source tasks) when the learning curve has plateaued below it (`runtime.stopping`). The
-update ratio and the books (episodes, threshold, curve) are `runtime.loop`'s, shared with the baselines.
+update ratio and the books (episodes, threshold, curve) are `runtime.bookkeeping`'s, shared with the
+baselines.
 The loop itself is `training(job)`, a generator that stops wherever gradient steps are due and leaves them
 to its driver: `train_task` takes them one by one, `runtime.lockstep` batches them across several jobs.
 
@@ -33,6 +34,7 @@ from agcl_dsl import environments
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.plan import PlanClass, PlanProposition, PlanThreshold
 from agcl_dsl.typedjson import Doc
+from runtime.bookkeeping import CurvePoint, LearningLog, ProgressFn, UpdateSchedule
 from runtime.dqn import (
     Batch,
     DQNConfig,
@@ -47,7 +49,6 @@ from runtime.dqn import (
     sized_to_task,
 )
 from runtime.envs import episode_horizon, make_vec_env
-from runtime.loop import CurvePoint, LearningLog, ProgressFn, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason

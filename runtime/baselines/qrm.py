@@ -29,8 +29,8 @@ the target: source_interactions = 0.
 Simplifications: the replay buffer's last column, a terminal flag for DQN, holds the transition's letter
 (the terminal flag depends on the node it is replayed for); the real transitions' truncation at the time
 limit bootstraps, as in DQN; nothing is written to the run's folder. The loop is `runtime.train.train_task`'s
-(act, store, then the update ratio, target syncs, threshold and curve of `runtime.loop`, the same objects)
-with this learner's action values and stored transition.
+(act, store, then the update ratio, target syncs, threshold and curve of `runtime.bookkeeping`, the same
+objects) with this learner's action values and stored transition.
 """
 
 from __future__ import annotations
@@ -47,6 +47,7 @@ from torch import nn
 from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_job
+from runtime.bookkeeping import LearningLog, UpdateSchedule
 from runtime.dqn import (
     Batch,
     DQNConfig,
@@ -60,7 +61,6 @@ from runtime.dqn import (
 )
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings
-from runtime.loop import LearningLog, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.train import make_product_env
 

@@ -71,6 +71,7 @@ import numpy as np
 from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_spec
+from runtime.bookkeeping import LearningLog, UpdateSchedule
 from runtime.dqn import (
     DQNConfig,
     ReplayBuffer,
@@ -85,7 +86,6 @@ from runtime.dqn import (
 from runtime.envs import action_repeat, episode_horizon
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
-from runtime.loop import LearningLog, UpdateSchedule
 from runtime.product import ProductVecEnv
 from runtime.train import TaskSpec, make_product_env
 

@@ -39,6 +39,7 @@ import numpy as np
 
 from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.baselines import MethodResult, Progress
+from runtime.bookkeeping import UpdateSchedule, rolling_mean, threshold_holds
 from runtime.dqn import (
     DQNConfig,
     ReplayBuffer,
@@ -51,7 +52,6 @@ from runtime.dqn import (
 )
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings, stages, task_seed, task_specs
-from runtime.loop import UpdateSchedule, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
 from runtime.train import make_product_env
 

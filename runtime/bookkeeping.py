@@ -1,4 +1,4 @@
-"""The bookkeeping every DQN training loop of the runtime shares, written once: the update ratio and the log.
+"""The books every DQN training loop of the runtime keeps, written once: the update ratio and the log.
 
 `runtime.train.train_task`, QRM, asymmetric self-play and Teacher–Student each act, store and learn in their
 own way; around that they keep the same books, and these two classes are those books:
