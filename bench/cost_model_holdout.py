@@ -13,7 +13,7 @@ such as `gsrs` its baseline part). A prediction is a log-normal; the table gives
 seed), the cell's prediction is the log-normal with the mean and variance, in log space, of the runs'
 mixture of predictions.
 
-Measured: the Kaplan–Meier median of the cell's totals (`runtime.bench.survival.kaplan_meier`), a run that
+Measured: the Kaplan–Meier median of the cell's totals (`agcl.bench.survival.kaplan_meier`), a run that
 never reached the threshold censored at what it spent; and the plain mean over the runs that reached it
 (which ignores the censored runs, so it is low when some are). The log error is log(predicted median /
 KM median); "in band" is whether the KM median lies in the predicted 16–84 % band. A cell whose KM median
@@ -34,7 +34,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from runtime.bench.survival import kaplan_meier
+from agcl.bench.survival import kaplan_meier
 from solver.calibrate import CalibrationError, Run, fit_runs, predicted_total, read_runs
 from solver.total_cost import CostModel, LogNormal
 

@@ -12,7 +12,7 @@ import itertools
 import json
 from pathlib import Path
 
-from runtime.bench.survival import kaplan_meier, logrank
+from agcl.bench.survival import kaplan_meier, logrank
 
 
 def load(dirs: list[Path]) -> dict[str, dict[str, list[tuple[int, bool]]]]:

@@ -1,21 +1,20 @@
-"""`agcl`: train DQN agents through a compiled plan; compare methods on an experiment.
+"""`agcl run` and `agcl render`: train DQN agents through a compiled plan; draw an episode of a trained task.
 
     agcl run plan.json --out DIR [--budget N] [--seed S] [--executor local|ray] [--ray-address A]
                                  [--workers N] [--resume DIR] [--scratch]
-    agcl bench EXPERIMENT [--seeds N] [--budget N] [--methods a,b] [--tasks a,b] [--workers N]
-                          [--batch-seeds K] [--executor local|ray] [--out DIR]
     agcl render plan.json --run DIR [--task ID] [--out IMAGE.gif|.png] [--seed S] [--max-steps N]
                           [--epsilon E] [--frames K]
 
-Everything about the input is checked before anything is written: a plan failing its schema, an unknown
-environment, a bad environment setting or training option, or a cyclic curriculum is a `UserError` (each with
-its code and the plan's JSON path): one clear message, exit 2. A run that stops part-way (a worker process
-died, a write failed, Ctrl-C) prints how to continue and exits 75; `--resume DIR` then skips the finished
-tasks. Any other failure is a bug: exit 70, the traceback with `agcl --debug`. The codes and their mapping are
-`agcl_dsl.clitools`'s, shared with `agclc`. `agcl bench` (runtime/bench/) follows the same codes; rerunning it
-with the same DIR skips the finished runs. `agcl render` draws one greedy episode of a trained task of the run
-in DIR (its checkpoint, verified against DIR/run.json) as a GIF or a PNG strip (`runtime.render`); a missing
-run, a task the plan or the run does not have, or a run of another plan is a `UsageError` (exit 2).
+`add_commands` adds both subcommands (their arguments and handlers) to the `agcl` command, which `agcl.cli`
+assembles with `agcl bench` (agcl/bench/). Everything about the input is checked before anything is written: a
+plan failing its schema, an unknown environment, a bad environment setting or training option, or a cyclic
+curriculum is a `UserError` (each with its code and the plan's JSON path): one clear message, exit 2. A run
+that stops part-way (a worker process died, a write failed, Ctrl-C) prints how to continue and exits 75;
+`--resume DIR` then skips the finished tasks. Any other failure is a bug: exit 70, the traceback with `agcl
+--debug`. The codes and their mapping are `agcl_dsl.clitools`'s, shared with `agclc`. `agcl render` draws one
+greedy episode of a trained task of the run in DIR (its checkpoint, verified against DIR/run.json) as a GIF or
+a PNG strip (`runtime.render`); a missing run, a task the plan or the run does not have, or a run of another
+plan is a `UsageError` (exit 2).
 """
 
 from __future__ import annotations
@@ -23,32 +22,25 @@ from __future__ import annotations
 import argparse
 import contextlib
 import hashlib
-import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from agcl_dsl.clitools import (
-    EXIT_INTERNAL,
     EXIT_OK,
     Interrupted,
     MissingDependency,
     UsageError,
-    add_common_arguments,
     require_module,
-    run_command,
 )
 from agcl_dsl.diagnostics import UserError
 from runtime.manifest import MANIFEST, read_manifest, write_manifest
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="agcl", description="Train DQN agents through a compiled AGCL plan."
-    )
-    add_common_arguments(parser)
-    sub = parser.add_subparsers(dest="command", required=True)
+def add_commands(sub: Any) -> None:
+    """Adds `run` and `render` to the subparsers `sub` of the `agcl` command (`agcl.cli`): each parser's
+    defaults carry its handler (`run`) and, for `run`, how to continue after Ctrl-C (`how_to_continue`)."""
     run = sub.add_parser("run", help="run a plan's curriculum (or --scratch) and write results to DIR")
     run.add_argument("plan", type=Path, help="plan.json written by `agclc compile`")
     run.add_argument("--out", type=Path, help="output directory (default: the --resume directory)")
@@ -73,35 +65,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also write TensorBoard event files to DIR/tensorboard (needs the tensorboard package)",
     )
-    run.set_defaults(run=_run)
-    bench = sub.add_parser(
-        "bench", help="run an experiment's methods over seeds and write a comparison (runtime/bench/)"
-    )
-    bench.add_argument("experiment", help="a name in examples/experiments/ or a path to a .toml file")
-    bench.add_argument("--seeds", type=int, help="run seeds 0..N-1 (default: the experiment's)")
-    bench.add_argument("--budget", type=int, help="interactions per run (default: each task's)")
-    bench.add_argument("--methods", help="comma-separated subset of the experiment's methods")
-    bench.add_argument("--tasks", help="comma-separated subset of the experiment's tasks")
-    bench.add_argument("--workers", type=int, default=2, help="runs in parallel (default 2)")
-    bench.add_argument(
-        "--batch-seeds",
-        type=int,
-        default=1,
-        metavar="K",
-        help="train up to K seeds of a single-task method (scratch, gsrs) in one worker, their updates "
-        "batched: the same numbers, less CPU (runtime.lockstep); curricula and the other baselines run "
-        "each seed alone (default 1: every seed alone)",
-    )
-    bench.add_argument("--executor", choices=("local", "ray"), default="local")
-    bench.add_argument("--out", type=Path, help="output directory (default runs/bench/EXPERIMENT)")
-    bench.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="OPTION=VALUE",
-        help="a DQN option (runtime.dqn.DQNConfig) for every method, over the experiment's [dqn]",
-    )
-    bench.set_defaults(run=_bench)
+    run.set_defaults(run=_run, how_to_continue=_how_to_continue)
     render = sub.add_parser(
         "render", help="draw one greedy episode of a trained task of a run (a GIF or a PNG strip)"
     )
@@ -123,7 +87,6 @@ def _parser() -> argparse.ArgumentParser:
         help="act ε-greedily with this ε, as training does (default 0: greedy)",
     )
     render.set_defaults(run=_render)
-    return parser
 
 
 class ResumeError(UsageError):
@@ -132,13 +95,7 @@ class ResumeError(UsageError):
     default_code = "E303"
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return run_command("agcl", _parser(), argv, interrupted=_how_to_continue)
-
-
 def _how_to_continue(args: argparse.Namespace) -> str:
-    if args.command == "bench":
-        return "rerun the same command to continue (finished runs are kept)"
     out = args.resume if args.resume is not None else args.out
     return f"continue with `agcl run {args.plan} --resume {out}`"
 
@@ -163,7 +120,7 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
         raise UsageError("must be at least 1", path="--workers")
     if args.ray_address and args.executor != "ray":
         raise UsageError("needs --executor ray", path="--ray-address")
-    _require_optional(args.executor, args.tensorboard)
+    require_optional(args.executor, args.tensorboard)
     previous = _previous_run(out_dir) if args.resume is not None else {}
     try:
         raw = args.plan.read_bytes()
@@ -244,7 +201,7 @@ def _check_option_types(options: dict[str, Any]) -> None:
 RAY_HINT = "install it with `pip install 'agcl[ray]'` (or `pip install ray`), or use --executor local"
 
 
-def _require_optional(executor: str, tensorboard: bool) -> None:
+def require_optional(executor: str, tensorboard: bool) -> None:
     """The optional packages the options need are importable, before anything runs or is written
     (MissingDependency, exit 2, otherwise)."""
     if executor == "ray":
@@ -347,86 +304,6 @@ def _run(args: argparse.Namespace) -> int:
     print(f"results: {out_dir / 'results.json'}  plot: {out_dir / 'learning_curve.png'}")
     if args.tensorboard:
         print(f"tensorboard: tensorboard --logdir {out_dir / 'tensorboard'}")
-    return EXIT_OK
-
-
-def _names(text: str | None) -> tuple[str, ...] | None:
-    return None if text is None else tuple(n.strip() for n in text.split(",") if n.strip())
-
-
-def _option(item: str) -> tuple[str, Any]:
-    """OPTION=VALUE with VALUE read as a boolean, integer or float when it is one, else kept as text."""
-    key, sep, text = item.partition("=")
-    if not sep or not key.strip():
-        raise UsageError(f"--set needs OPTION=VALUE, not {item!r}")
-    value: Any = text.strip()
-    if value.lower() in ("true", "false"):
-        value = value.lower() == "true"
-    else:
-        for kind in (int, float):
-            try:
-                value = kind(value)
-                break
-            except ValueError:
-                continue
-    return key.strip(), value
-
-
-def _bench(args: argparse.Namespace) -> int:
-    from runtime.bench import runner
-
-    _require_optional(args.executor, tensorboard=False)
-    opts = runner.BenchOptions(
-        experiment=args.experiment,
-        seeds=args.seeds,
-        budget=args.budget,
-        methods=_names(args.methods),
-        tasks=_names(args.tasks),
-        workers=args.workers,
-        executor=args.executor,
-        out=args.out,
-        dqn=tuple(_option(item) for item in args.set),
-        batch_seeds=args.batch_seeds,
-    )
-    prep = runner.prepare(opts)  # a BenchError is a UserError: exit 2
-
-    from rich.console import Console
-
-    from runtime.bench.display import bench_display
-    from runtime.executor import RunInterrupted
-
-    console = Console(stderr=True)
-    again = f"rerun `agcl bench {args.experiment} --out {prep.out_dir}` with the same options to continue"
-    start = time.perf_counter()
-
-    def on_error(job: Any, trace: str) -> None:
-        shown = trace if args.debug else trace.strip().splitlines()[-1] + " (traceback: `agcl --debug ...`)"
-        console.print(f"[red]run {job.task}/{job.method}/seed-{job.seed} failed:[/red]\n{shown}", markup=True)
-
-    try:
-        with bench_display(console, {j.key: j.budget for j in prep.jobs}) as display:
-            runs, trained = runner.execute_bench(
-                prep, opts.workers, opts.executor, display, on_error, opts.batch_seeds
-            )
-        table, _ = runner.report(prep, runs)
-    except runner.JobsFailed as exc:
-        print(f"agcl: internal error: {exc}; a method raised (a bug), see above", file=sys.stderr)
-        return EXIT_INTERNAL
-    except RunInterrupted as exc:
-        raise Interrupted(f"{exc}; {again}") from exc
-    except OSError as exc:
-        raise Interrupted(f"cannot write to {prep.out_dir}: {exc}; {again}") from exc
-    print(table, end="")  # the comparison lines (log-rank first) are part of it
-    skipped = len(prep.jobs) - trained
-    print(
-        f"{len(prep.jobs)} runs ({trained} trained now, {skipped} found finished) in "
-        f"{time.perf_counter() - start:.1f} s"
-    )
-    out = prep.out_dir
-    print(
-        f"results: {out / 'results.json'}  table: {out / 'table.md'}  plots: {out / 'curves.png'}, "
-        f"{out / 'survival.png'}"
-    )
     return EXIT_OK
 
 
@@ -557,7 +434,3 @@ def _progress(console: Any) -> Iterator[_Bars]:
     )
     with Progress(*columns, console=console) as progress:
         yield _Bars(progress)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

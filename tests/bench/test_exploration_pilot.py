@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
+from agcl.cli import main
 from bench.exploration_pilot import pilot
-from runtime.cli import main
 from tests.runtime.compiled import write_plan
 
 SMALL = {"hidden": "16,16", "num_envs": 4, "learning_starts": 100, "batch_size": 16}

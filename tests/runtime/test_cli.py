@@ -17,10 +17,10 @@ import pytest
 
 import runtime.dqn
 import runtime.executor
+from agcl.cli import main
 from agcl_dsl import __version__
 from agcl_dsl.clitools import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_USER, MissingDependency
 from agcl_dsl.diagnostics import AgclError, UserError
-from runtime.cli import main
 from runtime.results_io import ResultsError, load_results, results_text
 from runtime.results_schema import validate_schema
 from tests.runtime.compiled import write_plan_with_options
@@ -231,8 +231,8 @@ def test_bad_plans_exit_2_and_write_nothing(corrupt, plan_file, tmp_path, capsys
 
 
 def test_every_user_error_is_a_user_error_root_subclass():
+    from agcl.bench.runner import BenchError
     from agcl_dsl.plan import PlanError
-    from runtime.bench.runner import BenchError
     from runtime.dqn import TrainingOptionError
     from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment
     from runtime.executor import CurriculumError
@@ -331,7 +331,7 @@ def test_killed_run_resumes_to_the_same_results(plan_file, reference, tmp_path):
     cmd = [
         sys.executable,
         "-m",
-        "runtime.cli",
+        "agcl.cli",
         "run",
         str(plan_file),
         "--out",

@@ -16,8 +16,8 @@ import pytest
 import torch
 
 import runtime.executor
+from agcl.cli import main
 from agcl_dsl.clitools import EXIT_INTERRUPTED
-from runtime.cli import main
 from tests.runtime.compiled import write_plan_with_options
 
 OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_envs": 8}
@@ -69,7 +69,7 @@ def _alive(pid: int) -> bool:
 
 def _start_pool_run(plan: Path, out: Path) -> tuple[subprocess.Popen, set[int]]:
     """`agcl run --workers 2` in its own session, once its pool (manager + 2 workers) is up."""
-    cmd = [sys.executable, "-m", "runtime.cli", "run", str(plan), "--out", str(out), "--budget", "200000"]
+    cmd = [sys.executable, "-m", "agcl.cli", "run", str(plan), "--out", str(out), "--budget", "200000"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(
         [*cmd, "--workers", "2"],

@@ -11,8 +11,8 @@ from typing import Any
 
 import pytest
 
+from agcl.cli import main
 from agcl_dsl.clitools import EXIT_USER
-from runtime.cli import main
 from tests.runtime.compiled import write_plan_with_options
 
 OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_envs": 8}
@@ -110,7 +110,8 @@ def _refused(text: str, tmp_path: Path, capsys) -> str:
 
 def test_the_unchanged_plan_passes_the_checks(plan_data, tmp_path):
     """The table's plans differ from a valid one by one value (so each refusal is that value's)."""
-    from runtime.cli import _parser, _prepare
+    from agcl.cli import _parser
+    from runtime.cli import _prepare
 
     plan = tmp_path / "plan.json"
     plan.write_text(json.dumps(plan_data))

@@ -34,7 +34,7 @@ def _agcl_run(plan: Path, out: Path, env: dict[str, str], *args: str) -> None:
     """One `agcl run` process, the pinned variables and AGCL_KERNELS replaced by `env`."""
     base = {k: v for k, v in os.environ.items() if k not in kernels.PINNED and k != kernels.MODE_VARIABLE}
     subprocess.run(
-        [sys.executable, "-m", "runtime.cli", "run", str(plan), "--out", str(out), "--seed", "1", *args],
+        [sys.executable, "-m", "agcl.cli", "run", str(plan), "--out", str(out), "--seed", "1", *args],
         env={**base, **env},
         check=True,
         capture_output=True,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from runtime.cli import main
+from agcl.cli import main
 from tests.runtime.compiled import write_plan
 
 pytestmark = pytest.mark.slow

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from runtime.cli import main
+from agcl.cli import main
 from runtime.render import SIZE, draw_grid, write_images
 from tests.runtime.compiled import write_plan_with_options
 

@@ -319,7 +319,7 @@ def test_the_jobs_carry_the_predicted_plateau_minimum_and_budgets(tmp_path, monk
 
 def test_agcl_run_prints_and_records_the_repairs(tmp_path, capsys):
     """End to end: real training, a source threshold no source can reach in its budget."""
-    from runtime.cli import main
+    from agcl.cli import main
 
     plan = repair_plan()
     training = dataclasses.replace(

@@ -10,8 +10,8 @@ import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 import runtime.tensorboard
+from agcl.cli import main
 from agcl_dsl.clitools import EXIT_USER
-from runtime.cli import main
 from tests.runtime.compiled import write_plan_with_options
 
 OPTIONS = {"learning_starts": 300, "batch_size": 32, "hidden": "16,16", "num_envs": 8, "log_every": 256}

@@ -83,6 +83,6 @@ def test_agcl_run_accepts_the_plan(path: Path, tmp_path: Path):
         check=True,
         env=env,
     )
-    run = [sys.executable, "-m", "runtime.cli", "run", str(plan), "--out", str(tmp_path / "out")]
+    run = [sys.executable, "-m", "agcl.cli", "run", str(plan), "--out", str(tmp_path / "out")]
     subprocess.run([*run, "--budget", "2000", "--seed", "0", "--workers", "1"], check=True, env=env)
     assert (tmp_path / "out" / "results.json").exists()

@@ -1,23 +1,26 @@
 """The plans and the job list of a benchmark: one plan per AGCL variant from each task's `.agcl` file, one job
 per (task, method, seed).
 
-Plans are compiled by the compiler's own command, `agclc compile` (`python -m solver.cli compile`, in a child
-process, as a user would run it): the runtime never imports the solver. Variants: agcl-graph → `--kind
-graph`, agcl-sequence → `--kind sequence`, agcl-paper → `--jump paper` (kind as written); every other method
-(scratch and the baselines) runs on the plan as written. The experiment's `[dqn]` options are passed as
-`--set KEY=VALUE` (read as the file's `training { }` would read them, so the compiler checks them), so every
-plan of a task carries the same env id, env settings and DQN options, and the plan file under DIR/plans/ is
-exactly what ran. With `noise_seed = "per-run"` run seed s compiles with `--noise-seed s`, so each seed sees
-another noise draw (one plan per variant and seed). The distinct compiles of a job list run in parallel.
+Plans are compiled through the compiler's API, in this process, as `agclc compile` compiles them: the file is
+checked (`agcl_dsl.frontend`), the experiment's `[dqn]` options applied as `--set KEY=VALUE` items are
+(`agcl_dsl.overrides.with_overrides`, read as the file's `training { }` would read them, so the compiler
+checks them), the variant's curriculum fields set as `--kind` / `--jump` set them, and the model compiled by
+`solver.compile.compile_model` with the command's defaults (seed 0): the same plan, byte for byte. Variants:
+agcl-graph → kind graph, agcl-sequence → kind sequence, agcl-paper → jump paper (kind as written); every other
+method (scratch and the baselines) runs on the plan as written. So every plan of a task carries the same env
+id, env settings and DQN options, and the plan file under DIR/plans/ is exactly what ran. With `noise_seed =
+"per-run"` run seed s compiles with noise seed s (`--noise-seed s`), so each seed sees another noise draw (one
+plan per variant and seed). A file the compiler refuses is a `PlanCheckError` with its diagnostics.
 
 A plan records its source file relative to the experiment file (`source_path`, POSIX form, e.g.
-"../pogo_stick.agcl"; the compiler runs in the experiment file's folder on that relative path), never the
+"../pogo_stick.agcl": the file is checked under that name, as `agclc compile` run in the experiment file's
+folder on that relative path names it), never the
 absolute path the checkout happens to sit at: a plan's sha256 is the resume key of its runs, so the same
 experiment in a checkout moved or cloned elsewhere resumes the same runs. The key leaves out the plan's
 `solver` report (which backend proved the optimum, how long it took): a compiler that finds the same
 curriculum another way keeps the runs made on it (`training_key`).
 
-agcl-auto → `--kind auto`: none, sequence or graph, with or without shaping, as its plan's `auto` records
+agcl-auto → kind auto: none, sequence or graph, with or without shaping, as its plan's `auto` records
 (its plan file is DIR/plans/<task>/auto-<jump>.json).
 
 Jobs are listed seed-major (every task and method of seed 0 first), so a benchmark stopped part-way has the
@@ -26,25 +29,25 @@ same seeds for all methods.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
-import subprocess
-import sys
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from agcl.bench.experiment import BenchTask, Experiment
 from agcl_dsl.diagnostics import UserError
-from runtime.bench.experiment import BenchTask, Experiment
 
-VARIANTS: dict[str, tuple[str, ...]] = {  # method → the `agclc compile` flags that make its variant
-    "agcl-graph": ("--kind", "graph"),
-    "agcl-sequence": ("--kind", "sequence"),
-    "agcl-paper": ("--jump", "paper"),
-    "agcl-auto": ("--kind", "auto"),  # `curriculum auto`: the strategy the cost model predicts cheapest
+# the curriculum fields a variant sets, as `agclc compile --kind K` / `--jump J` set them
+Variant = tuple[tuple[str, str], ...]
+
+VARIANTS: dict[str, Variant] = {  # method → the curriculum fields that make its variant
+    "agcl-graph": (("kind", "graph"),),
+    "agcl-sequence": (("kind", "sequence"),),
+    "agcl-paper": (("jump", "paper"),),
+    "agcl-auto": (("kind", "auto"),),  # `curriculum auto`: the strategy the cost model predicts cheapest
 }
-COMPILER = (sys.executable, "-m", "solver.cli", "compile")  # `agclc compile`, with this interpreter
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,7 +106,7 @@ def build_jobs(
             raise PlanCheckError(f"{task.file}: {exc}") from exc
         file_noise[task.name] = None if model.noise is None else model.noise.seed
     per_run = experiment.noise_seed == "per-run"
-    requests: dict[tuple[str, tuple[str, ...], int | None], BenchTask] = {}
+    requests: dict[tuple[str, Variant, int | None], BenchTask] = {}
     listed = []
     for seed in range(seeds):
         for task in tasks:
@@ -114,9 +117,7 @@ def build_jobs(
                 key = (task.name, VARIANTS.get(method, ()), seed if per_run else None)
                 requests.setdefault(key, task)
                 listed.append((task, method, seed, noise_seed, key))
-    with ThreadPoolExecutor(max_workers=max(1, min(len(requests), os.cpu_count() or 1))) as pool:
-        futures = {key: pool.submit(_compile, task, experiment, *key[1:]) for key, task in requests.items()}
-        plans = {key: future.result() for key, future in futures.items()}
+    plans = {key: _compile(task, experiment, *key[1:]) for key, task in requests.items()}
     return [
         Job(task.name, method, seed, budget or task.budget, plans[key], noise_seed)
         for task, method, seed, noise_seed, key in listed
@@ -124,28 +125,48 @@ def build_jobs(
 
 
 def _compile(
-    task: BenchTask, experiment: Experiment, variant: tuple[str, ...], noise_seed: int | None
+    task: BenchTask, experiment: Experiment, variant: Variant, noise_seed: int | None
 ) -> CompiledPlan:
-    """One variant's plan from `agclc compile` (seed 0), run in the experiment file's folder."""
+    """One variant's plan, as `agclc compile SOURCE --emit json [--kind K] [--jump J] --set ...
+    [--noise-seed N]` run in the experiment file's folder makes it (seed 0, the command's defaults)."""
     from agcl_dsl.plan import plan_from_json, plan_text
 
-    argv = [*COMPILER, source_path(task, experiment), "--emit", "json", *variant]
-    argv += [f"--set={key}={_setting_text(value)}" for key, value in experiment.dqn]
-    if noise_seed is not None:
-        argv += ["--noise-seed", str(noise_seed)]
-    done = subprocess.run(
-        argv, cwd=Path(experiment.path).resolve().parent, capture_output=True, text=True, check=False
-    )
-    if done.returncode != 0:
-        raise PlanCheckError(f"{task.file}: `agclc compile` exit {done.returncode}:\n{done.stderr.strip()}")
-    plan = plan_from_json(json.loads(done.stdout))  # a bad plan from the compiler is a bug: it propagates
+    try:
+        plan = _compiled_plan(task, experiment, variant, noise_seed)
+    except UserError as exc:  # the file's, the `[dqn]` options' or the search's; a bug propagates
+        raise PlanCheckError(f"{task.file}: does not compile:\n{exc.render()}") from exc
+    text = plan_text(plan)
+    plan = plan_from_json(json.loads(text))  # checked as the runs will read it from DIR/plans/
     check_runnable(plan, task.file)
     kind = "auto" if plan.auto is not None else plan.curriculum.kind  # an auto plan is never another's file
     name = f"{kind}-{plan.curriculum.jump}"
     if noise_seed is not None:
         name += f"-noise-{noise_seed}"
-    text = plan_text(plan)
     return CompiledPlan(Path("plans") / task.name / f"{name}.json", text, training_key(text))
+
+
+def _compiled_plan(task: BenchTask, experiment: Experiment, variant: Variant, noise_seed: int | None):
+    """The compiler's plan of the task file under its recorded name (`source_path`); raises UserError."""
+    from agcl_dsl.diagnostics import AgclError, Diagnostic
+    from agcl_dsl.frontend import check_bytes
+    from agcl_dsl.overrides import with_noise_seed, with_overrides
+    from solver.compile import compile_model
+
+    source = source_path(task, experiment)
+    try:
+        data = (Path(experiment.path).resolve().parent / source).read_bytes()
+    except OSError as exc:
+        unreadable = Diagnostic("E008", "error", f"cannot read {source}: {exc.strerror}", None)
+        raise AgclError([unreadable]) from None
+    checked = check_bytes(data, source)
+    if checked.model is None:
+        raise AgclError(checked.errors)
+    model = with_overrides(checked.model, [f"{key}={_setting_text(value)}" for key, value in experiment.dqn])
+    if noise_seed is not None:
+        model = with_noise_seed(model, noise_seed)
+    if variant:
+        model = dataclasses.replace(model, curriculum=dataclasses.replace(model.curriculum, **dict(variant)))
+    return compile_model(model).plan
 
 
 def _setting_text(value: object) -> str:

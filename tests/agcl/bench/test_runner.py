@@ -6,9 +6,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from runtime.bench.runner import bench_units
-from runtime.cli import main
-from tests.runtime.test_bench import _strict, _toml
+from agcl.bench.runner import bench_units
+from agcl.cli import main
+from tests.agcl.test_bench import _strict, _toml
 
 EXPERIMENT = """task = "EXAMPLES/tree_and_rock.agcl"
 methods = ["agcl-graph", "scratch", "gsrs"]
@@ -63,7 +63,7 @@ def test_batched_seeds_give_the_runs_of_unbatched_ones_and_resume_across_modes(t
 
 
 def test_units_group_a_single_task_cell_k_seeds_at_a_time_and_nothing_else():
-    from runtime.bench.plans import Job
+    from agcl.bench.plans import Job
 
     jobs = [Job("t", m, s, 100, None, None) for s in range(5) for m in ("agcl-graph", "scratch", "gsrs")]
     keys = [[(j.method, j.seed) for j in unit] for unit in bench_units(jobs, 2)]

@@ -6,10 +6,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from agcl.bench.experiment import load_experiment
+from agcl.bench.plans import VARIANTS, build_jobs
 from agcl_dsl.plan import plan_from_json
 from runtime.baselines import METHODS, run_method
-from runtime.bench.experiment import load_experiment
-from runtime.bench.plans import VARIANTS, build_jobs
 from runtime.dqn import DQNConfig
 from runtime.executor import RunSettings
 
@@ -28,7 +28,7 @@ def _jobs(tmp_path: Path):
 
 
 def test_agcl_auto_is_a_method_compiled_with_curriculum_auto(tmp_path):
-    assert "agcl-auto" in METHODS and VARIANTS["agcl-auto"] == ("--kind", "auto")
+    assert "agcl-auto" in METHODS and VARIANTS["agcl-auto"] == (("kind", "auto"),)
     jobs = _jobs(tmp_path)
     auto = plan_from_json(json.loads(jobs["agcl-auto"].plan.text))
     assert auto.auto is not None

@@ -1,4 +1,4 @@
-"""runtime.bench.survival: Kaplan–Meier medians and their CI, the log-rank test, IQM and the probability of
+"""agcl.bench.survival: Kaplan–Meier medians and their CI, the log-rank test, IQM and the probability of
 improvement with their bootstrap CIs, and the survival curve's points, on samples checked by hand."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from runtime.bench.survival import (
+from agcl.bench.survival import (
     BOOTSTRAP_RESAMPLES,
     iqm,
     iqm_estimate,

@@ -1,7 +1,7 @@
 """`agcl bench`: an experiment's jobs run fairly and resumably, then its report.
 
 Fair: every method of a task gets the same env id, env settings and DQN options (the plans of one file, see
-`runtime.bench.plans`), the same seeds and the same budget, and each job is one single-process run
+`agcl.bench.plans`), the same seeds and the same budget, and each job is one single-process run
 (`RunSettings(workers=1)`, the method's own seed derivation), so the numbers do not depend on `--workers` or
 the executor. Resumable: a finished job leaves DIR/runs/<task>/<method>/seed-<s>/result.json (written
 atomically); a rerun with the same DIR skips it when its plan sha256 and budget match, and refuses (a
@@ -27,12 +27,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agcl.bench.experiment import Experiment, ExperimentError, load_experiment
+from agcl.bench.plans import Job, PlanCheckError, build_jobs
+from agcl.bench.report import Run, json_safe, write_report
 from agcl_dsl import typedjson
 from agcl_dsl.diagnostics import UserError
 from runtime import kernels
-from runtime.bench.experiment import Experiment, ExperimentError, load_experiment
-from runtime.bench.plans import Job, PlanCheckError, build_jobs
-from runtime.bench.report import Run, json_safe, write_report
 
 if TYPE_CHECKING:
     from agcl_dsl.plan import Plan
@@ -97,7 +97,7 @@ def prepare(opts: BenchOptions) -> Prepared:
     if opts.executor not in EXECUTORS:
         raise BenchError(f"unknown executor {opts.executor!r} (local or ray)")
     if opts.executor == "ray":
-        from runtime.bench.pool import ray_available
+        from agcl.bench.pool import ray_available
 
         if not ray_available():
             raise BenchError("--executor ray needs Ray: pip install 'agcl[ray]' (or use --executor local)")
@@ -368,7 +368,7 @@ def execute_bench(
 ) -> tuple[list[Run], int]:
     """Writes the plans, runs the jobs not yet finished (`bench_units`); returns every run (job order) and
     how many ran."""
-    from runtime.bench.pool import run_local, run_ray
+    from agcl.bench.pool import run_local, run_ray
     from runtime.results import atomic_write_text
 
     for plan in {job.plan.path: job.plan for job in prep.jobs}.values():

@@ -1,6 +1,6 @@
 """What a benchmark reports, as pure functions of its runs: per-method statistics, the comparison of the best
 AGCL variant with the best other method of each task, table.md, the results.json document, curves.png and
-survival.png. The statistics themselves are `runtime.bench.survival`'s (definitions there).
+survival.png. The statistics themselves are `agcl.bench.survival`'s (definitions there).
 
 Time to threshold is censored data: a run that never reached the threshold (marked "*") stops at its bound,
 the interactions it spent, a lower bound of its true time. The primary numbers treat it as such: per
@@ -31,9 +31,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from agcl.bench import survival
+from agcl.bench.survival import Interval
 from runtime.baselines import MethodResult
-from runtime.bench import survival
-from runtime.bench.survival import Interval
 
 AGCL_PREFIX = "agcl-"
 CENSORED_MARK = "*"

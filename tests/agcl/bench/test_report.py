@@ -1,4 +1,4 @@
-"""runtime.bench.report on hand-made results: the KM and IQM columns, the choice of the best methods, the
+"""agcl.bench.report on hand-made results: the KM and IQM columns, the choice of the best methods, the
 log-rank verdicts, the all-tasks aggregate, results.json's fields and survival.png."""
 
 from __future__ import annotations
@@ -7,8 +7,7 @@ import json
 
 import pytest
 
-from runtime.baselines import MethodResult
-from runtime.bench.report import (
+from agcl.bench.report import (
     Run,
     aggregate,
     best,
@@ -20,6 +19,7 @@ from runtime.bench.report import (
     table_markdown,
     write_report,
 )
+from runtime.baselines import MethodResult
 
 BUDGET = 5000
 
@@ -189,7 +189,7 @@ def test_write_report_draws_the_survival_curves(tmp_path):
 
 
 def test_the_table_says_which_commit_and_kernels_its_runs_trained_with():
-    from runtime.bench.report import provenance
+    from agcl.bench.report import provenance
 
     runs = [
         Run("t", _result("scratch", 0, 100, 1.0), source_commit="e9b3d7269833", kernels="47a97c83b5b9b1ac"),

@@ -13,11 +13,9 @@ from pathlib import Path
 import pytest
 
 import runtime.baselines
-from agcl_dsl.clitools import EXIT_USER
-from runtime.baselines import METHODS, MethodResult
-from runtime.bench.experiment import known_experiments, load_experiment
-from runtime.bench.plans import PlanCheckError, build_jobs, training_key
-from runtime.bench.report import (
+from agcl.bench.experiment import known_experiments, load_experiment
+from agcl.bench.plans import PlanCheckError, build_jobs, source_path, training_key
+from agcl.bench.report import (
     Run,
     compare,
     mean_curve,
@@ -25,8 +23,10 @@ from runtime.bench.report import (
     results_document,
     table_markdown,
 )
-from runtime.cli import main
-from tests.runtime.bench import fake_methods
+from agcl.cli import main
+from agcl_dsl.clitools import EXIT_USER
+from runtime.baselines import METHODS, MethodResult
+from tests.agcl.bench import fake_methods
 
 TINY = Path(__file__).resolve().parent / "bench" / "tiny.toml"
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -51,7 +51,7 @@ def _toml(tmp_path: Path, body: str) -> Path:
 
 def test_every_method_gets_the_same_env_dqn_seeds_and_budget(tmp_path, monkeypatch):
     for name in AGCL_METHODS:
-        monkeypatch.setitem(runtime.baselines.METHODS, name, "tests.runtime.bench.fake_methods:record")
+        monkeypatch.setitem(runtime.baselines.METHODS, name, "tests.agcl.bench.fake_methods:record")
     fake_methods.CALLS.clear()
     out = tmp_path / "out"
     argv = ["bench", str(TINY), "--workers", "1", "--seeds", "2", "--budget", "2500", "--set", "lr=0.002"]
@@ -155,31 +155,28 @@ def test_the_resume_key_ignores_how_the_curriculum_was_found_and_nothing_else():
     assert training_key(json.dumps(other_budget)) != training_key(text)
 
 
-def test_plans_are_compiled_by_the_command_without_importing_the_solver(tmp_path):
-    """build_jobs runs `agclc compile` in child processes: the benchmark's own process never loads the solver,
-    and the `[dqn]` options reach the plan as the compiler read them."""
+@pytest.mark.parametrize("method", ["agcl-sequence", "scratch"])
+def test_plans_compiled_in_process_are_the_command_s_bytes(tmp_path, method):
+    """build_jobs compiles through the solver's API; its plan is byte for byte what `agclc compile` prints
+    with the variant's flags and the `[dqn]` options as `--set` items, run in the experiment file's folder,
+    and the options reach the plan as the compiler read them."""
     exp = _toml(
         tmp_path,
-        'task = "EXAMPLES/tree_and_rock.agcl"\nmethods = ["agcl-sequence"]\nbudget = 1000\n'
+        f'task = "EXAMPLES/tree_and_rock.agcl"\nmethods = ["{method}"]\nbudget = 1000\n'
         '[dqn]\nlr = 0.0005\ndouble_dqn = false\nhidden = "32,32"\n',
     )
-    probe = (
-        "import json, sys\n"
-        "from runtime.bench.experiment import load_experiment\n"
-        "from runtime.bench.plans import build_jobs\n"
-        f"exp = load_experiment({str(exp)!r})\n"
-        "jobs = build_jobs(exp, exp.tasks, exp.methods, 1, None)\n"
-        "print(json.dumps({'solver': sorted(m for m in sys.modules if m.split('.')[0] == 'solver'),"
-        " 'options': json.loads(jobs[0].plan.text)['training']['options']}))\n"
-    )
+    experiment = load_experiment(str(exp))
+    (job,) = build_jobs(experiment, experiment.tasks, experiment.methods, 1, None)
+    flags = ["--kind", "sequence"] if method == "agcl-sequence" else []
+    argv = [sys.executable, "-m", "solver.cli", "compile", source_path(experiment.tasks[0], experiment)]
+    argv += ["--emit", "json", *flags, "--set=lr=0.0005", "--set=double_dqn=false", '--set=hidden="32,32"']
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONPATH": str(root)}
-    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, cwd=root)
+    done = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=exp.parent)
     assert done.returncode == 0, done.stderr
-    report = json.loads(done.stdout.splitlines()[-1])
-    assert report["solver"] == []
-    assert report["options"]["lr"] == 0.0005 and report["options"]["double_dqn"] is False
-    assert report["options"]["hidden"] == "32,32"
+    assert job.plan.text == done.stdout
+    options = json.loads(job.plan.text)["training"]["options"]
+    assert options["lr"] == 0.0005 and options["double_dqn"] is False and options["hidden"] == "32,32"
 
 
 TREE = 'task = "EXAMPLES/tree_and_rock.agcl"\n'

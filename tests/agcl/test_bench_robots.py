@@ -11,10 +11,10 @@ import json
 
 import pytest
 
+from agcl.bench.experiment import load_experiment
+from agcl.bench.runner import result_from_json
+from agcl.cli import main
 from runtime.baselines import MethodResult
-from runtime.bench.experiment import load_experiment
-from runtime.bench.runner import result_from_json
-from runtime.cli import main
 
 GRIDWORLD_METHODS = load_experiment("gridworld").methods
 BUDGET = 300
