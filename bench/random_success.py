@@ -25,7 +25,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agcl_dsl.plan import load_plan  # noqa: E402
-from runtime.executor import task_specs  # noqa: E402
+from bench.plan_tasks import tasks_in_order  # noqa: E402
 from runtime.train import make_product_env  # noqa: E402
 
 NUM_ENVS = 16
@@ -60,14 +60,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env-id", default=None)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    plan = load_plan(args.plan)
-    specs = task_specs(plan)
-    order = [v for stage in plan.curriculum.stages for v in stage]
-    order += [v for v in specs if v not in order]
     header = ("task", "max_steps", "random success", "mean length (won)", "events/episode")
     print(f"{header[0]:<8} {header[1]:>9} {header[2]:>15} {header[3]:>18} {header[4]:>15}")
-    for vertex in order:
-        spec = specs[vertex]
+    for spec in tasks_in_order(load_plan(args.plan)):
         settings = dict(spec.settings)
         if args.max_steps is not None:
             settings["max_steps"] = args.max_steps
@@ -76,7 +71,7 @@ def main(argv: list[str] | None = None) -> None:
         )
         share, length, events = random_success(spec, args.episodes, args.seed)
         steps = settings.get("max_steps", "default")
-        print(f"{vertex:<8} {steps!s:>9} {share:>15.3f} {length:>18.1f} {events:>15.2f}")
+        print(f"{spec.vertex_id:<8} {steps!s:>9} {share:>15.3f} {length:>18.1f} {events:>15.2f}")
 
 
 if __name__ == "__main__":

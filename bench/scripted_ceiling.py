@@ -27,8 +27,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agcl_dsl.plan import load_plan  # noqa: E402
+from bench.plan_tasks import tasks_in_order  # noqa: E402
 from runtime.envs.controllers import TaskController  # noqa: E402
-from runtime.executor import task_specs  # noqa: E402
 from runtime.train import TaskSpec, make_product_env  # noqa: E402
 
 
@@ -70,14 +70,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env-id", default=None)
     parser.add_argument("--num-envs", type=int, default=8)
     args = parser.parse_args(argv)
-    plan = load_plan(args.plan)
-    specs = task_specs(plan)
-    order = [v for stage in plan.curriculum.stages for v in stage]
-    order += [v for v in specs if v not in order]
     header = ("task", "max_steps", "episodes", "scripted success", "mean length", "max")
     print(f"{header[0]:<8} {header[1]:>9} {header[2]:>8} {header[3]:>16} {header[4]:>11} {header[5]:>5}")
-    for vertex in order:
-        spec = specs[vertex]
+    for spec in tasks_in_order(load_plan(args.plan)):
         if args.env_id is not None:
             spec = dataclasses.replace(spec, env_id=args.env_id)
         c = scripted_ceiling(spec, args.episodes, args.seed, args.num_envs)
