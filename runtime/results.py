@@ -15,7 +15,7 @@ import csv
 import io
 from collections.abc import Sequence
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from rich.console import Console
 from rich.measure import Measurement
@@ -160,36 +160,76 @@ def curves_csv(order: tuple[tuple[str, ...], ...], outcomes: dict[str, TaskOutco
     return buf.getvalue()
 
 
-def plot_learning_curve(path: Path, results: Results, outcomes: dict[str, TaskOutcome]) -> None:
-    """Rolling success of every task against interactions, the target offset by the curriculum's."""
-    import matplotlib
+HANDOFF_MARKERS: dict[str, tuple[str, str]] = {  # a source's handoff → its end marker and its words
+    "transferred": ("o", "handed on"),
+    "dropped": ("X", "dropped"),
+    "replaced": ("s", "replaced"),
+}
+SOURCE_COLOURS = ("C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9")  # C0 is the target's, C3 the threshold's
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+def learning_curve_figure(results: Results, outcomes: dict[str, TaskOutcome]) -> Any:
+    """The learning curves as a matplotlib Figure: the target's rolling success in the lower panel, offset by
+    the curriculum's interactions; above it, when there are source tasks, each source's in a colour of its
+    own, labelled with its id, why it stopped and what became of its network, its last point marked by that
+    (● handed on, ✖ dropped, ■ replaced). Both panels share the interactions axis, the threshold and the
+    curriculum's end."""
+    from matplotlib.figure import Figure  # no pyplot: no global figure state, no backend to choose
+
+    sources = [task for task in results.tasks if not task.is_target]
+    if sources:
+        fig = Figure(figsize=(9, 6.5))
+        top, ax = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
+        panels = (top, ax)
+    else:
+        fig = Figure(figsize=(8, 4.5))
+        ax = fig.subplots()
+        top, panels = None, (ax,)
+    threshold = results.threshold
     for task in results.tasks:
         curve = outcomes[task.vertex_id].result.curve
         xs = [task.offset + p.interactions for p in curve]
         ys = [p.success for p in curve]
         if task.is_target:
             ax.plot(xs, ys, color="C0", linewidth=2, label=f"target ({results.plan.kind})")
-        else:
-            ax.plot(xs, ys, color="0.6", linewidth=1)
-    if results.curriculum_interactions:
-        ax.axvline(results.curriculum_interactions, color="0.3", linestyle=":", label="curriculum ends")
-    threshold = results.threshold
-    if threshold.metric == "success":
-        ax.axhline(threshold.value, color="C3", linestyle="--", label=f"threshold {threshold.value}")
+            continue
+        marker, fate = HANDOFF_MARKERS.get(task.handoff or "", ("", "not handed on"))
+        colour = SOURCE_COLOURS[sources.index(task) % len(SOURCE_COLOURS)]
+        top.plot(
+            xs,
+            ys,
+            color=colour,
+            linewidth=1.2,
+            marker=marker or None,
+            markevery=[len(xs) - 1] if xs else None,
+            markersize=7,
+            label=f"{task.vertex_id}: {task.stop_reason}, {fate}",
+        )
+    for panel in panels:
+        if results.curriculum_interactions:
+            ends = results.curriculum_interactions
+            panel.axvline(ends, color="0.3", linestyle=":", label="curriculum ends")
+        if threshold.metric == "success":
+            panel.axhline(threshold.value, color="C3", linestyle="--", label=f"threshold {threshold.value}")
+        panel.set_ylim(-0.02, 1.02)
+    ylabel = f"success rate (last {threshold.window} episodes)"
     ax.set_xlabel("interactions (curriculum included)")
-    ax.set_ylabel(f"success rate (last {threshold.window} episodes)")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_title(results.plan.task_name)
+    ax.set_ylabel(ylabel)
     ax.legend(loc="lower right")
+    if top is not None:
+        top.set_ylabel("source tasks")
+        top.set_title(f"{results.plan.task_name}: {ylabel}, source tasks above, the target below")
+        top.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", title="stopped, network")
+    else:
+        ax.set_title(results.plan.task_name)
     fig.tight_layout()
+    return fig
+
+
+def plot_learning_curve(path: Path, results: Results, outcomes: dict[str, TaskOutcome]) -> None:
+    """`learning_curve_figure` written to `path` as a PNG."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
+    learning_curve_figure(results, outcomes).savefig(buf, format="png", dpi=100)
     atomic_write_bytes(path, buf.getvalue())
 
 
