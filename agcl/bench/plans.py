@@ -1,24 +1,24 @@
 """The plans and the job list of a benchmark: one plan per AGCL variant from each task's `.agcl` file, one job
 per (task, method, seed).
 
-Plans are compiled through the compiler's API, in this process, as `agclc compile` compiles them: the file is
-checked (`agcl_dsl.frontend`), the experiment's `[dqn]` options applied as `--set KEY=VALUE` items are
-(`agcl_dsl.overrides.with_overrides`, read as the file's `training { }` would read them, so the compiler
-checks them), the variant's curriculum fields set as `--kind` / `--jump` set them, and the model compiled by
-`solver.compile.compile_model` with the command's defaults (seed 0): the same plan, byte for byte. Variants:
-agcl-graph → kind graph, agcl-sequence → kind sequence, agcl-paper → jump paper (kind as written); every other
-method (scratch and the baselines) runs on the plan as written. So every plan of a task carries the same env
-id, env settings and DQN options, and the plan file under DIR/plans/ is exactly what ran. With `noise_seed =
-"per-run"` run seed s compiles with noise seed s (`--noise-seed s`), so each seed sees another noise draw (one
-plan per variant and seed). A file the compiler refuses is a `PlanCheckError` with its diagnostics.
+Plans are compiled through the compiler's API, in this process, exactly as `agclc compile` compiles them:
+the file is checked (`agcl_dsl.frontend`); the experiment's `[dqn]` options are applied as `--set KEY=VALUE`
+items (`agcl_dsl.overrides.with_overrides`: read as the file's `training { }` would read them, so the
+compiler checks them); the variant sets the curriculum's fields as `--kind` / `--jump` do; and
+`solver.compile.compile_model` compiles the model with the command's defaults (seed 0): the same plan, byte
+for byte. Variants: agcl-graph → kind graph, agcl-sequence → kind sequence, agcl-paper → jump paper (kind as
+written); every other method (scratch and the baselines) runs on the plan as written. So every plan of a task
+carries the same env id, env settings and DQN options, and the plan file under DIR/plans/ is exactly what
+ran. With `noise_seed = "per-run"` run seed s compiles with noise seed s (`--noise-seed s`), so each seed sees
+another noise draw (one plan per variant and seed). A file the compiler refuses is a `PlanCheckError` with its
+diagnostics.
 
 A plan records its source file relative to the experiment file (`source_path`, POSIX form, e.g.
 "../pogo_stick.agcl": the file is checked under that name, as `agclc compile` run in the experiment file's
-folder on that relative path names it), never the
-absolute path the checkout happens to sit at: a plan's sha256 is the resume key of its runs, so the same
-experiment in a checkout moved or cloned elsewhere resumes the same runs. The key leaves out the plan's
-`solver` report (which backend proved the optimum, how long it took): a compiler that finds the same
-curriculum another way keeps the runs made on it (`training_key`).
+folder names it), never the absolute path the checkout happens to sit at: a plan's sha256 is the resume key
+of its runs, so the same experiment in a checkout moved or cloned elsewhere resumes the same runs. The key
+leaves out the plan's `solver` report (which backend proved the optimum, how long it took): a compiler that
+finds the same curriculum another way keeps the runs made on it (`training_key`).
 
 agcl-auto → kind auto: none, sequence or graph, with or without shaping, as its plan's `auto` records
 (its plan file is DIR/plans/<task>/auto-<jump>.json).
@@ -38,6 +38,7 @@ from pathlib import Path
 
 from agcl.bench.experiment import BenchTask, Experiment
 from agcl_dsl.diagnostics import UserError
+from agcl_dsl.plan import Plan
 
 # the curriculum fields a variant sets, as `agclc compile --kind K` / `--jump J` set them
 Variant = tuple[tuple[str, str], ...]
@@ -145,7 +146,7 @@ def _compile(
     return CompiledPlan(Path("plans") / task.name / f"{name}.json", text, training_key(text))
 
 
-def _compiled_plan(task: BenchTask, experiment: Experiment, variant: Variant, noise_seed: int | None):
+def _compiled_plan(task: BenchTask, experiment: Experiment, variant: Variant, noise_seed: int | None) -> Plan:
     """The compiler's plan of the task file under its recorded name (`source_path`); raises UserError."""
     from agcl_dsl.diagnostics import AgclError, Diagnostic
     from agcl_dsl.frontend import check_bytes
@@ -186,7 +187,7 @@ def training_key(text: str) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def check_runnable(plan, source: Path) -> None:
+def check_runnable(plan: Plan, source: Path) -> None:
     """What `agcl run` checks before it writes anything: DQN options, the curriculum, every task's env."""
     from runtime.dqn import DQNConfig
     from runtime.executor import stages, task_specs
