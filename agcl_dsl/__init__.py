@@ -1,7 +1,7 @@
 """AGCL's language front end: `.agcl` text → checked `Model`, and the objective's LTLf → DFA compiler.
 
 Pipeline (one way only):
-    .agcl text ─parse→ lark tree ─build→ AST (spans) ─checks→ Model  (or Diagnostics)
+    .agcl text ─parse→ lark tree ─tree_to_ast→ AST (spans) ─checks, lower→ Model  (or Diagnostics)
     Model.objective ─ltlf→ minimal DFA over symbolic guards ─paths→ trace paths
 
 This package never imports `solver` or `runtime`.

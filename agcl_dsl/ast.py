@@ -1,8 +1,8 @@
 """The syntax tree of a `.agcl` file: frozen, slotted dataclasses, each with the `Span` it was written at.
 
 The tree keeps what the user wrote (names unresolved, settings as generic `key = value` pairs, sections in
-source order, duplicates included); the check passes judge it and `checks.lower` turns it into the span-free
-`Model`.
+source order, duplicates included); the check passes judge it and `agcl_dsl.lower` turns it into the
+span-free `Model`.
 `without_spans` erases positions so trees can be compared structurally (the printer round trip).
 """
 
@@ -163,7 +163,7 @@ class Propositions:
     span: Span
 
 
-# ---- LTLf formulas (with spans; `checks.lower` maps them to `agcl_dsl.ltlf.formula`) ----------------------
+# ---- LTLf formulas (with spans; `agcl_dsl.lower` maps them to `agcl_dsl.ltlf.formula`) ----------------
 UnaryOp = Literal["!", "X", "WX", "F", "G"]
 BinaryOp = Literal["<->", "->", "|", "&", "U", "R", "W"]
 

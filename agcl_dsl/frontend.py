@@ -18,9 +18,9 @@ from pathlib import Path
 
 from agcl_dsl.checks import MODEL_PASSES, PASSES, ModelPass, Pass
 from agcl_dsl.checks.context import Context
-from agcl_dsl.checks.lower import lower
 from agcl_dsl.checks.objective import objective_dfa
 from agcl_dsl.diagnostics import AgclError, Diagnostic, with_fallback_hint
+from agcl_dsl.lower import lower
 from agcl_dsl.ltlf.construct import DEFAULT_STATE_LIMIT
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.model import CompiledObjective, Model

@@ -21,9 +21,9 @@ from lark.lexer import PatternStr
 
 import agcl_dsl
 from agcl_dsl import ast
-from agcl_dsl.build import FormulaBuilder, make_transformer, span_of
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.source import Span
+from agcl_dsl.tree_to_ast import FormulaBuilder, make_transformer, span_of
 
 
 def grammar_dir() -> Path:

@@ -11,7 +11,7 @@ ladder of grammars/ltlf.lark: a child is parenthesised only where the ladder wou
 from __future__ import annotations
 
 from agcl_dsl import ast
-from agcl_dsl.checks.lower import to_formula
+from agcl_dsl.lower import to_formula
 from agcl_dsl.ltlf import formula as f
 from agcl_dsl.source import Span
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from agcl_dsl.checks.lower import to_formula
+from agcl_dsl.lower import to_formula
 from agcl_dsl.ltlf import formula as f
 from agcl_dsl.parser import parse_document, parse_formula
 

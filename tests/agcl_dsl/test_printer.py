@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 from agcl_dsl.ast import without_spans
-from agcl_dsl.checks.lower import to_formula
 from agcl_dsl.cli import main
+from agcl_dsl.lower import to_formula
 from agcl_dsl.ltlf import formula as f
 from agcl_dsl.parser import parse_document, parse_formula, scan_comments
 from agcl_dsl.printer import MAX_LINE, format_document, format_formula

@@ -8,7 +8,7 @@ from lark.lexer import PatternStr
 
 from agcl_dsl import ast
 from agcl_dsl.ast import NO_SPAN, without_spans
-from agcl_dsl.checks.lower import to_formula
+from agcl_dsl.lower import to_formula
 from agcl_dsl.ltlf import formula as f
 from agcl_dsl.parser import document_parser, parse_document, parse_formula
 from agcl_dsl.printer import format_document, format_formula
