@@ -164,10 +164,6 @@ class Propositions:
 
 
 # ---- LTLf formulas (with spans; `agcl_dsl.lower` maps them to `agcl_dsl.ltlf.formula`) ----------------
-UnaryOp = Literal["!", "X", "WX", "F", "G"]
-BinaryOp = Literal["<->", "->", "|", "&", "U", "R", "W"]
-
-
 @dataclass(frozen=True, slots=True)
 class FAtom:
     name: str
@@ -187,14 +183,14 @@ class FLast:
 
 @dataclass(frozen=True, slots=True)
 class FUnary:
-    op: str
+    op: str  # the operator's symbol (`agcl_dsl.ltlf.operators`)
     arg: FormulaNode
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class FBinary:
-    op: str
+    op: str  # the operator's symbol (`agcl_dsl.ltlf.operators`)
     left: FormulaNode
     right: FormulaNode
     span: Span

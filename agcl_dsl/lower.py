@@ -14,18 +14,8 @@ from agcl_dsl.checks.context import Context
 from agcl_dsl.checks.propositions import event_name
 from agcl_dsl.checks.settings import TRAINING_FIELDS, values
 from agcl_dsl.ltlf import formula as f
+from agcl_dsl.ltlf.operators import BY_SYMBOL
 from agcl_dsl.source import Span
-
-_UNARY: dict[str, type] = {"!": f.Not, "X": f.Next, "WX": f.WeakNext, "F": f.Eventually, "G": f.Always}
-_BINARY: dict[str, type] = {
-    "<->": f.Iff,
-    "->": f.Implies,
-    "|": f.Or,
-    "&": f.And,
-    "U": f.Until,
-    "R": f.Release,
-    "W": f.WeakUntil,
-}
 
 
 def to_formula(node: ast.FormulaNode) -> f.Formula:
@@ -36,9 +26,9 @@ def to_formula(node: ast.FormulaNode) -> f.Formula:
     if isinstance(node, ast.FLast):
         return f.Last()
     if isinstance(node, ast.FUnary):
-        return _UNARY[node.op](to_formula(node.arg))
+        return BY_SYMBOL[node.op].node(to_formula(node.arg))  # type: ignore[call-arg]
     assert isinstance(node, ast.FBinary)
-    return _BINARY[node.op](to_formula(node.left), to_formula(node.right))
+    return BY_SYMBOL[node.op].node(to_formula(node.left), to_formula(node.right))  # type: ignore[call-arg]
 
 
 def lower(ctx: Context, source: bytes) -> model.Model:

@@ -13,31 +13,17 @@ from __future__ import annotations
 from agcl_dsl import ast
 from agcl_dsl.lower import to_formula
 from agcl_dsl.ltlf import formula as f
+from agcl_dsl.ltlf.operators import ATOM_PRECEDENCE, BY_NODE, UNARY_PRECEDENCE
 from agcl_dsl.source import Span
 
 INDENT = "  "
 MAX_LINE = 100
 
+
 # ---- formulas ---------------------------------------------------------------------------------------------
-# (symbol, precedence, associativity) per binary operator; higher precedence binds tighter.
-_BINARY: dict[type, tuple[str, int, str]] = {
-    f.Iff: ("<->", 1, "left"),
-    f.Implies: ("->", 2, "right"),
-    f.Or: ("|", 3, "left"),
-    f.And: ("&", 4, "left"),
-    f.Until: ("U", 5, "right"),
-    f.Release: ("R", 5, "right"),
-    f.WeakUntil: ("W", 5, "right"),
-}
-_UNARY: dict[type, str] = {f.Not: "!", f.Next: "X", f.WeakNext: "WX", f.Eventually: "F", f.Always: "G"}
-_UNARY_PREC = 6
-_ATOM_PREC = 7
-
-
 def _precedence(node: f.Formula) -> int:
-    if type(node) in _BINARY:
-        return _BINARY[type(node)][1]
-    return _UNARY_PREC if type(node) in _UNARY else _ATOM_PREC
+    op = BY_NODE.get(type(node))
+    return op.precedence if op is not None else ATOM_PRECEDENCE
 
 
 def format_formula(node: f.Formula) -> str:
@@ -48,17 +34,16 @@ def format_formula(node: f.Formula) -> str:
         return "true" if node.value else "false"
     if isinstance(node, f.Last):
         return "last"
-    if type(node) in _UNARY:
-        arg = node.arg  # type: ignore[attr-defined]
-        text = format_formula(arg)
-        if _precedence(arg) < _UNARY_PREC:
-            return f"{_UNARY[type(node)]}({text})"
-        return f"!{text}" if isinstance(node, f.Not) else f"{_UNARY[type(node)]} {text}"
-    symbol, prec, assoc = _BINARY[type(node)]
-    left, right = node.left, node.right  # type: ignore[attr-defined]
-    left_text = _grouped(left, prec + (assoc == "right"))
-    right_text = _grouped(right, prec + (assoc == "left"))
-    return f"{left_text} {symbol} {right_text}"
+    op = BY_NODE[type(node)]
+    if isinstance(node, f.Unary):
+        text = format_formula(node.arg)
+        if _precedence(node.arg) < UNARY_PRECEDENCE:
+            return f"{op.symbol}({text})"
+        return f"{op.prefix}{text}"
+    assert isinstance(node, f.Binary)
+    left_text = _grouped(node.left, op.precedence + (op.associativity == "right"))
+    right_text = _grouped(node.right, op.precedence + (op.associativity == "left"))
+    return f"{left_text} {op.symbol} {right_text}"
 
 
 def _grouped(node: f.Formula, min_prec: int) -> str:
@@ -145,7 +130,7 @@ def _objective(formula: f.Formula) -> str:
         conjuncts.append(node.right)
         node = node.left
     conjuncts.append(node)
-    min_prec = _BINARY[f.And][1] + 1 if len(conjuncts) > 1 else 0
+    min_prec = BY_NODE[f.And].precedence + 1 if len(conjuncts) > 1 else 0
     out = ["objective"]
     for k, conjunct in enumerate(reversed(conjuncts)):
         first, *rest = _lines(conjunct, min_prec, MAX_LINE - len(_BODY))
@@ -166,17 +151,16 @@ def _lines(node: f.Formula, min_prec: int, width: int, lead: int = 0, tail: int 
         return [text]
     if _precedence(node) < min_prec:
         return _join("(", _lines(node, 0, width, lead + 1, tail + 1), ")")
-    if type(node) in _UNARY:
-        arg, op = node.arg, _UNARY[type(node)]  # type: ignore[attr-defined]
-        if _precedence(arg) < _UNARY_PREC:
-            return [f"{op}(", *_join("", _lines(arg, 0, width, 0, tail + 1), ")")]
-        op = op if isinstance(node, f.Not) else f"{op} "
-        return _join(op, _lines(arg, _UNARY_PREC, width, lead + len(op), tail), "")
-    symbol, prec, assoc = _BINARY[type(node)]
-    left = _lines(node.left, prec + (assoc == "right"), width, lead)  # type: ignore[attr-defined]
-    before = (lead if len(left) == 1 else 0) + len(left[-1]) + len(symbol) + 2
-    right = _lines(node.right, prec + (assoc == "left"), width, before, tail)  # type: ignore[attr-defined]
-    return [*left[:-1], f"{left[-1]} {symbol} {right[0]}", *right[1:]]
+    op = BY_NODE[type(node)]
+    if isinstance(node, f.Unary):
+        if _precedence(node.arg) < UNARY_PRECEDENCE:
+            return [f"{op.symbol}(", *_join("", _lines(node.arg, 0, width, 0, tail + 1), ")")]
+        return _join(op.prefix, _lines(node.arg, UNARY_PRECEDENCE, width, lead + len(op.prefix), tail), "")
+    assert isinstance(node, f.Binary)
+    left = _lines(node.left, op.precedence + (op.associativity == "right"), width, lead)
+    before = (lead if len(left) == 1 else 0) + len(left[-1]) + len(op.symbol) + 2
+    right = _lines(node.right, op.precedence + (op.associativity == "left"), width, before, tail)
+    return [*left[:-1], f"{left[-1]} {op.symbol} {right[0]}", *right[1:]]
 
 
 def _join(before: str, lines: list[str], after: str) -> list[str]:

@@ -12,6 +12,7 @@ from lark.visitors import merge_transformers
 
 from agcl_dsl import ast
 from agcl_dsl.diagnostics import Diagnostic
+from agcl_dsl.ltlf.operators import OPERATORS, Operator
 from agcl_dsl.source import Span
 
 NUMBER_LIMIT = 1e15
@@ -46,9 +47,26 @@ class _Base(Transformer):
         return span_of(self.file, meta)
 
 
+def _operator_rules(cls: type[_Base]) -> type[_Base]:
+    """Adds one method per operator of the table, named by its grammar rule (`not_op`, `until_op`, ...)."""
+    for op in OPERATORS:
+        setattr(cls, op.rule, _operator_rule(op))
+    return cls
+
+
+def _operator_rule(op: Operator):
+    node = ast.FUnary if op.arity == 1 else ast.FBinary
+
+    def rule(self: _Base, meta: Meta, *operands: ast.FormulaNode) -> ast.FUnary | ast.FBinary:
+        return node(op.symbol, *operands, self._span(meta))
+
+    return rule
+
+
 @v_args(inline=True, meta=True)
+@_operator_rules
 class FormulaBuilder(_Base):
-    """The rules of ltlf.lark."""
+    """The rules of ltlf.lark: the constants and atoms here, an operator's rule from the operator table."""
 
     def atom(self, meta: Meta, name: Token) -> ast.FAtom:
         return ast.FAtom(str(name), self._span(name))
@@ -61,35 +79,6 @@ class FormulaBuilder(_Base):
 
     def last_const(self, meta: Meta) -> ast.FLast:
         return ast.FLast(self._span(meta))
-
-    # Rule methods made by factories, evaluated in the class body (then deleted from it).
-    def _unary(op: str):
-        def rule(self: FormulaBuilder, meta: Meta, arg: ast.FormulaNode) -> ast.FUnary:
-            return ast.FUnary(op, arg, self._span(meta))
-
-        return rule
-
-    def _binary(op: str):
-        def rule(
-            self: FormulaBuilder, meta: Meta, left: ast.FormulaNode, right: ast.FormulaNode
-        ) -> ast.FBinary:
-            return ast.FBinary(op, left, right, self._span(meta))
-
-        return rule
-
-    not_op = _unary("!")
-    next_op = _unary("X")
-    weak_next_op = _unary("WX")
-    eventually_op = _unary("F")
-    always_op = _unary("G")
-    iff_op = _binary("<->")
-    implies_op = _binary("->")
-    or_op = _binary("|")
-    and_op = _binary("&")
-    until_op = _binary("U")
-    release_op = _binary("R")
-    weak_until_op = _binary("W")
-    del _unary, _binary
 
 
 @v_args(inline=True, meta=True)

@@ -7,8 +7,7 @@ from collections.abc import Iterable, Iterator
 from agcl_dsl import ast
 from agcl_dsl.checks.context import Context, all_classes, all_props, all_refs, did_you_mean, error, warning
 from agcl_dsl.diagnostics import Diagnostic
-
-FORMULA_KEYWORDS = frozenset({"X", "WX", "F", "G", "U", "R", "W", "true", "false", "last"})
+from agcl_dsl.ltlf.operators import KEYWORDS
 
 
 def check_names(ctx: Context) -> Iterator[Diagnostic]:
@@ -18,12 +17,12 @@ def check_names(ctx: Context) -> Iterator[Diagnostic]:
         yield from _duplicates((p.name for p in c.params), "E014", what)
     yield from _duplicates((p.name for p in all_props(ctx.doc)), "E015", "duplicate proposition '{}'")
     for p in all_props(ctx.doc):
-        if p.name.text in FORMULA_KEYWORDS:
+        if p.name.text in KEYWORDS:
             yield error(
                 "E037",
                 f"'{p.name.text}' is an LTLf keyword and cannot name a proposition",
                 p.name,
-                "rename the proposition; X WX F G U R W true false last are reserved",
+                f"rename the proposition; {' '.join(KEYWORDS)} are reserved",
             )
         if isinstance(p, ast.CollectProp):
             yield from _class_use(ctx, p.cls)

@@ -33,83 +33,86 @@ class Last(Formula):
 
 
 @dataclass(frozen=True, slots=True)
-class Not(Formula):
+class Unary(Formula):
+    """Base class of the prefix operators: one operand."""
+
     arg: Formula
 
 
 @dataclass(frozen=True, slots=True)
-class And(Formula):
+class Binary(Formula):
+    """Base class of the binary operators: two operands."""
+
     left: Formula
     right: Formula
 
 
 @dataclass(frozen=True, slots=True)
-class Or(Formula):
-    left: Formula
-    right: Formula
+class Not(Unary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class Implies(Formula):
-    left: Formula
-    right: Formula
+class And(Binary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class Iff(Formula):
-    left: Formula
-    right: Formula
+class Or(Binary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class Next(Formula):
+class Implies(Binary):
+    pass
+
+
+@dataclass(frozen=True, slots=True)
+class Iff(Binary):
+    pass
+
+
+@dataclass(frozen=True, slots=True)
+class Next(Unary):
     """Strong next `X`."""
 
-    arg: Formula
-
 
 @dataclass(frozen=True, slots=True)
-class WeakNext(Formula):
+class WeakNext(Unary):
     """Weak next `WX`."""
 
-    arg: Formula
+
+@dataclass(frozen=True, slots=True)
+class Eventually(Unary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class Eventually(Formula):
-    arg: Formula
+class Always(Unary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class Always(Formula):
-    arg: Formula
+class Until(Binary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class Until(Formula):
-    left: Formula
-    right: Formula
+class WeakUntil(Binary):
+    pass
 
 
 @dataclass(frozen=True, slots=True)
-class WeakUntil(Formula):
-    left: Formula
-    right: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Release(Formula):
-    left: Formula
-    right: Formula
+class Release(Binary):
+    pass
 
 
 def atoms(f: Formula) -> frozenset[str]:
     """The atomic propositions that occur in `f`."""
     if isinstance(f, Atom):
         return frozenset((f.name,))
-    out: frozenset[str] = frozenset()
-    for name in getattr(f, "__slots__", ()):
-        child = getattr(f, name)
-        if isinstance(child, Formula):
-            out |= atoms(child)
-    return out
+    if isinstance(f, Unary):
+        return atoms(f.arg)
+    if isinstance(f, Binary):
+        return atoms(f.left) | atoms(f.right)
+    return frozenset()

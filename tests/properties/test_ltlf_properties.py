@@ -8,6 +8,7 @@ same formula with commuted operands, gives the same numbered DFA).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import random
 
@@ -119,7 +120,7 @@ def _commuted(f: F.Formula) -> F.Formula:
     match f:
         case F.And(left, right) | F.Or(left, right) | F.Iff(left, right):
             return type(f)(_commuted(right), _commuted(left))
-    fields = {name: getattr(f, name) for name in getattr(f, "__slots__", ())}
+    fields = {field.name: getattr(f, field.name) for field in dataclasses.fields(f)}
     return type(f)(**{k: _commuted(v) if isinstance(v, F.Formula) else v for k, v in fields.items()})
 
 
