@@ -250,6 +250,16 @@ class Training:
 
 
 Section = Oomdp | Propositions | Objective | Target | Environment | Curriculum | Training
+# Each section by the keyword that opens it, in the order grammars/agcl.lark lists them.
+SECTION_NAMES: dict[type, str] = {
+    Oomdp: "oomdp",
+    Propositions: "propositions",
+    Objective: "objective",
+    Target: "target",
+    Environment: "environment",
+    Curriculum: "curriculum",
+    Training: "training",
+}
 
 
 @dataclass(frozen=True, slots=True)

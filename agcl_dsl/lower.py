@@ -133,15 +133,7 @@ def _noise(n: ast.NoiseDecl | None) -> model.Noise | None:
 
 def _spans(ctx: Context) -> tuple[tuple[str, Span], ...]:
     out: list[tuple[str, Span]] = [("task", ctx.doc.header.span)]
-    sections = {
-        "oomdp": ctx.first(ast.Oomdp),
-        "propositions": ctx.first(ast.Propositions),
-        "objective": ctx.first(ast.Objective),
-        "target": ctx.first(ast.Target),
-        "environment": ctx.first(ast.Environment),
-        "curriculum": ctx.first(ast.Curriculum),
-        "training": ctx.first(ast.Training),
-    }
+    sections = {name: ctx.first(kind) for kind, name in ast.SECTION_NAMES.items()}
     out += [(k, s.span) for k, s in sections.items() if s is not None]
     objective = sections["objective"]
     if isinstance(objective, ast.Objective):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, get_args
 
 from agcl_dsl.ltlf.dfa import DFA
 from agcl_dsl.ltlf.formula import Formula
@@ -21,6 +21,14 @@ Scalar = float | int | str | bool
 
 CompareOp = Literal[">=", "<=", ">", "<", "==", "!="]
 EffectOp = Literal["+=", "-=", "="]
+
+# `curriculum <kind> { … }`; `auto`: the cheapest of none (the target alone), sequence and graph by the cost
+# model (solver.auto)
+CurriculumKind = Literal["auto", "graph", "sequence"]
+CURRICULUM_KINDS: tuple[str, ...] = get_args(CurriculumKind)
+# The scale each parameter's similarity is computed on: the value, or log(1 + value) (solver.similarity).
+Scale = Literal["linear", "log"]
+SCALES: tuple[str, ...] = get_args(Scale)
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,12 +129,12 @@ TaskPattern = tuple[Condition, ...]  # a task matches when every condition holds
 
 @dataclass(frozen=True, slots=True)
 class Curriculum:
-    kind: Literal["auto", "graph", "sequence"]
+    kind: CurriculumKind
     jump: str = "smooth"
     # or "cost": least predicted interactions of the sources, mean jump ≤ eta; "total": least predicted total
     # of sources and target after transfer (solver.total), mean jump ≤ eta
     minimise: str = "jump"
-    scale: str = "linear"  # or "log": each parameter's similarity on log(1 + v) (solver.similarity)
+    scale: Scale = "linear"  # or "log": each parameter's similarity on log(1 + v) (solver.similarity)
     eta: float | None = None
     samples_per_node: int = 25
     candidates_fraction: float | None = None  # None: all candidates

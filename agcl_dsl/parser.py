@@ -107,7 +107,7 @@ def parse_formula(text: str, file: str = "<formula>") -> tuple[ast.FormulaNode |
 _EMPTY_HINTS = ('a task file starts with `task <name> "<description>"`; see docs/language.md',)
 
 
-SECTION_KEYWORDS = ("oomdp", "propositions", "objective", "target", "environment", "curriculum", "training")
+SECTION_KEYWORDS = tuple(ast.SECTION_NAMES.values())
 _SECTION_LINE = re.compile(r"[ \t]*(?:" + "|".join(SECTION_KEYWORDS) + r")\b")
 
 

@@ -26,6 +26,7 @@ from agcl_dsl.cli import Command
 from agcl_dsl.cli import main as agclc_main
 from agcl_dsl.clitools import EXIT_OK, EXIT_USER, MissingDependency
 from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
+from agcl_dsl.model import CURRICULUM_KINDS
 from solver.instance import VALUE_LIMIT
 from solver.linear import BACKENDS, DEFAULT_BACKEND, TIME_LIMIT
 from solver.physical import CUT_LIMIT
@@ -49,9 +50,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
         help=f"MILP/LP backend (default {DEFAULT_BACKEND})",
     )
     p.add_argument("--time", action="store_true", help="record the search's wall time in the plan")
-    p.add_argument(
-        "--kind", choices=("auto", "graph", "sequence"), help="override the file's curriculum kind"
-    )
+    p.add_argument("--kind", choices=CURRICULUM_KINDS, help="override the file's curriculum kind")
     p.add_argument("--jump", choices=sorted(JUMPS), help="override the file's jump score")
     p.add_argument(
         "--set",

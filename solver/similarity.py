@@ -37,9 +37,8 @@ from typing import TypeVar
 
 import numpy as np
 
+from agcl_dsl.model import SCALES  # the values of `ParamSpec.scale` (module docstring)
 from solver.instance import Config, Instance, ParamSpec
-
-SCALES: tuple[str, ...] = ("linear", "log")  # the values of `ParamSpec.scale` (module docstring)
 
 Value = TypeVar("Value", float, np.ndarray)
 

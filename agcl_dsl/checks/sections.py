@@ -8,20 +8,11 @@ from agcl_dsl import ast
 from agcl_dsl.checks.context import Context, error
 from agcl_dsl.diagnostics import Diagnostic
 
-SECTION_NAMES: dict[type, str] = {
-    ast.Oomdp: "oomdp",
-    ast.Propositions: "propositions",
-    ast.Objective: "objective",
-    ast.Target: "target",
-    ast.Environment: "environment",
-    ast.Curriculum: "curriculum",
-    ast.Training: "training",
-}
 REQUIRED = (ast.Oomdp, ast.Propositions, ast.Objective, ast.Target, ast.Environment)
 
 
 def check_sections(ctx: Context) -> Iterator[Diagnostic]:
-    for kind, name in SECTION_NAMES.items():
+    for kind, name in ast.SECTION_NAMES.items():
         found = ctx.sections(kind)
         for extra in found[1:]:
             yield error(

@@ -21,19 +21,15 @@ from agcl_dsl.checks.types import fmt_number
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.environments import ENVIRONMENTS
 from agcl_dsl.learners import DEFAULT_ALGORITHM, KNOWN_ALGORITHMS, LEARNERS, Option, OptionValueError
-from agcl_dsl.model import Threshold
+from agcl_dsl.model import CURRICULUM_KINDS, SCALES, Threshold
 
 # Jump-score variants the curriculum search implements (the solver extends this list).
 JUMP_SCORES: tuple[str, ...] = ("paper", "smooth")
-# `auto`: the cheapest of none (the target alone), sequence and graph by the cost model (solver.auto)
-CURRICULUM_KINDS: tuple[str, ...] = ("auto", "graph", "sequence")
 # `training { shaping = ... }`: every task of the plan learns with the potential of its own DFA goal
 SHAPING: tuple[str, ...] = ("none", "dfa_distance")
 # What the curriculum search minimises: the jump score, the predicted interactions of the source tasks (a
 # stated law), or the cost model's predicted total of sources and target after transfer (solver.total).
 MINIMISE: tuple[str, ...] = ("jump", "cost", "total")
-# The scale each parameter's similarity is computed on: the value, or log(1 + value) (the solver's SCALES).
-SCALES: tuple[str, ...] = ("linear", "log")
 NOISE_KINDS: tuple[str, ...] = ("gaussian",)
 METRICS: tuple[str, ...] = ("success", "return")
 # `tasks_per_node`: each node of a path may have a chain of up to this many source tasks; every choice of

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated, Literal
 
 from agcl_dsl.learners import KNOWN_ALGORITHMS
 from agcl_dsl.ltlf.dfa import DFA
+from agcl_dsl.model import Scale
 from agcl_dsl.typedjson import AS_OBJECT, Doc, MinItems, OneOf, Pattern, Range, optional
 
 if TYPE_CHECKING:
@@ -148,7 +149,7 @@ class PlanCurriculum:
     edges: tuple[PlanEdge, ...]
     stages: Annotated[tuple[Annotated[tuple[str, ...], MinItems(1)], ...], MinItems(1)]
     scale: Annotated[
-        Literal["linear", "log"],
+        Scale,
         Doc("the scale of every parameter's similarity: the value, or log(1 + value); absent when linear"),
     ] = optional("linear")
 

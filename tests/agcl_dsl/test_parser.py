@@ -113,3 +113,18 @@ def test_the_grammars_are_found_in_a_checkout_and_in_an_installed_package(tmp_pa
     (installed / "grammars").mkdir(parents=True)
     monkeypatch.setattr(resources, "files", lambda package: installed)
     assert parser.grammar_dir() == installed / "grammars"  # a wheel's copy comes first
+
+
+def test_the_grammars_sections_are_the_asts():
+    """agcl.lark's `section` alternatives are the rules named by `ast.SECTION_NAMES`, in its order; each of
+    those rules opens with its name as a keyword."""
+    from agcl_dsl import ast
+    from agcl_dsl.parser import document_parser
+
+    rules = document_parser().rules
+    sections = [r.expansion[0].name for r in rules if r.origin.name == "section"]
+    assert sections == list(ast.SECTION_NAMES.values())
+    patterns = {t.name: t.pattern.value for t in document_parser().terminals}
+    for name in sections:
+        alternatives = [r for r in rules if r.origin.name == name]
+        assert alternatives and all(patterns[r.expansion[0].name] == name for r in alternatives)
