@@ -49,62 +49,62 @@ class Binary(Formula):
 
 @dataclass(frozen=True, slots=True)
 class Not(Unary):
-    pass
+    """`!φ`."""
 
 
 @dataclass(frozen=True, slots=True)
 class And(Binary):
-    pass
+    """`φ & ψ`."""
 
 
 @dataclass(frozen=True, slots=True)
 class Or(Binary):
-    pass
+    """`φ | ψ`."""
 
 
 @dataclass(frozen=True, slots=True)
 class Implies(Binary):
-    pass
+    """`φ -> ψ`."""
 
 
 @dataclass(frozen=True, slots=True)
 class Iff(Binary):
-    pass
+    """`φ <-> ψ`."""
 
 
 @dataclass(frozen=True, slots=True)
 class Next(Unary):
-    """Strong next `X`."""
+    """`X φ`: strong next."""
 
 
 @dataclass(frozen=True, slots=True)
 class WeakNext(Unary):
-    """Weak next `WX`."""
+    """`WX φ`: weak next."""
 
 
 @dataclass(frozen=True, slots=True)
 class Eventually(Unary):
-    pass
+    """`F φ`: φ holds at some instant from now on."""
 
 
 @dataclass(frozen=True, slots=True)
 class Always(Unary):
-    pass
+    """`G φ`: φ holds at every instant from now on."""
 
 
 @dataclass(frozen=True, slots=True)
 class Until(Binary):
-    pass
+    """`φ U ψ`: strong until, ψ holds at some instant and φ at every instant before it."""
 
 
 @dataclass(frozen=True, slots=True)
 class WeakUntil(Binary):
-    pass
+    """`φ W ψ`: weak until, φ U ψ or G φ."""
 
 
 @dataclass(frozen=True, slots=True)
 class Release(Binary):
-    pass
+    """`φ R ψ`: release, ¬(¬φ U ¬ψ)."""
 
 
 def atoms(f: Formula) -> frozenset[str]:
