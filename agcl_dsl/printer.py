@@ -5,7 +5,8 @@ assignment or setting per line; a class's parameters on its line while it fits i
 one per line); parsing its output gives back the same tree (spans aside), so printing is
 idempotent. Comments are not part of the tree; given separately, they are printed next to the item they were
 written at. `format_formula` follows the precedence
-ladder of grammars/ltlf.lark: a child is parenthesised only where the ladder would otherwise regroup it.
+ladder of grammars/ltlf.lark (the operator table `agcl_dsl.ltlf.operators`): a child is parenthesised only
+where the ladder would otherwise regroup it.
 """
 
 from __future__ import annotations
