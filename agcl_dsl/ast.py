@@ -1,8 +1,8 @@
 """The syntax tree of a `.agcl` file: frozen, slotted dataclasses, each with the `Span` it was written at.
 
 The tree keeps what the user wrote (names unresolved, settings as generic `key = value` pairs, sections in
-source order, duplicates included); the check passes judge it and `checks.lower` turns it into the span-free
-`Model`.
+source order, duplicates included); the check passes judge it and `agcl_dsl.lower` turns it into the
+span-free `Model`.
 `without_spans` erases positions so trees can be compared structurally (the printer round trip).
 """
 
@@ -163,11 +163,7 @@ class Propositions:
     span: Span
 
 
-# ---- LTLf formulas (with spans; `checks.lower` maps them to `agcl_dsl.ltlf.formula`) ----------------------
-UnaryOp = Literal["!", "X", "WX", "F", "G"]
-BinaryOp = Literal["<->", "->", "|", "&", "U", "R", "W"]
-
-
+# ---- LTLf formulas (with spans; `agcl_dsl.lower` maps them to `agcl_dsl.ltlf.formula`) ----------------
 @dataclass(frozen=True, slots=True)
 class FAtom:
     name: str
@@ -187,14 +183,14 @@ class FLast:
 
 @dataclass(frozen=True, slots=True)
 class FUnary:
-    op: str
+    op: str  # the operator's symbol (`agcl_dsl.ltlf.operators`)
     arg: FormulaNode
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class FBinary:
-    op: str
+    op: str  # the operator's symbol (`agcl_dsl.ltlf.operators`)
     left: FormulaNode
     right: FormulaNode
     span: Span
@@ -254,6 +250,16 @@ class Training:
 
 
 Section = Oomdp | Propositions | Objective | Target | Environment | Curriculum | Training
+# Each section by the keyword that opens it, in the order grammars/agcl.lark lists them.
+SECTION_NAMES: dict[type, str] = {
+    Oomdp: "oomdp",
+    Propositions: "propositions",
+    Objective: "objective",
+    Target: "target",
+    Environment: "environment",
+    Curriculum: "curriculum",
+    Training: "training",
+}
 
 
 @dataclass(frozen=True, slots=True)
