@@ -21,9 +21,9 @@ from lark.lexer import PatternStr
 
 import agcl_dsl
 from agcl_dsl import ast
-from agcl_dsl.build import FormulaBuilder, make_transformer, span_of
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.source import Span
+from agcl_dsl.tree_to_ast import FormulaBuilder, make_transformer, span_of
 
 
 def grammar_dir() -> Path:
@@ -107,7 +107,7 @@ def parse_formula(text: str, file: str = "<formula>") -> tuple[ast.FormulaNode |
 _EMPTY_HINTS = ('a task file starts with `task <name> "<description>"`; see docs/language.md',)
 
 
-SECTION_KEYWORDS = ("oomdp", "propositions", "objective", "target", "environment", "curriculum", "training")
+SECTION_KEYWORDS = tuple(ast.SECTION_NAMES.values())
 _SECTION_LINE = re.compile(r"[ \t]*(?:" + "|".join(SECTION_KEYWORDS) + r")\b")
 
 

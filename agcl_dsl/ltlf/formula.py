@@ -33,83 +33,86 @@ class Last(Formula):
 
 
 @dataclass(frozen=True, slots=True)
-class Not(Formula):
-    arg: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class And(Formula):
-    left: Formula
-    right: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Or(Formula):
-    left: Formula
-    right: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Implies(Formula):
-    left: Formula
-    right: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Iff(Formula):
-    left: Formula
-    right: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Next(Formula):
-    """Strong next `X`."""
+class Unary(Formula):
+    """Base class of the prefix operators: one operand."""
 
     arg: Formula
 
 
 @dataclass(frozen=True, slots=True)
-class WeakNext(Formula):
-    """Weak next `WX`."""
+class Binary(Formula):
+    """Base class of the binary operators: two operands."""
 
-    arg: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Eventually(Formula):
-    arg: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Always(Formula):
-    arg: Formula
-
-
-@dataclass(frozen=True, slots=True)
-class Until(Formula):
     left: Formula
     right: Formula
 
 
 @dataclass(frozen=True, slots=True)
-class WeakUntil(Formula):
-    left: Formula
-    right: Formula
+class Not(Unary):
+    """`!φ`."""
 
 
 @dataclass(frozen=True, slots=True)
-class Release(Formula):
-    left: Formula
-    right: Formula
+class And(Binary):
+    """`φ & ψ`."""
+
+
+@dataclass(frozen=True, slots=True)
+class Or(Binary):
+    """`φ | ψ`."""
+
+
+@dataclass(frozen=True, slots=True)
+class Implies(Binary):
+    """`φ -> ψ`."""
+
+
+@dataclass(frozen=True, slots=True)
+class Iff(Binary):
+    """`φ <-> ψ`."""
+
+
+@dataclass(frozen=True, slots=True)
+class Next(Unary):
+    """`X φ`: strong next."""
+
+
+@dataclass(frozen=True, slots=True)
+class WeakNext(Unary):
+    """`WX φ`: weak next."""
+
+
+@dataclass(frozen=True, slots=True)
+class Eventually(Unary):
+    """`F φ`: φ holds at some instant from now on."""
+
+
+@dataclass(frozen=True, slots=True)
+class Always(Unary):
+    """`G φ`: φ holds at every instant from now on."""
+
+
+@dataclass(frozen=True, slots=True)
+class Until(Binary):
+    """`φ U ψ`: strong until, ψ holds at some instant and φ at every instant before it."""
+
+
+@dataclass(frozen=True, slots=True)
+class WeakUntil(Binary):
+    """`φ W ψ`: weak until, φ U ψ or G φ."""
+
+
+@dataclass(frozen=True, slots=True)
+class Release(Binary):
+    """`φ R ψ`: release, ¬(¬φ U ¬ψ)."""
 
 
 def atoms(f: Formula) -> frozenset[str]:
     """The atomic propositions that occur in `f`."""
     if isinstance(f, Atom):
         return frozenset((f.name,))
-    out: frozenset[str] = frozenset()
-    for name in getattr(f, "__slots__", ()):
-        child = getattr(f, name)
-        if isinstance(child, Formula):
-            out |= atoms(child)
-    return out
+    if isinstance(f, Unary):
+        return atoms(f.arg)
+    if isinstance(f, Binary):
+        return atoms(f.left) | atoms(f.right)
+    return frozenset()

@@ -68,13 +68,14 @@ from typing import Any
 import numpy as np
 
 from agcl_dsl.plan import Plan, PlanThreshold
+from runtime.agent import Agent
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_spec
+from runtime.bookkeeping import LearningLog
 from runtime.dqn import DQNConfig, ReplayBuffer, configure_torch, epsilon, mlp, network_state, sized_to_task
 from runtime.envs import action_repeat, episode_horizon
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings, atomic_torch_save, task_seed
-from runtime.loop import Agent, LearningLog
 from runtime.product import ProductVecEnv
 from runtime.train import TaskSpec, make_product_env
 

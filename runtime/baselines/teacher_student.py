@@ -37,11 +37,12 @@ from pathlib import Path
 import numpy as np
 
 from agcl_dsl.plan import Plan, PlanThreshold
+from runtime.agent import Agent
 from runtime.baselines import MethodResult, Progress
+from runtime.bookkeeping import rolling_mean, threshold_holds
 from runtime.dqn import DQNConfig, configure_torch, epsilon, mlp, sized_to_task
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings, stages, task_seed, task_specs
-from runtime.loop import Agent, rolling_mean, threshold_holds
 from runtime.product import ProductStep, ProductVecEnv
 from runtime.train import make_product_env
 

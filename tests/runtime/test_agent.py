@@ -1,12 +1,12 @@
-"""The shared pieces of the training loops: `Agent` (learner, replay buffer, update ratio, ε-greedy acts)."""
+"""`runtime.agent.Agent`: a learner, its replay buffer, its update ratio and ε-greedy acts."""
 
 from __future__ import annotations
 
 import numpy as np
 import torch
 
+from runtime.agent import Agent
 from runtime.dqn import DQNConfig, TDLearner, mlp
-from runtime.loop import Agent
 
 CONFIG = DQNConfig(hidden=(8,), buffer_size=64, batch_size=4, learning_starts=8, num_envs=2)
 
