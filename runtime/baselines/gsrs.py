@@ -7,7 +7,7 @@ F = γ·φ(ω′) − φ(ω) and φ(ω) = −goal_reward · d(ω)/d_max from the
 (runtime/shaping.py states the potential, the dead-end and terminal conventions and the scale). Same env,
 product, DQN, seed, budget and threshold as scratch, through the same `train_task`; success, episode returns
 and the threshold are the unshaped task's. The method's registry entry (`runtime.baselines.METHODS`) trains
-the one job built here and reports it as scratch's.
+the one job built here (`job`) and reports it as it reports scratch's.
 
 Simplifications: φ depends on the DFA node only (no term from the env state), linearly in the fewest letters
 to acceptance over the letters the env can produce, scaled so that the whole drop from the farthest live
