@@ -27,9 +27,9 @@ from agcl_dsl.cli import main as agclc_main
 from agcl_dsl.clitools import EXIT_OK, EXIT_USER, MissingDependency
 from agcl_dsl.diagnostics import AgclError, Diagnostic, render_all
 from agcl_dsl.model import CURRICULUM_KINDS
+from solver.buildability import CUT_LIMIT
 from solver.instance import VALUE_LIMIT
-from solver.linear import BACKENDS, DEFAULT_BACKEND, TIME_LIMIT
-from solver.physical import CUT_LIMIT
+from solver.milp import BACKENDS, DEFAULT_BACKEND, TIME_LIMIT
 from solver.similarity import JUMPS
 
 

@@ -39,10 +39,10 @@ from agcl_dsl.plan import (
     plan_classes,
 )
 from solver import search
+from solver.buildability import CUT_LIMIT
 from solver.instance import VALUE_LIMIT, Config, Instance, IntRange, LimitExceeded, Pattern
-from solver.linear import DEFAULT_BACKEND, TIME_LIMIT
-from solver.linear import time_limit as solver_time_limit
-from solver.physical import CUT_LIMIT
+from solver.milp import DEFAULT_BACKEND, TIME_LIMIT
+from solver.milp import time_limit as solver_time_limit
 from solver.repair import with_repairs
 from solver.similarity import Scorer
 from solver.tasks import TaskSpaceError, build_instance
@@ -362,7 +362,7 @@ def _buildable_paths(inst: Instance, model: Model) -> Instance:
     """The instance less the trace paths through a slot none of whose tasks the environment can build
     (exact: the lazy cuts would forbid every one of them). Only slots of at most `PRECHECK_LIMIT`
     configurations are asked, each until one buildable task is found; E103 when no path is left."""
-    from solver.physical import has_build_rule, unrealisable
+    from solver.buildability import has_build_rule, unrealisable
 
     if not has_build_rule(model):  # the catalogue states which tasks it builds, or it builds every one
         return inst
@@ -403,10 +403,11 @@ def _select_buildable(
     cut_limit: int = CUT_LIMIT,
     cm: CostModel | None = None,
 ) -> tuple[Instance, Selection, tuple[Config, ...]]:
-    """Select, then ask the environment to build every chosen source task (`solver.physical.unrealisable`);
-    each one it cannot build becomes a forbid pattern matching exactly that configuration and the search runs
-    again (lazy cuts: exact, since the optimum over the remaining tasks is what the last search returns)."""
-    from solver.physical import unrealisable
+    """Select, then ask the environment to build every chosen source task
+    (`solver.buildability.unrealisable`); each one it cannot build becomes a forbid pattern matching exactly
+    that configuration and the search runs again (lazy cuts: exact, since the optimum over the remaining
+    tasks is what the last search returns)."""
+    from solver.buildability import unrealisable
 
     if model.curriculum.minimise == "total":
 

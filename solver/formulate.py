@@ -24,7 +24,7 @@ import numpy as np
 
 from solver.cost import term
 from solver.instance import Instance, IntRange, LimitExceeded, condition_holds
-from solver.linear import INF, LinearModel
+from solver.milp import INF, LinearModel
 from solver.similarity import Scorer, Scores, param_score
 
 Affine = tuple[dict[int, float], float]

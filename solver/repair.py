@@ -156,7 +156,7 @@ def with_repairs(
         return list(vertices)
     import dataclasses
 
-    from solver.physical import unrealisable
+    from solver.buildability import unrealisable
 
     refs = [p.ref for p in inst.params]
 

@@ -22,7 +22,7 @@ import numpy as np
 from solver.exhaustive import Lowest
 from solver.formulate import Formulation, graph_problem, lexicographic_objective, sequence_problem
 from solver.instance import Config, Instance
-from solver.linear import DEFAULT_BACKEND, Solution, solve
+from solver.milp import DEFAULT_BACKEND, Solution, solve
 from solver.similarity import Scorer
 
 SOLVE_TOL = 1e-7  # slack on a fixed optimum when re-solving for the tie-break (solver feasibility tolerance)

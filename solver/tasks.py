@@ -25,7 +25,7 @@ node are scored like any two tasks, and `max_tasks` still bounds the source task
 
 Model options realised here:
 - `noise gaussian`: each range [a, b] becomes [a − N(0, σ), b + N(0, σ)] (seeded; integers rounded): it can
-  widen as well as shrink, bounded only by what the parameter can physically be (`solver.physical`); the
+  widen as well as shrink, bounded only by what the parameter can physically be (`solver.buildability`); the
   search then works from it. Tasks the environment cannot build are kept out of the plan by
   `solver.compile` (lazy cuts), not here: that rule couples parameters, a slot is a product.
 - continuous="exact": a real parameter keeps its whole feasible interval and the search optimises it as a
@@ -88,13 +88,13 @@ def rng_for(*parts: object) -> np.random.Generator:
 def search_ranges(model: Model) -> dict[str, tuple[float, float]]:
     """The declared ranges; with `noise gaussian`, the paper's noisy description of them: [a − N(0, σ),
     b + N(0, σ)], which can widen a range as well as shrink it, bounded only by what the parameter can
-    physically be (`solver.physical.physical_bounds`) and rounded for integers. Draws: one generator seeded
-    with the noise seed, two normals per parameter in sorted reference order. A range whose ends cross is
-    the single value at their midpoint."""
+    physically be (`solver.buildability.physical_bounds`) and rounded for integers. Draws: one generator
+    seeded with the noise seed, two normals per parameter in sorted reference order. A range whose ends
+    cross is the single value at their midpoint."""
     ranges = {ref: (p.lo, p.hi) for ref, p, _ in model.params()}
     if model.noise is None:
         return ranges
-    from solver.physical import physical_bounds
+    from solver.buildability import physical_bounds
 
     bounds = physical_bounds(model)
     rng = np.random.default_rng(model.noise.seed)

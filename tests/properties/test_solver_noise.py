@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from agcl_dsl.frontend import load_model
 from agcl_dsl.model import Noise, Param
-from solver.physical import physical_bounds
+from solver.buildability import physical_bounds
 from solver.tasks import search_ranges
 
 POGO = load_model(Path(__file__).resolve().parents[2] / "examples" / "pogo_stick.agcl")

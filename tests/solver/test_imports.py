@@ -61,7 +61,7 @@ def test_compile_of_a_pybullet_example_loads_no_physics_engine_either(tmp_path):
 def test_cvxpy_is_imported_when_its_backend_solves(tmp_path):
     """The check above can fail: the cvxpy backend on a MILP-only model does import it."""
     code = (
-        "import sys; from solver.linear import LinearModel, solve; m = LinearModel(); x = m.binary();"
+        "import sys; from solver.milp import LinearModel, solve; m = LinearModel(); x = m.binary();"
         " m.objective = {x: 1.0}; print(solve(m, 'cvxpy').status, 'cvxpy' in sys.modules)"
     )
     env = dict(os.environ, PYTHONPATH=str(ROOT))

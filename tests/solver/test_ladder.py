@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from agcl_dsl.frontend import check_file
+from solver.buildability import unrealisable
 from solver.compile import compile_model
-from solver.physical import unrealisable
 
 ROOT = Path(__file__).resolve().parents[2]
 LADDER = sorted((ROOT / "examples" / "ladder").glob("*.agcl"))

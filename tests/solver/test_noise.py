@@ -11,8 +11,8 @@ import pytest
 from agcl_dsl.frontend import load_model
 from agcl_dsl.layout import least_side
 from agcl_dsl.model import Noise, Param
+from solver.buildability import physical_bounds, unrealisable
 from solver.compile import compile_model
-from solver.physical import physical_bounds, unrealisable
 from solver.tasks import search_ranges
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

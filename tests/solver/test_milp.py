@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from solver.linear import BACKENDS, LinearModel, TimeLimitReached, solve, time_limit
+from solver.milp import BACKENDS, LinearModel, TimeLimitReached, solve, time_limit
 
 
 def _knapsack() -> LinearModel:
