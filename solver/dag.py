@@ -18,16 +18,10 @@ from itertools import product
 
 import numpy as np
 
-from solver.exhaustive import TIE_TOL, DagEdge, Lowest, MergedDag, TaskKey, target_key
-from solver.instance import WORK_LIMIT, Config, Instance, LimitExceeded, listed
-from solver.similarity import Scorer, param_score
-
-
-@dataclass(frozen=True, slots=True)
-class ParamLayer:
-    values: np.ndarray  # the parameter's allowed initial values at this position
-    t: np.ndarray  # their scores on initial states
-    g: np.ndarray  # the scores of the goal values they lead to
+from solver.candidates import TIE_TOL, DagEdge, Lowest, MergedDag, TaskKey, target_key
+from solver.instance import WORK_LIMIT, Config, Instance, LimitExceeded
+from solver.minplus import ParamLayer, pair_jumps, param_layers
+from solver.similarity import Scorer
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,38 +35,12 @@ class PathPass:
     threshold: float  # η·n (+ tolerance)
 
 
-def _layers(instance: Instance, slot: int | None) -> tuple[ParamLayer, ...]:
-    out = []
-    for j, p in enumerate(instance.params):
-        if slot is None:
-            vals = np.array([instance.target_initial[j]])
-            goals = np.array([instance.target_goal[j]])
-        else:
-            s = instance.slots[slot]
-            vals = np.asarray(listed(s.domains[j], "the min-plus pass"), dtype=float)
-            op = s.goal[j]
-            goals = np.full_like(vals, op.value) if op.is_set else vals + op.value
-        out.append(ParamLayer(vals, param_score(vals, p), param_score(goals, p, True)))
-    return tuple(out)
-
-
-def _pair(scorer: Scorer, j: int, a: ParamLayer, b: ParamLayer) -> np.ndarray:
-    if len(a.values) * len(b.values) > WORK_LIMIT:  # counted before the table is built
-        raise LimitExceeded(
-            f"a min-plus table of {len(a.values):,} × {len(b.values):,} values exceeds the work limit of"
-            f" {WORK_LIMIT:,} entries",
-            "curriculum.samples_per_node",
-            "lower `samples_per_node`, or narrow the ranges",
-        )
-    return scorer.param_jump(j, a.t[:, None], a.g[:, None], b.t[None, :], b.g[None, :])
-
-
 def path_pass(scorer: Scorer, path: int, eta: float) -> PathPass:
     inst = scorer.instance
     if inst.is_continuous():
         raise ValueError("the min-plus passes need listed values; continuous parameters are solved as an LP")
     slots = (*inst.paths[path].slots, None)
-    layers = tuple(_layers(inst, s) for s in slots)
+    layers = tuple(param_layers(inst, s) for s in slots)
     nj = len(inst.params)
     start = scorer.origin(path)
     if start is None:
@@ -83,10 +51,14 @@ def path_pass(scorer: Scorer, path: int, eta: float) -> PathPass:
         )
     fwd = [first]
     for a, b in zip(layers, layers[1:], strict=False):
-        fwd.append(tuple((fwd[-1][j][:, None] + _pair(scorer, j, a[j], b[j])).min(axis=0) for j in range(nj)))
+        fwd.append(
+            tuple((fwd[-1][j][:, None] + pair_jumps(scorer, j, a[j], b[j])).min(axis=0) for j in range(nj))
+        )
     bwd = [tuple(np.zeros(len(layers[-1][j].values)) for j in range(nj))]
     for a, b in zip(reversed(layers[:-1]), reversed(layers[1:]), strict=True):
-        bwd.append(tuple((_pair(scorer, j, a[j], b[j]) + bwd[-1][j][None, :]).min(axis=1) for j in range(nj)))
+        bwd.append(
+            tuple((pair_jumps(scorer, j, a[j], b[j]) + bwd[-1][j][None, :]).min(axis=1) for j in range(nj))
+        )
     bwd.reverse()
     return PathPass(slots, layers, tuple(fwd), tuple(bwd), eta * len(slots) + TIE_TOL)
 
@@ -117,7 +89,7 @@ def _edge_terms(scorer: Scorer, pp: PathPass, k: int) -> list[np.ndarray]:
     out = []
     for j in range(len(scorer.instance.params)):
         a, b = pp.layers[k - 1][j], pp.layers[k][j]
-        out.append(pp.forward[k - 1][j][:, None] + _pair(scorer, j, a, b) + pp.backward[k][j][None, :])
+        out.append(pp.forward[k - 1][j][:, None] + pair_jumps(scorer, j, a, b) + pp.backward[k][j][None, :])
     return out
 
 
@@ -238,7 +210,7 @@ def _lexmin_sequence(scorer: Scorer, pp: PathPass, j: int) -> tuple[list[int], b
     seq = [int(ok[0])]
     for k in range(1, len(layers) - 1):
         u = seq[-1]
-        cont = _pair(scorer, j, layers[k - 1], layers[k])[u] + pp.backward[k][j]
+        cont = pair_jumps(scorer, j, layers[k - 1], layers[k])[u] + pp.backward[k][j]
         ok = np.flatnonzero(cont <= pp.backward[k - 1][j][u] + _PARAM_TOL)
         tie = tie or len(ok) > 1
         seq.append(int(ok[0]))
@@ -247,7 +219,7 @@ def _lexmin_sequence(scorer: Scorer, pp: PathPass, j: int) -> tuple[list[int], b
 
 def argmin_sequence(instance: Instance, jump: str, max_tasks: int | None = None) -> DpChoice | None:
     """The sequence curriculum exactly, by the min-plus passes: least mean jump, ties broken as
-    `solver.exhaustive` states (lowest path index, then lexicographically smallest configurations). Because a
+    `solver.candidates` states (lowest path index, then lexicographically smallest configurations). Because a
     slot's configurations are a product and the jump a sum over parameters, the lexicographically smallest
     optimum is each parameter's own lexicographically smallest optimal sequence. No require / forbid patterns
     (they couple the parameters; `solver.search` solves those as a MILP). None when no path fits max_tasks."""

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 
-from solver.exhaustive import TIE_TOL, DagEdge, MergedDag, TaskKey, target_key
+from solver.candidates import TIE_TOL, DagEdge, MergedDag, TaskKey, target_key
 from solver.instance import Instance
 from solver.similarity import Scorer
 

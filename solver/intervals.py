@@ -269,8 +269,8 @@ def argmin_sequence(inst: Instance, jump: str, max_tasks: int | None = None):
     (a jump is a sum over parameters, so a path's least mean jump is Σ_j of their minima and its
     lexicographically smallest optimum is each parameter's least minimiser): a `solver.dag.DpChoice`, or
     None when some parameter fails the conditions (a sampled real, a hole) or no path fits max_tasks."""
+    from solver.candidates import Lowest
     from solver.dag import DpChoice
-    from solver.exhaustive import Lowest
 
     scorer = Scorer.of(inst, jump)
     lowest: Lowest[tuple[int, list[ParamOptimum]]] = Lowest()

@@ -3,7 +3,7 @@
 Sequence: without task patterns, the exact min-plus passes of `solver.dag.argmin_sequence` (milliseconds).
 Otherwise, or with method="milp", one MILP per trace path gives its least mean jump; the best path wins (ties
 within `TIE_TOL`: the lowest index). A second MILP on that path, constrained to that optimum, picks the
-lexicographically smallest configurations — the tie-break `solver.exhaustive` states — and a third
+lexicographically smallest configurations — the tie-break `solver.candidates` states — and a third
 (lexicographically largest) tells whether the choice was a tie. Graph (objective "jump"): first
 `solver.subdag.best_subdag`, the same model and tie-break solved by min-sum elimination per set of kept paths,
 which answers when it can prove its answer exact (no task patterns, no binding η); otherwise one MILP
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver.exhaustive import Lowest
+from solver.candidates import Lowest
 from solver.formulate import Formulation, graph_problem, lexicographic_objective, sequence_problem
 from solver.instance import Config, Instance
 from solver.milp import DEFAULT_BACKEND, Solution, solve

@@ -47,10 +47,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from solver.dag import _layers, _pair
-from solver.exhaustive import TIE_TOL
+from solver.candidates import TIE_TOL
 from solver.instance import Config, Instance, IntRange
 from solver.intervals import optimise_param
+from solver.minplus import pair_jumps, param_layers
 from solver.similarity import Scorer
 
 MAX_KEPT_SETS = 4096  # sets of kept paths `kept_sets` visits (2^12: all subsets of 12 paths); more: the MILP
@@ -124,7 +124,7 @@ class _Tables:
 
     def pair(self, a: int, b: int, j: int) -> np.ndarray:
         if (a, b, j) not in self.pairs:
-            self.pairs[(a, b, j)] = _pair(self.scorer, j, self.layers[a][j], self.layers[b][j])
+            self.pairs[(a, b, j)] = pair_jumps(self.scorer, j, self.layers[a][j], self.layers[b][j])
         return self.pairs[(a, b, j)]
 
     def start(self, i: int, j: int) -> np.ndarray | None:
@@ -175,8 +175,8 @@ def _step_factors(inst: Instance, kept: tuple[int, ...], j: int, tables: _Tables
 
 
 def _placeholders(inst: Instance) -> Instance:
-    """`inst` with each `IntRange` domain replaced by its lower end, so `_layers` lists only listed domains
-    (`_solve_kept` never reads the placeholder layers: it optimises those parameters by descent)."""
+    """`inst` with each `IntRange` domain replaced by its lower end, so `param_layers` lists only listed
+    domains (`_solve_kept` never reads the placeholder layers: it optimises those parameters by descent)."""
     if not inst.is_wide():
         return inst
     slots = tuple(
@@ -268,7 +268,7 @@ def best_subdag(
     if not applies(inst):
         return None
     listed = _placeholders(inst)
-    tables = _Tables(inst, scorer, {s: _layers(listed, s) for s in (*range(len(inst.slots)), None)})
+    tables = _Tables(inst, scorer, {s: param_layers(listed, s) for s in (*range(len(inst.slots)), None)})
     n_paths = len(inst.paths)
     top = n_paths if max_paths is None else min(max_paths, n_paths)
     fits = [i for i in range(n_paths) if len(set(inst.paths[i].slots)) <= max_tasks]  # the others: never kept

@@ -35,7 +35,7 @@ from itertools import combinations, product
 
 import numpy as np
 
-from solver.exhaustive import TIE_TOL
+from solver.candidates import TIE_TOL
 from solver.instance import WORK_LIMIT, Config, Instance, IntRange, LimitExceeded, matches
 from solver.similarity import Scorer, param_score
 from solver.total_cost import (
