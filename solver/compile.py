@@ -274,7 +274,7 @@ def _select_sequence(inst: Instance, model: Model, ids: dict[int, str], backend:
 
 def _total_result(inst: Instance, model: Model, cm: CostModel) -> search.GraphResult:
     """`minimise = total` (solver.total): a sequence is the one-path case of the same search."""
-    from solver.total import NoModel, best_total
+    from solver.total import NoModel, TotalQuery, best_total
 
     cur = model.curriculum
     k = max_tasks_of(model)
@@ -282,14 +282,16 @@ def _total_result(inst: Instance, model: Model, cm: CostModel) -> search.GraphRe
     bound = k if k is not None else max(1, len(inst.slots))
     try:
         got = best_total(
-            inst,
-            Scorer.of(inst, cur.jump),
-            cm,
-            model.environment.id,
-            cur.eta,
-            bound,
-            None if seq else cur.min_tasks,
-            1 if seq else None,
+            TotalQuery(
+                inst,
+                Scorer.of(inst, cur.jump),
+                cm,
+                model.environment.id,
+                cur.eta,
+                bound,
+                None if seq else cur.min_tasks,
+                1 if seq else None,
+            )
         )
     except NoModel as e:
         raise _error(

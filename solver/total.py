@@ -56,6 +56,26 @@ class NoModel(ValueError):
 
 
 @dataclass(frozen=True, slots=True)
+class TotalQuery:
+    """One `minimise = total` selection: the instance and its scorer, the cost model and the environment it
+    must be for, η (None: no bound) and the task counts (module docstring)."""
+
+    inst: Instance
+    scorer: Scorer
+    cm: CostModel
+    env: str
+    eta: float | None
+    max_tasks: int
+    min_tasks: int | None = None
+    max_paths: int | None = None
+
+    @property
+    def limit(self) -> float:
+        """The bound on each kept path's mean jump (inf: none)."""
+        return math.inf if self.eta is None else float(self.eta)
+
+
+@dataclass(frozen=True, slots=True)
 class TotalChoice:
     kept: tuple[int, ...]
     configs: dict[int, Config]  # slot → configuration, for the used slots
@@ -267,21 +287,13 @@ class _Model:
 
 # ---- the search -----------------------------------------------------------------------------------------
 class _Search:
-    def __init__(
-        self,
-        inst: Instance,
-        scorer: Scorer,
-        cm: CostModel,
-        env: str,
-        eta: float | None,
-        max_tasks: int,
-        min_tasks: int | None,
-        max_paths: int | None,
-    ):
-        self.inst, self.scorer, self.env = inst, scorer, env
-        self.model = _Model(cm, inst, env)
-        self.limit = math.inf if eta is None else float(eta)
-        self.max_tasks, self.min_tasks, self.max_paths = max_tasks, min_tasks, max_paths
+    def __init__(self, q: TotalQuery):
+        inst, scorer = q.inst, q.scorer
+        self.q = q
+        self.inst, self.scorer, self.env = inst, scorer, q.env
+        self.model = _Model(q.cm, inst, q.env)
+        self.limit = q.limit
+        self.max_tasks, self.min_tasks, self.max_paths = q.max_tasks, q.min_tasks, q.max_paths
         used = sorted({s for p in inst.paths for s in p.slots})
         self.tab = {s: slot_table(inst, s) for s in used}
         self.feat = {s: _features(inst, self.tab[s]) for s in used}
@@ -597,30 +609,25 @@ class _Search:
         return tuple(float(d[int(k)]) for d, k in zip(tab.domains, tab.idx[c], strict=True))
 
     def _leaf(self, kept: tuple[int, ...], configs: dict[int, Config]) -> None:
-        means = {
-            i: self.scorer.mean_jump(i, tuple(configs[s] for s in self.inst.paths[i].slots)) for i in kept
-        }
-        if any(m > self.limit + TIE_TOL for m in means.values()):
-            return
-        total = expected_total(self.model.cm, shape_of(self.inst, self.scorer, self.env, kept, configs))
-        if total < self.best * (1.0 - TIE_TOL):
-            self.best = total
-            self.found = TotalChoice(kept, dict(configs), means, total)
+        got = _choice(self.q, kept, configs)
+        if got is not None and got.total < self.best * (1.0 - TIE_TOL):
+            self.best = got.total
+            self.found = got
 
 
-def best_total(
-    inst: Instance,
-    scorer: Scorer,
-    cm: CostModel,
-    env: str,
-    eta: float | None,
-    max_tasks: int,
-    min_tasks: int | None = None,
-    max_paths: int | None = None,
-) -> TotalChoice | None:
+def _choice(q: TotalQuery, kept: tuple[int, ...], configs: dict[int, Config]) -> TotalChoice | None:
+    """A selection with its mean jumps and expected total; None when some kept path's mean jump is over η."""
+    means = {i: q.scorer.mean_jump(i, tuple(configs[s] for s in q.inst.paths[i].slots)) for i in kept}
+    if any(m > q.limit + TIE_TOL for m in means.values()):
+        return None
+    total = expected_total(q.cm, shape_of(q.inst, q.scorer, q.env, kept, configs))
+    return TotalChoice(kept, dict(configs), means, total)
+
+
+def best_total(q: TotalQuery) -> TotalChoice | None:
     """The selection of least expected total (module docstring); None when no set qualifies. NoModel when the
     cost model cannot predict the instance's tasks; LimitExceeded past the work limits."""
-    return _Search(inst, scorer, cm, env, eta, max_tasks, min_tasks, max_paths).run()
+    return _Search(q).run()
 
 
 def _repeats(inst: Instance, kept: Sequence[int], configs: dict[int, Config]) -> bool:
@@ -632,18 +639,9 @@ def _repeats(inst: Instance, kept: Sequence[int], configs: dict[int, Config]) ->
     )
 
 
-def brute_force(
-    inst: Instance,
-    scorer: Scorer,
-    cm: CostModel,
-    env: str,
-    eta: float | None,
-    max_tasks: int,
-    min_tasks: int | None = None,
-    max_paths: int | None = None,
-) -> TotalChoice | None:
+def brute_force(q: TotalQuery) -> TotalChoice | None:
     """The oracle: every set of kept paths, every configuration of its slots (small instances only)."""
-    limit = math.inf if eta is None else eta
+    inst, max_tasks, min_tasks, max_paths = q.inst, q.max_tasks, q.min_tasks, q.max_paths
     best: TotalChoice | None = None
     n = len(inst.paths)
     top = n if max_paths is None else min(max_paths, n)
@@ -658,13 +656,19 @@ def brute_force(
                 configs = dict(zip(used, choice, strict=True))
                 if _repeats(inst, kept, configs):
                     continue
-                means = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
-                if any(m > limit + TIE_TOL for m in means.values()):
-                    continue
-                total = expected_total(cm, shape_of(inst, scorer, env, kept, configs))
-                if best is None or total < best.total * (1.0 - TIE_TOL):
-                    best = TotalChoice(kept, configs, means, total)
+                got = _choice(q, kept, configs)
+                if got is not None and (best is None or got.total < best.total * (1.0 - TIE_TOL)):
+                    best = got
     return best
 
 
-__all__ = ["NoModel", "TotalChoice", "best_total", "brute_force", "expected_total", "shape_of", "IntRange"]
+__all__ = [
+    "NoModel",
+    "TotalChoice",
+    "TotalQuery",
+    "best_total",
+    "brute_force",
+    "expected_total",
+    "shape_of",
+    "IntRange",
+]

@@ -18,7 +18,7 @@ from agcl_dsl.frontend import check_source, load_model
 from solver.compile import compile_model
 from solver.instance import GoalOp, Instance, ParamSpec, Slot
 from solver.similarity import Scorer
-from solver.total import best_total, brute_force
+from solver.total import TotalQuery, best_total, brute_force
 from solver.total_cost import CRAFTING_ID, CostModel, shipped_model
 from tests.properties.test_solver_search import instances
 
@@ -87,8 +87,8 @@ def test_branch_and_bound_finds_the_brute_force_optimum(inst, cm, jump, data):
     eta = data.draw(st.sampled_from([None, *means[:: max(1, len(means) // 4)]])) if means else None
     k = data.draw(st.integers(1, 4))
     max_paths = data.draw(st.sampled_from([None, 1]))
-    want = brute_force(inst, scorer, cm, CRAFTING_ID, eta, k, None, max_paths)
-    got = best_total(inst, scorer, cm, CRAFTING_ID, eta, k, None, max_paths)
+    q = TotalQuery(inst, scorer, cm, CRAFTING_ID, eta, k, None, max_paths)
+    want, got = brute_force(q), best_total(q)
     if want is None:
         assert got is None
         return
@@ -123,7 +123,7 @@ def test_the_plan_predicts_the_objective_and_beats_every_other_selection():
         assert c.prediction.total.mean <= other.prediction.total.mean * (1 + 1e-9)
     # the objective is the plan's predicted expected total
     inst = c.instance
-    got = best_total(inst, c.scorer, shipped_model(), CRAFTING_ID, model.curriculum.eta, 6)
+    got = best_total(TotalQuery(inst, c.scorer, shipped_model(), CRAFTING_ID, model.curriculum.eta, 6))
     assert got is not None
     assert math.isclose(got.total, c.prediction.total.mean, rel_tol=1e-6)
 
@@ -189,11 +189,11 @@ def test_several_last_slots_with_the_last_level_not_one_of_them():
     inst = Instance(params, slots, paths, (8.0, 8.0, 1.0), (8.0, 8.0, 1.0), (5,))
     scorer = Scorer.of(inst, "smooth")
     for cm in (shipped_model(), _flat_sources(shipped_model())):
-        search = _Search(inst, scorer, cm, CRAFTING_ID, None, 4, None, None)
+        q = TotalQuery(inst, scorer, cm, CRAFTING_ID, None, 4)
+        search = _Search(q)
         search.solve_set((0, 1, 2))  # x last: the target term is one value
         assert search.found is not None and search.found.kept == (0, 1, 2)
-        want = brute_force(inst, scorer, cm, CRAFTING_ID, None, 4)
-        got = best_total(inst, scorer, cm, CRAFTING_ID, None, 4)
+        want, got = brute_force(q), best_total(q)
         assert want is not None and got is not None
         assert math.isclose(got.total, want.total, rel_tol=1e-9)
 
@@ -239,8 +239,8 @@ def test_chains_of_copies_against_brute_force(cm, data):
     jump = data.draw(st.sampled_from(["smooth", "paper"]))
     scorer = Scorer.of(inst, jump)
     eta = data.draw(st.sampled_from([None, 0.02, 0.05, 0.1]))
-    want = brute_force(inst, scorer, cm, CRAFTING_ID, eta, 3)
-    got = best_total(inst, scorer, cm, CRAFTING_ID, eta, 3)
+    q = TotalQuery(inst, scorer, cm, CRAFTING_ID, eta, 3)
+    want, got = brute_force(q), best_total(q)
     assert (want is None) == (got is None)
     if want is not None and got is not None:
         assert math.isclose(got.total, want.total, rel_tol=1e-9)
