@@ -35,6 +35,7 @@ from itertools import combinations, product
 
 import numpy as np
 
+from solver.assemble import betas
 from solver.candidates import TIE_TOL
 from solver.instance import WORK_LIMIT, Config, Instance, IntRange, LimitExceeded, matches
 from solver.similarity import Scorer, param_score
@@ -84,12 +85,6 @@ class TotalChoice:
 
 
 # ---- the plan a selection makes, as the cost model sees it ---------------------------------------------
-def _betas(jumps: list[float]) -> list[float]:
-    from solver.compile import _betas as betas
-
-    return betas(jumps)
-
-
 def vertex_ids(inst: Instance, kept: Sequence[int], configs: dict[int, Config]) -> dict[int, int]:
     """Each used slot → the slot whose vertex it is (itself, or the previous chain copy it equals)."""
     out = {s: s for s in configs}
@@ -119,7 +114,7 @@ def shape_of(
     for b in sorted(into):
         srcs = sorted(into[b])
         js = [scorer.jump_between(scores[a], target if b == -1 else scores[b]) for a in srcs]
-        for a, j, beta in zip(srcs, js, _betas(js), strict=True):
+        for a, j, beta in zip(srcs, js, betas(js), strict=True):
             edges.append(ShapeEdge(str(a), "target" if b == -1 else str(b), j, beta))
     vertices = [
         ShapeVertex(str(s), dict(zip(refs, configs[s], strict=True)), inst.slots[s].node, False)
