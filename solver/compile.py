@@ -10,7 +10,8 @@ cause and points at the part of the file responsible (codes E101–E107, warning
 
 The steps are modules of their own: the checks before the search (`solver.checks`), the selection in vertex
 ids (`solver.selection`), held to what the environment can build (`solver.cuts`), and the plan it makes
-(`solver.assemble`); here they are run in order, with the warnings (W101–W103) and the predictions.
+(`solver.assemble`); here they are run in order, with the warnings (`solver.compile_warnings`) and the
+predictions.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from solver import search
 from solver.assemble import assemble_plan, selection_shape
 from solver.buildability import CUT_LIMIT
 from solver.checks import check_cost, check_patterns, check_scale
+from solver.compile_warnings import cost_warning, noise_warning, tie_warning
 from solver.cuts import select_buildable
 from solver.errors import error_at
 from solver.instance import VALUE_LIMIT, Config, Instance, LimitExceeded
@@ -124,15 +126,6 @@ def _instance(
     return inst, full.num_candidates()
 
 
-def _tie_warning(model: Model) -> Diagnostic:
-    msg = "several curricula tie for the least mean jump; the lexicographically smallest was chosen"
-    hints = (
-        "the published jump score telescopes: all intermediate tasks of a path score the same",
-        "use `jump = smooth` for a score that tells them apart",
-    )
-    return Diagnostic("W101", "warning", msg, model.span("curriculum.jump"), hints)
-
-
 def _search_error(model: Model, inst: Instance, e: search.SearchError) -> AgclError:
     if e.reason == "eta":
         hint = "raise `eta`"
@@ -194,28 +187,16 @@ def _search(model: Model, opts: SearchOptions) -> Searched:
     return Searched(dfa, inst, before, scorer, sel, cut)
 
 
-def _noise_warning(model: Model, noisy: Searched, opts: SearchOptions) -> Diagnostic | None:
-    """W102 when the noisy description selects the same tasks and edges as the declared ranges: the
+def _noise_changes_nothing(model: Model, noisy: Searched, opts: SearchOptions) -> bool:
+    """Whether the noisy description selects the same tasks and edges as the declared ranges (W102): the
     noise-free search alone (under a time limit of its own, `TIME_LIMIT`), compared with the noisy one by
     the vertices' ids and initial states and the edges the plan would list."""
     try:
         with solver_time_limit(TIME_LIMIT):
             plain = _search(dataclasses.replace(model, noise=None), opts)
     except (LimitExceeded, AgclError):  # no noise-free selection (a mistake or a limit): no verdict
-        return None
-    if selection_shape(plain.inst, plain.sel) != selection_shape(noisy.inst, noisy.sel):
-        return None
-    n = model.noise
-    assert n is not None
-    sigma = f"range / {1 / n.sigma:g}" if n.relative and n.sigma > 0 else f"{n.sigma:g}"
-    return Diagnostic(
-        "W102",
-        "warning",
-        f"the noise (sigma = {sigma}, seed = {n.seed}) leaves the plan unchanged: the noisy ranges select the"
-        " same tasks as the declared ones",
-        model.span("noise"),
-        ("raise sigma or change the noise seed for a description that differs", "or drop the noise"),
-    )
+        return False
+    return selection_shape(plain.inst, plain.sel) == selection_shape(noisy.inst, noisy.sel)
 
 
 def compile_model(
@@ -258,54 +239,10 @@ def compile_model(
         return c
     cm = cost_model if cost_model is not None else shipped_model()
     prediction = cm.predict(Shape.of_plan(c.plan))
-    verdict = _cost_warning(model, prediction, cm)
+    verdict = cost_warning(model, prediction, cm)
     warnings = c.warnings + ((verdict,) if verdict is not None else ())
     plan = with_predictions(c.plan, prediction)  # when the training options use them
     return dataclasses.replace(c, plan=plan, prediction=prediction, cost_model=cm, warnings=warnings)
-
-
-# what the target-only baselines of `agcl bench` are, for W103's hint
-METHOD_WORDS = {
-    "gsrs": "reward shaping",
-    "qrm": "reward machines",
-    "teacher-student": "a teacher over the plan's tasks",
-    "self-play": "asymmetric self-play",
-}
-
-
-def _fitted_on(cm: CostModel) -> str:
-    runs = cm.fit.get("runs") or {}
-    tasks = sorted({k.split("/")[0] for k in runs})
-    n = sum(runs.values())
-    if not runs:
-        return "a model whose fit data are not recorded"
-    return f"{n} runs of {len(tasks)} task{'s' * (len(tasks) != 1)} ({', '.join(tasks)})"
-
-
-def _cost_warning(model: Model, p: Prediction | None, cm: CostModel) -> Diagnostic | None:
-    """W103 when the curriculum's predicted total (median) is not below the target alone's."""
-    if p is None or not p.costs_more:
-        return None
-    assert p.sources is not None
-    msg = (
-        f"the curriculum is predicted to cost more than training the target alone: {p.total.median:,.0f}"
-        f" interactions (sources {p.sources.median:,.0f}, target after transfer {p.target.median:,.0f})"
-        f" against {p.alone.median:,.0f} from scratch (medians of the cost model)"
-    )
-    cheaper = [
-        f"{m}{f' ({METHOD_WORDS[m]})' if m in METHOD_WORDS else ''} {q.median:,.0f}"
-        for m, q in p.methods
-        if q.median < p.total.median
-    ]
-    hints = ["training the target alone (`agcl run plan.json --scratch`) is predicted cheaper"]
-    if cheaper:
-        hints.append(f"so are these target-only methods (`agcl bench`): {', '.join(cheaper)}")
-    hints.append(
-        f"the cost model was fitted on {_fitted_on(cm)}; `--explain` prints each prediction with its"
-        " uncertainty, `agclc calibrate RUN_DIR... -o FILE` refits it and `--cost-model FILE` uses that"
-    )
-    span = model.span("curriculum") or model.span("task")
-    return Diagnostic("W103", "warning", msg, span, tuple(hints))
 
 
 def _compile(model: Model, opts: SearchOptions, timed: bool) -> Compiled:
@@ -314,12 +251,11 @@ def _compile(model: Model, opts: SearchOptions, timed: bool) -> Compiled:
     dfa, inst, before, scorer, sel = found.dfa, found.inst, found.before, found.scorer, found.sel
     warnings: tuple[Diagnostic, ...] = ()
     if sel.tie and model.curriculum.jump == "paper":
-        warnings = (_tie_warning(model),)
+        warnings = (tie_warning(model),)
     elapsed = time.perf_counter() - start
     plan = assemble_plan(model, dfa, inst, scorer, sel, opts.seed, before, elapsed if timed else None)
-    if model.noise is not None:
-        unchanged = _noise_warning(model, found, opts)
-        warnings += (unchanged,) if unchanged is not None else ()
+    if model.noise is not None and _noise_changes_nothing(model, found, opts):
+        warnings += (noise_warning(model),)
     return Compiled(
         plan,
         model,

@@ -107,7 +107,7 @@ def _range(p: LogNormal) -> str:
 
 def _total(c: Compiled) -> list[str]:
     """The total-cost model's predictions (solver.total_cost) and its verdict."""
-    from solver.compile import _fitted_on
+    from solver.compile_warnings import fitted_on
 
     p, cm = c.prediction, c.cost_model
     if cm is None:
@@ -118,7 +118,7 @@ def _total(c: Compiled) -> list[str]:
         return ["", f"predicted total cost: no prediction ({why}; solver/total_cost.py)"]
     lines = [
         "",
-        f"predicted total cost (solver.total_cost, fitted on {_fitted_on(cm)}): median [16th – 84th"
+        f"predicted total cost (solver.total_cost, fitted on {fitted_on(cm)}): median [16th – 84th"
         " percentile], log-normal",
     ]
     for vid, q in p.tasks:
