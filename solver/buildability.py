@@ -22,7 +22,7 @@ from agcl_dsl.environments import build_rule
 from agcl_dsl.model import Model
 from agcl_dsl.plan import plan_classes
 
-CUT_LIMIT = 60  # chosen tasks it cannot build excluded before `solver.compile` gives up (E103; --cut-limit)
+CUT_LIMIT = 60  # chosen tasks it cannot build excluded before `solver.cuts` gives up (E103; --cut-limit)
 
 
 def has_build_rule(model: Model) -> bool:

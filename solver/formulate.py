@@ -284,7 +284,7 @@ def jump_bounds(scorer: Scorer) -> tuple[float, float]:
                 for slot in inst.slots:
                     op = slot.goal[i]
                     points.update((op.value,) if op.is_set else (p.lo + op.value, p.hi + op.value))
-            if p.scale == "log":  # it scores values ≥ 0 only (`solver.compile`): 0 bounds a shift below 0
+            if p.scale == "log":  # it scores values ≥ 0 only (`solver.checks`): 0 bounds a shift below 0
                 points = {max(v, 0.0) for v in points}
             scores = [param_score(v, p, goal) for v in points]
             spreads.append(max(scores) - min(scores))

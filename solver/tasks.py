@@ -27,7 +27,7 @@ Model options realised here:
 - `noise gaussian`: each range [a, b] becomes [a − N(0, σ), b + N(0, σ)] (seeded; integers rounded): it can
   widen as well as shrink, bounded only by what the parameter can physically be (`solver.buildability`); the
   search then works from it. Tasks the environment cannot build are kept out of the plan by
-  `solver.compile` (lazy cuts), not here: that rule couples parameters, a slot is a product.
+  `solver.cuts` (lazy cuts), not here: that rule couples parameters, a slot is a product.
 - continuous="exact": a real parameter keeps its whole feasible interval and the search optimises it as a
   continuous variable (an LP when no integer choices remain); the candidate count is then uncountable.
 - `candidates = fraction f seed s`: each slot keeps a seeded k of the n values of each of its parameters,

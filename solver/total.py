@@ -5,10 +5,10 @@ the cost model (`solver.total_cost`): Σ over the plan's source vertices of E[I_
 transfer | its in-edges], each E[I] = exp(μ + sd²/2) of its log-normal. The expectation is what is summed,
 since it is additive and it is the mean of the model's Fenton–Wilkinson total, so the selected plan's
 `Prediction.total.mean` is exactly the objective (the test checks both). The plan's shape follows
-`solver.compile`: a vertex per used slot (a chain copy equal to the previous copy is that task, as the plan
-merges them), an edge per consecutive step of a kept path, β ∝ 1/J over a vertex's in-edges. Each kept path's
-mean jump is ≤ η (+ TIE_TOL, as elsewhere); the task counts (max_tasks, min_tasks, max_paths) and the
-require / forbid patterns hold as for the other objectives.
+`solver.selection` and `solver.assemble`: a vertex per used slot (a chain copy equal to the previous copy is
+that task, as the plan merges them), an edge per consecutive step of a kept path, β ∝ 1/J over a vertex's
+in-edges. Each kept path's mean jump is ≤ η (+ TIE_TOL, as elsewhere); the task counts (max_tasks,
+min_tasks, max_paths) and the require / forbid patterns hold as for the other objectives.
 
 Search. Every qualifying set S (at most max_tasks used slots, at least min_tasks, at most max_paths paths) is
 bounded below by Σ over its slots of the least predicted cost any configuration has there (over both values of
@@ -591,7 +591,7 @@ class _Search:
 
     def _target_of(self, J: np.ndarray, flags: np.ndarray) -> np.ndarray:
         """The target's term for rows of in-edge jumps J (β ∝ 1/J, or equal shares of the J ≤ 0 edges, as
-        `solver.compile` gives them; `flags`: 1 for an in-edge from a non-accepting node)."""
+        `solver.assemble` gives them; `flags`: 1 for an in-edge from a non-accepting node)."""
         zero = J <= 0.0
         nz = zero.sum(axis=1, keepdims=True)
         inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, J))
