@@ -5,10 +5,10 @@ the cost model (`solver.total_cost`): Σ over the plan's source vertices of E[I_
 transfer | its in-edges], each E[I] = exp(μ + sd²/2) of its log-normal. The expectation is what is summed,
 since it is additive and it is the mean of the model's Fenton–Wilkinson total, so the selected plan's
 `Prediction.total.mean` is exactly the objective (the test checks both). The plan's shape follows
-`solver.compile`: a vertex per used slot (a chain copy equal to the previous copy is that task, as the plan
-merges them), an edge per consecutive step of a kept path, β ∝ 1/J over a vertex's in-edges. Each kept path's
-mean jump is ≤ η (+ TIE_TOL, as elsewhere); the task counts (max_tasks, min_tasks, max_paths) and the
-require / forbid patterns hold as for the other objectives.
+`solver.selection` and `solver.assemble`: a vertex per used slot (a chain copy equal to the previous copy is
+that task, as the plan merges them), an edge per consecutive step of a kept path, β ∝ 1/J over a vertex's
+in-edges. Each kept path's mean jump is ≤ η (+ TIE_TOL, as elsewhere); the task counts (max_tasks,
+min_tasks, max_paths) and the require / forbid patterns hold as for the other objectives.
 
 Search. Every qualifying set S (at most max_tasks used slots, at least min_tasks, at most max_paths paths) is
 bounded below by Σ over its slots of the least predicted cost any configuration has there (over both values of
@@ -35,7 +35,8 @@ from itertools import combinations, product
 
 import numpy as np
 
-from solver.exhaustive import TIE_TOL
+from solver.assemble import betas
+from solver.candidates import TIE_TOL
 from solver.instance import WORK_LIMIT, Config, Instance, IntRange, LimitExceeded, matches
 from solver.similarity import Scorer, param_score
 from solver.total_cost import (
@@ -56,6 +57,26 @@ class NoModel(ValueError):
 
 
 @dataclass(frozen=True, slots=True)
+class TotalQuery:
+    """One `minimise = total` selection: the instance and its scorer, the cost model and the environment it
+    must be for, η (None: no bound) and the task counts (module docstring)."""
+
+    inst: Instance
+    scorer: Scorer
+    cm: CostModel
+    env: str
+    eta: float | None
+    max_tasks: int
+    min_tasks: int | None = None
+    max_paths: int | None = None
+
+    @property
+    def limit(self) -> float:
+        """The bound on each kept path's mean jump (inf: none)."""
+        return math.inf if self.eta is None else float(self.eta)
+
+
+@dataclass(frozen=True, slots=True)
 class TotalChoice:
     kept: tuple[int, ...]
     configs: dict[int, Config]  # slot → configuration, for the used slots
@@ -64,12 +85,6 @@ class TotalChoice:
 
 
 # ---- the plan a selection makes, as the cost model sees it ---------------------------------------------
-def _betas(jumps: list[float]) -> list[float]:
-    from solver.compile import _betas as betas
-
-    return betas(jumps)
-
-
 def vertex_ids(inst: Instance, kept: Sequence[int], configs: dict[int, Config]) -> dict[int, int]:
     """Each used slot → the slot whose vertex it is (itself, or the previous chain copy it equals)."""
     out = {s: s for s in configs}
@@ -99,7 +114,7 @@ def shape_of(
     for b in sorted(into):
         srcs = sorted(into[b])
         js = [scorer.jump_between(scores[a], target if b == -1 else scores[b]) for a in srcs]
-        for a, j, beta in zip(srcs, js, _betas(js), strict=True):
+        for a, j, beta in zip(srcs, js, betas(js), strict=True):
             edges.append(ShapeEdge(str(a), "target" if b == -1 else str(b), j, beta))
     vertices = [
         ShapeVertex(str(s), dict(zip(refs, configs[s], strict=True)), inst.slots[s].node, False)
@@ -267,21 +282,13 @@ class _Model:
 
 # ---- the search -----------------------------------------------------------------------------------------
 class _Search:
-    def __init__(
-        self,
-        inst: Instance,
-        scorer: Scorer,
-        cm: CostModel,
-        env: str,
-        eta: float | None,
-        max_tasks: int,
-        min_tasks: int | None,
-        max_paths: int | None,
-    ):
-        self.inst, self.scorer, self.env = inst, scorer, env
-        self.model = _Model(cm, inst, env)
-        self.limit = math.inf if eta is None else float(eta)
-        self.max_tasks, self.min_tasks, self.max_paths = max_tasks, min_tasks, max_paths
+    def __init__(self, q: TotalQuery):
+        inst, scorer = q.inst, q.scorer
+        self.q = q
+        self.inst, self.scorer, self.env = inst, scorer, q.env
+        self.model = _Model(q.cm, inst, q.env)
+        self.limit = q.limit
+        self.max_tasks, self.min_tasks, self.max_paths = q.max_tasks, q.min_tasks, q.max_paths
         used = sorted({s for p in inst.paths for s in p.slots})
         self.tab = {s: slot_table(inst, s) for s in used}
         self.feat = {s: _features(inst, self.tab[s]) for s in used}
@@ -584,7 +591,7 @@ class _Search:
 
     def _target_of(self, J: np.ndarray, flags: np.ndarray) -> np.ndarray:
         """The target's term for rows of in-edge jumps J (β ∝ 1/J, or equal shares of the J ≤ 0 edges, as
-        `solver.compile` gives them; `flags`: 1 for an in-edge from a non-accepting node)."""
+        `solver.assemble` gives them; `flags`: 1 for an in-edge from a non-accepting node)."""
         zero = J <= 0.0
         nz = zero.sum(axis=1, keepdims=True)
         inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, J))
@@ -597,30 +604,25 @@ class _Search:
         return tuple(float(d[int(k)]) for d, k in zip(tab.domains, tab.idx[c], strict=True))
 
     def _leaf(self, kept: tuple[int, ...], configs: dict[int, Config]) -> None:
-        means = {
-            i: self.scorer.mean_jump(i, tuple(configs[s] for s in self.inst.paths[i].slots)) for i in kept
-        }
-        if any(m > self.limit + TIE_TOL for m in means.values()):
-            return
-        total = expected_total(self.model.cm, shape_of(self.inst, self.scorer, self.env, kept, configs))
-        if total < self.best * (1.0 - TIE_TOL):
-            self.best = total
-            self.found = TotalChoice(kept, dict(configs), means, total)
+        got = _choice(self.q, kept, configs)
+        if got is not None and got.total < self.best * (1.0 - TIE_TOL):
+            self.best = got.total
+            self.found = got
 
 
-def best_total(
-    inst: Instance,
-    scorer: Scorer,
-    cm: CostModel,
-    env: str,
-    eta: float | None,
-    max_tasks: int,
-    min_tasks: int | None = None,
-    max_paths: int | None = None,
-) -> TotalChoice | None:
+def _choice(q: TotalQuery, kept: tuple[int, ...], configs: dict[int, Config]) -> TotalChoice | None:
+    """A selection with its mean jumps and expected total; None when some kept path's mean jump is over η."""
+    means = {i: q.scorer.mean_jump(i, tuple(configs[s] for s in q.inst.paths[i].slots)) for i in kept}
+    if any(m > q.limit + TIE_TOL for m in means.values()):
+        return None
+    total = expected_total(q.cm, shape_of(q.inst, q.scorer, q.env, kept, configs))
+    return TotalChoice(kept, dict(configs), means, total)
+
+
+def best_total(q: TotalQuery) -> TotalChoice | None:
     """The selection of least expected total (module docstring); None when no set qualifies. NoModel when the
     cost model cannot predict the instance's tasks; LimitExceeded past the work limits."""
-    return _Search(inst, scorer, cm, env, eta, max_tasks, min_tasks, max_paths).run()
+    return _Search(q).run()
 
 
 def _repeats(inst: Instance, kept: Sequence[int], configs: dict[int, Config]) -> bool:
@@ -632,18 +634,9 @@ def _repeats(inst: Instance, kept: Sequence[int], configs: dict[int, Config]) ->
     )
 
 
-def brute_force(
-    inst: Instance,
-    scorer: Scorer,
-    cm: CostModel,
-    env: str,
-    eta: float | None,
-    max_tasks: int,
-    min_tasks: int | None = None,
-    max_paths: int | None = None,
-) -> TotalChoice | None:
+def brute_force(q: TotalQuery) -> TotalChoice | None:
     """The oracle: every set of kept paths, every configuration of its slots (small instances only)."""
-    limit = math.inf if eta is None else eta
+    inst, max_tasks, min_tasks, max_paths = q.inst, q.max_tasks, q.min_tasks, q.max_paths
     best: TotalChoice | None = None
     n = len(inst.paths)
     top = n if max_paths is None else min(max_paths, n)
@@ -658,13 +651,19 @@ def brute_force(
                 configs = dict(zip(used, choice, strict=True))
                 if _repeats(inst, kept, configs):
                     continue
-                means = {i: scorer.mean_jump(i, tuple(configs[s] for s in inst.paths[i].slots)) for i in kept}
-                if any(m > limit + TIE_TOL for m in means.values()):
-                    continue
-                total = expected_total(cm, shape_of(inst, scorer, env, kept, configs))
-                if best is None or total < best.total * (1.0 - TIE_TOL):
-                    best = TotalChoice(kept, configs, means, total)
+                got = _choice(q, kept, configs)
+                if got is not None and (best is None or got.total < best.total * (1.0 - TIE_TOL)):
+                    best = got
     return best
 
 
-__all__ = ["NoModel", "TotalChoice", "best_total", "brute_force", "expected_total", "shape_of", "IntRange"]
+__all__ = [
+    "NoModel",
+    "TotalChoice",
+    "TotalQuery",
+    "best_total",
+    "brute_force",
+    "expected_total",
+    "shape_of",
+    "IntRange",
+]
