@@ -188,7 +188,8 @@ CODES: dict[str, Code] = {
             "W103",
             "compile",
             "the total-cost model predicts the curriculum (sources + target after transfer) to cost at "
-            "least as much as the target alone (medians); the plan is written all the same, the same bytes",
+            "least as much as the target alone, with or without DFA shaping (medians); the plan is written "
+            "all the same, the same bytes",
             "`curriculum`",
         ),
         _c(

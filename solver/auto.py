@@ -5,13 +5,12 @@ The candidates: the sequence and the graph curricula of the model's settings, se
 unless the block sets `minimise` (`solver.total`), and "none", the target alone. Each is predicted without
 shaping (the model's total; the target alone: its scratch part) and with `shaping = dfa_distance`:
 - the target alone with shaping is the fitted GSRS baseline (log I = log I₀ + δ_gsrs, `methods["gsrs"]`);
-- a shaped curriculum assumes that shaping every task with its own DFA-distance potential multiplies each
-  task's interactions by the factor shaping gives the target alone, e^δ_gsrs — the sources and the target
-  after transfer alike, the transfer's own effect unchanged: each task's log-normal is shifted by δ's
-  posterior mean and widened by its posterior variance, and summed as the unshaped total is (Fenton–
-  Wilkinson). No run of a shaped curriculum is in the fit; this is the stated assumption, not a measurement.
-  Under it the shaping factor is the same for every task, so the selection minimising the unshaped total
-  also minimises the shaped one.
+- a shaped curriculum is predicted as its sources unshaped plus the target alone with shaping: the case that
+  has been measured (28×28, seeds 0–2: with every task given its own DFA potential, the target's count
+  equalled GSRS's exactly on every seed, after 57–61k of sources). No run of a shaped curriculum is in the
+  fit, and what shaping does to a source or to a target that inherits a learned source is not measured, so
+  the model credits shaping to the target alone, as measured. Under it a shaped curriculum costs more than
+  the target alone with shaping, by its sources, and is never chosen over it.
 When the model has no GSRS part, or the training block sets `shaping`, only that shaping is weighed.
 The choice is the least predicted *mean* (the expectation the selection minimises; the median and the
 16th–84th percentile band are recorded too); exact ties go to the earlier of none, sequence, graph and of
@@ -24,15 +23,13 @@ nothing, ...) is recorded as unavailable; when neither curriculum compiles, the 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable
 
 from agcl_dsl.diagnostics import AgclError, Diagnostic
 from agcl_dsl.model import Model
 from agcl_dsl.plan import PlanAuto, PlanCurriculum, PlanStrategy, SolverInfo
-from solver.total_cost import CostModel, LogNormal, Prediction, Shape, lognormal_sum
+from solver.total_cost import SHAPING_METHOD, CostModel, LogNormal, Prediction, Shape, lognormal_sum
 
-SHAPING_METHOD = "gsrs"  # the target-only baseline whose offset δ predicts shaping
 STRATEGIES = ("none", "sequence", "graph")
 SHAPINGS = ("none", "dfa_distance")
 DIGITS = 6  # interactions in plan.auto are rounded to this many decimals
@@ -46,14 +43,11 @@ class Candidate:
     total: LogNormal
 
 
-def shaped(cm: CostModel, parts: list[LogNormal]) -> LogNormal | None:
-    """The shaped total of tasks predicted `parts` unshaped (module docstring), None without a GSRS part."""
-    m = cm.methods.get(SHAPING_METHOD)
-    if m is None:
-        return None
-    delta = m.mean({"intercept": 1.0})
-    var = m.param_var({"intercept": 1.0})
-    return lognormal_sum([LogNormal(p.mu + delta, math.sqrt(p.sd**2 + var)) for p in parts])
+def shaped(cm: CostModel, shape: Shape, sources: list[LogNormal]) -> LogNormal | None:
+    """The shaped total of a curriculum whose sources are predicted `sources` unshaped: those plus the target
+    alone with shaping (module docstring); None without a GSRS part."""
+    gsrs = cm.method(SHAPING_METHOD, shape)
+    return None if gsrs is None else lognormal_sum([*sources, gsrs])
 
 
 def candidates_of(
@@ -70,8 +64,7 @@ def candidates_of(
                 n = 0
             elif strategy in curricula:
                 p = curricula[strategy]
-                parts = [q for _, q in p.tasks] + [p.target]
-                total = p.total if shaping == "none" else shaped(cm, parts)
+                total = p.total if shaping == "none" else shaped(cm, shape, [q for _, q in p.tasks])
                 n = len(p.tasks)
             else:
                 continue

@@ -37,6 +37,7 @@ from solver.total_cost import (
     Shape,
     fit,
     has_features,
+    method_x,
     scratch_x,
     source_x,
     transfer_x,
@@ -204,7 +205,7 @@ def _bench_run(root: Path, path: Path) -> Run | tuple[str, str]:
             records = _curriculum_records(shape, task, method, tasks, (own, reached), path)
         else:
             x0 = scratch_x(shape)
-            records = (Record("method", {"intercept": 1.0}, total, reached, task, method, x0),)
+            records = (Record("method", method_x(shape), total, reached, task, method, x0),)
     except (KeyError, TypeError, ValueError) as e:
         raise CalibrationError(f"not an `agcl bench` run file ({type(e).__name__}: {e})", file=path) from None
     return Run.of(task, method, path, shape, records, total, reached, platform, learner)
@@ -458,8 +459,8 @@ def summary(model: CostModel, reading: Reading) -> str:
     parts = [*model.parts.items(), *((f"method:{m}", p) for m, p in sorted(model.methods.items()))]
     for name, p in parts:
         note = []
-        if p.excluded:
-            note.append(f"{p.excluded} censored excluded")
+        if p.censored:
+            note.append(f"{p.censored} censored at what they spent")
         if p.unreached:
             note.append(f"{p.unreached} unreached kept at what they spent")
         if p.sd_assumed:
@@ -471,7 +472,7 @@ def summary(model: CostModel, reading: Reading) -> str:
             psd = p.posterior_sd(feat)
             c += 0.0  # no "-0.0000"
             if prior is None:
-                at = "  (a 12×12 world, no objects)" if name in ("source", "scratch") else ""
+                at = "  (a 12×12 world, no objects, 4 steps)" if name in ("source", "scratch") else ""
                 lines.append(f"  {feat:14s} {c:9.4f} ± {psd:.4f}{at}")
             else:
                 held = "  (not identified: at its prior)" if psd > 0.8 * prior[1] else ""

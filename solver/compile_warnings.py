@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.model import Model
-from solver.total_cost import CostModel, Prediction
+from solver.total_cost import SHAPING_METHOD, CostModel, Prediction
 
 
 def tie_warning(model: Model) -> Diagnostic:
@@ -51,21 +51,28 @@ def fitted_on(cm: CostModel) -> str:
 
 
 def cost_warning(model: Model, p: Prediction | None, cm: CostModel) -> Diagnostic | None:
-    """W103 when the curriculum's predicted total (median) is not below the target alone's."""
+    """W103 when the curriculum's predicted total (median) is not below the target alone's, with or without
+    DFA shaping."""
     if p is None or not p.costs_more:
         return None
     assert p.sources is not None
+    shaped = p.shaped_alone
+    with_shaping = "" if shaped is None else f" and {shaped.median:,.0f} with DFA shaping ({SHAPING_METHOD})"
     msg = (
         f"the curriculum is predicted to cost more than training the target alone: {p.total.median:,.0f}"
         f" interactions (sources {p.sources.median:,.0f}, target after transfer {p.target.median:,.0f})"
-        f" against {p.alone.median:,.0f} from scratch (medians of the cost model)"
+        f" against {p.alone.median:,.0f} from scratch{with_shaping} (medians of the cost model)"
     )
     cheaper = [
         f"{m}{f' ({METHOD_WORDS[m]})' if m in METHOD_WORDS else ''} {q.median:,.0f}"
         for m, q in p.methods
         if q.median < p.total.median
     ]
-    hints = ["training the target alone (`agcl run plan.json --scratch`) is predicted cheaper"]
+    hints = (
+        ["training the target alone (`agcl run plan.json --scratch`) is predicted cheaper"]
+        if p.total.median >= p.alone.median
+        else ["training the target alone with `training { shaping = dfa_distance; }` is predicted cheaper"]
+    )
     if cheaper:
         hints.append(f"so are these target-only methods (`agcl bench`): {', '.join(cheaper)}")
     hints.append(

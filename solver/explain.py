@@ -140,9 +140,10 @@ def _total(c: Compiled) -> list[str]:
     if p.sources is not None:
         rel = "≥" if p.costs_more else "<"
         what = "is predicted to cost more than" if p.costs_more else "is predicted to cost less than"
+        how, best = p.best_alone
         lines.append(
             f"  verdict: the curriculum {what} the target alone (predicted medians {p.total.median:,.0f}"
-            f" {rel} {p.alone.median:,.0f})"
+            f" {rel} {best.median:,.0f}{', with DFA shaping' if how == 'shaping' else ''})"
         )
     return lines
 
@@ -154,8 +155,8 @@ def _auto(c: Compiled) -> list[str]:
         return []
     lines = [
         "",
-        "curriculum auto (solver.auto; shaped curricula assume every task's interactions scale by GSRS's"
-        " factor): predicted total interactions, mean, median [16th – 84th percentile]",
+        "curriculum auto (solver.auto; a shaped curriculum is its sources plus the target alone with"
+        " shaping): predicted total interactions, mean, median [16th – 84th percentile]",
     ]
     for s in a.candidates:
         mark = "*" if (s.strategy, s.shaping) == (a.strategy, a.shaping) else " "

@@ -219,6 +219,11 @@ class Instance:
     accepting: tuple[int, ...]  # the DFA's accepting nodes (the target's task)
     require: tuple[Pattern, ...] = ()  # each matched by at least one source task of the curriculum
     forbid: tuple[Pattern, ...] = ()  # matched by no source task
+    steps: tuple[int, ...] = ()  # per DFA node, its fewest transitions from the initial node (−1: unreached)
+
+    def node_steps(self) -> dict[int, int]:
+        """`steps` as the cost model's `Shape.steps` (the nodes reached)."""
+        return {n: k for n, k in enumerate(self.steps) if k >= 0}
 
     def admissible(self, configs: Sequence[Config]) -> bool:
         """Whether a set of source-task configurations honours `require` and `forbid`."""

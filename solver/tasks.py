@@ -355,7 +355,17 @@ def build_instance(
         tuple(sorted(dfa.accepting)),
         tuple(pattern(p) for p in cur.require),
         tuple(pattern(p) for p in cur.forbid),
+        _steps(dfa),
     )
+
+
+def _steps(dfa) -> tuple[int, ...]:
+    """Each DFA node's fewest transitions from the initial node (`solver.total_cost.dfa_steps`), −1 where
+    it is not reached."""
+    from solver.total_cost import dfa_steps
+
+    reached = dfa_steps(dfa.initial, ((e.src, e.dst) for e in dfa.edges))
+    return tuple(reached.get(n, -1) for n in range(dfa.num_states))
 
 
 def _chains(

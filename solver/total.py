@@ -121,7 +121,7 @@ def shape_of(
         for s in sorted(set(vid.values()))
     ]
     vertices.append(ShapeVertex("target", dict(zip(refs, inst.target_initial, strict=True)), -1, True))
-    return Shape(env, tuple(vertices), tuple(edges), frozenset(inst.accepting))
+    return Shape(env, tuple(vertices), tuple(edges), frozenset(inst.accepting), inst.node_steps())
 
 
 def expected_total(cm: CostModel, shape: Shape) -> float:
@@ -225,8 +225,12 @@ class _Model:
             (ShapeVertex("target", dict(zip(refs, inst.target_initial, strict=True)), -1, True),),
             (),
             frozenset(inst.accepting),
+            inst.node_steps(),
         )
-        from solver.total_cost import scratch_x
+        from solver.total_cost import scratch_x, task_steps
+
+        self.target_steps = task_steps(shape, "target")
+        self.steps = inst.node_steps()
 
         x0 = scratch_x(shape)
         self.scratch_mu = sc.mean(x0)
@@ -235,12 +239,24 @@ class _Model:
         assert alone is not None
         self.alone = alone.mean
 
-    def source(self, log_side: np.ndarray, objects: np.ndarray, inherits: float) -> np.ndarray:
-        xs = {"intercept": 1.0, "log_side": log_side, "objects": objects, "inherits": inherits}
+    def source(self, log_side: np.ndarray, objects: np.ndarray, node: int, inherits: float) -> np.ndarray:
+        """A slot's configurations' cost: `node` its DFA node (the goal whose steps the task fires)."""
+        steps = float(self.steps.get(node, 0))
+        xs = {
+            "intercept": 1.0,
+            "log_side": log_side,
+            "objects": objects,
+            "inherits": inherits,
+            "steps": steps,
+        }
         return _quad_mean(self.src, xs)
 
+    def _target_fixed(self) -> dict[str, float]:
+        """The target-after-transfer features that do not depend on the curriculum."""
+        return {"intercept": 1.0, "steps": self.target_steps}
+
     def target(self, not_accepting, jump) -> np.ndarray:
-        xs = {"intercept": 1.0, "not_accepting": not_accepting, "jump": jump}
+        xs = {**self._target_fixed(), "not_accepting": not_accepting, "jump": jump}
         return _quad_mean(self.tr, xs, self.scratch_var, self.scratch_mu)
 
     def target_lower(self, na: tuple[float, float], jump: tuple[float, float]) -> float:
@@ -249,9 +265,13 @@ class _Model:
         c = dict(zip(p.features, p.coef, strict=True))
         k = {f: i for i, f in enumerate(p.features)}
         S = np.array(p.cov)
-        i0, i1, i2 = k["intercept"], k["not_accepting"], k["jump"]
+        held = self._target_fixed()
+        i1, i2 = k["not_accepting"], k["jump"]
+        rest = [(k[f], x) for f, x in held.items()]  # the features held fixed, and their values
         H = 0.5 * np.array([[S[i1][i1], S[i1][i2]], [S[i2][i1], S[i2][i2]]]) * 2.0  # Hessian of ½zᵀΣz
-        b = np.array([c["not_accepting"] + S[i0][i1], c["jump"] + S[i0][i2]])
+        b = np.array(
+            [c[f] + sum(S[i][j] * x for j, x in rest) for f, i in (("not_accepting", i1), ("jump", i2))]
+        )
 
         def q(z: np.ndarray) -> float:
             return float(b @ z + 0.5 * z @ H @ z)
@@ -276,7 +296,9 @@ class _Model:
         except np.linalg.LinAlgError:
             pass
         best = min(q(z) for z in cands)
-        const = c["intercept"] + 0.5 * (S[i0][i0] + p.sd**2 + self.scratch_var) + self.scratch_mu
+        fixed_mu = sum(c[f] * x for f, x in held.items())
+        fixed_var = sum(S[i][j] * x * y for i, x in rest for j, y in rest)
+        const = fixed_mu + 0.5 * (fixed_var + p.sd**2 + self.scratch_var) + self.scratch_mu
         return math.exp(best + const) * (1.0 - 1e-9)
 
 
@@ -293,7 +315,8 @@ class _Search:
         self.tab = {s: slot_table(inst, s) for s in used}
         self.feat = {s: _features(inst, self.tab[s]) for s in used}
         self.cost = {  # slot → (cost without, with in-edges)
-            s: (self.model.source(*self.feat[s], 0.0), self.model.source(*self.feat[s], 1.0)) for s in used
+            s: tuple(self.model.source(*self.feat[s], inst.slots[s].node, h) for h in (0.0, 1.0))
+            for s in used
         }
         tscore = scorer.scores(None, ())
         self.to_target = {s: self._to_fixed(s, tscore) for s in used}

@@ -3,15 +3,17 @@ interactions each source task spends, of the target's after transfer and of the 
 a log-normal.
 
 Form (natural logs of interactions; `agcl/Crafting-v0` only; side = √(width·height), objects = Σ `<class>.env`
-of the task's initial state, distractors included):
-- a source task:               log I = a_s + b_s·log(side/12) + c_s·objects + d_s·inherits
+of the task's initial state, distractors included; steps = the fewest DFA transitions from the initial node
+to the task's goal node, self-loops left out: how many events the task must fire in order, 4 for the
+pogo-stick recipe, 7 for the ordered chain):
+- a source task:               log I = a_s + b_s·log(side/12) + c_s·objects + d_s·inherits + e_s·(steps − 4)
   (inherits = 1 when the task has in-edges, so starts from Σβ·Q; its cost is the interactions it *spent*:
   the runtime stops a source at its threshold, on a plateau or at its budget, and every one is paid);
-- the target alone (scratch):  log I₀ = a₀ + b₀·log(side/12) + c₀·objects;
-- the target after transfer:   log I_T = log I₀(target) + t₀ + t_na·not_accepting + t_J·jump
+- the target alone (scratch):  log I₀ = a₀ + b₀·log(side/12) + c₀·objects + e₀·(steps − 4);
+- the target after transfer:   log I_T = log I₀(target) + t₀ + t_na·not_accepting + t_J·jump + t_s·(steps − 4)
   (not_accepting = the β share of its in-edges from sources at no accepting DFA node, jump = Σβ·J of its
   in-edges: what it inherits; t₀ is the log ratio to scratch after an accepting-node source);
-- a target-only baseline m (GSRS, QRM, ...): log I_m = log I₀(target) + δ_m.
+- a target-only baseline m (GSRS, QRM, ...): log I_m = log I₀(target) + δ_m + δ_s,m·(steps − 4).
 Each part is fitted by penalised least squares on log interactions: the intercepts are free, every other
 coefficient has a Gaussian prior (`PRIORS`: the side exponent the cube law of `solver/cost.py`, 3 ± 1; the
 others 0, "no effect", ± their sd), so a coefficient the data cannot identify stays at its prior and its
@@ -19,8 +21,12 @@ posterior sd says so. The residual sd σ is re-estimated with the fit (σ² = RS
 matrix)). A prediction is the log-normal (μ, √(σ² + xᵀΣx)), Σ the coefficients' posterior covariance (the
 scratch part's added where the target after transfer or a baseline is offset by it). A curriculum's total,
 Σ sources + target after transfer, is the log-normal of the same mean and variance (Fenton–Wilkinson, the
-tasks taken as independent). Records of a target that never reached its threshold (a censored run) are
-excluded from the fit and counted; a source's record is its spent interactions, reached or not.
+tasks taken as independent). A target that never reached its threshold (a censored run) is entered as
+censored at what it spent: the parts of the target are fitted by maximum a posteriori of the censored
+normal likelihood (Tobit: a censored record contributes log P(log I > log spent)), their covariance the
+inverse Hessian there (Laplace); a part with no censored record is the closed-form least squares above.
+So a task whose scratch runs all fail still says "more than this". A source's record is its spent
+interactions, reached or not.
 
 `with_predictions` writes each source's median into plan.json when the training options read it (the learner
 options `budget_by_prediction`, `plateau_min_predicted`), and only then. This module knows nothing of files of
@@ -41,10 +47,11 @@ from typing import Any
 from agcl_dsl.diagnostics import UserError
 from agcl_dsl.environments import ENVIRONMENTS, has_cost_model
 
-MODEL_VERSION = "agcl-cost-model/1"
+MODEL_VERSION = "agcl-cost-model/2"
 # the environment a model is fitted for: the one the catalogue (`agcl_dsl.environments`) gives a cost model
 (CRAFTING_ID,) = (e.id for e in ENVIRONMENTS.values() if e.cost_model)
-REF_SIDE = 12.0  # log(side / 12): the intercepts are a 12×12 world's
+REF_SIDE = 12.0  # log(side / 12): the intercepts are a 12×12 world's ...
+REF_STEPS = 4  # ... and a task of 4 steps (the pogo-stick recipe's): the feature is steps − 4
 SHIPPED = "cost_model.json"  # in solver/data/
 DIGITS = 12  # the model file's floats are rounded to this many decimals (stable bytes)
 ASSUMED_SD = 1.0  # the residual sd when the records leave no degree of freedom (stated in the file)
@@ -57,12 +64,13 @@ PRIORS: dict[str, tuple[float, float] | None] = {
     "inherits": (0.0, 1.0),
     "not_accepting": (0.0, 1.0),
     "jump": (0.0, 1.0),
+    "steps": (0.0, 1.0),
 }
 FEATURES: dict[str, tuple[str, ...]] = {
-    "source": ("intercept", "log_side", "objects", "inherits"),
-    "scratch": ("intercept", "log_side", "objects"),
-    "transfer": ("intercept", "not_accepting", "jump"),
-    "method": ("intercept",),
+    "source": ("intercept", "log_side", "objects", "inherits", "steps"),
+    "scratch": ("intercept", "log_side", "objects", "steps"),
+    "transfer": ("intercept", "not_accepting", "jump", "steps"),
+    "method": ("intercept", "steps"),
 }
 OFFSET_BY_SCRATCH = ("transfer", "method")  # parts fitted as log ratios to the scratch prediction
 
@@ -92,12 +100,14 @@ class ShapeEdge:
 
 @dataclass(frozen=True, slots=True)
 class Shape:
-    """A curriculum as the model sees it: its environment, tasks, edges and the DFA's accepting nodes."""
+    """A curriculum as the model sees it: its environment, tasks, edges, the DFA's accepting nodes, and
+    each DFA node's steps from the initial node (`dfa_steps`)."""
 
     env: str
     vertices: tuple[ShapeVertex, ...]
     edges: tuple[ShapeEdge, ...]
     accepting: frozenset[int]
+    steps: Mapping[int, int]
 
     @classmethod
     def of_plan(cls, plan: Any) -> Shape:
@@ -108,6 +118,7 @@ class Shape:
             tuple(ShapeVertex(v.id, dict(v.initial), v.dfa_node, v.is_target) for v in cur.vertices),
             tuple(ShapeEdge(e.src, e.dst, e.jump, e.beta) for e in cur.edges),
             frozenset(plan.dfa.accepting),
+            dfa_steps(plan.dfa.initial, ((e.src, e.dst) for e in plan.dfa.edges)),
         )
 
     @classmethod
@@ -130,6 +141,9 @@ class Shape:
                 for e in cur["edges"]
             ),
             frozenset(int(n) for n in doc["dfa"]["accepting"]),
+            dfa_steps(
+                int(doc["dfa"]["initial"]), ((int(e["src"]), int(e["dst"])) for e in doc["dfa"]["edges"])
+            ),
         )
 
     @property
@@ -145,6 +159,22 @@ class Shape:
 
     def in_edges(self, vid: str) -> tuple[ShapeEdge, ...]:
         return tuple(e for e in self.edges if e.dst == vid)
+
+
+def dfa_steps(initial: int, edges: Iterable[tuple[int, int]]) -> dict[int, int]:
+    """The fewest DFA transitions from `initial` to each node it reaches, self-loops left out."""
+    import networkx as nx
+
+    g = nx.DiGraph((s, d) for s, d in edges if s != d)
+    g.add_node(initial)
+    return {int(n): int(k) for n, k in nx.single_source_shortest_path_length(g, initial).items()}
+
+
+def task_steps(shape: Shape, vid: str) -> float:
+    """A task's steps to its goal node (the target: to the nearest accepting node), less `REF_STEPS`."""
+    v = shape.vertex(vid)
+    goals = shape.accepting if v.is_target else frozenset((v.dfa_node,))
+    return float(min((shape.steps[g] for g in goals if g in shape.steps), default=REF_STEPS) - REF_STEPS)
 
 
 def has_features(shape: Shape) -> bool:
@@ -163,18 +193,34 @@ def _world(initial: Mapping[str, float]) -> tuple[float, float]:
 def source_x(shape: Shape, vid: str) -> dict[str, float]:
     log_side, objects = _world(shape.vertex(vid).initial)
     inherits = 1.0 if shape.in_edges(vid) else 0.0
-    return {"intercept": 1.0, "log_side": log_side, "objects": objects, "inherits": inherits}
+    steps = task_steps(shape, vid)
+    return {"intercept": 1.0, "log_side": log_side, "objects": objects, "inherits": inherits, "steps": steps}
 
 
 def scratch_x(shape: Shape) -> dict[str, float]:
     log_side, objects = _world(shape.target.initial)
-    return {"intercept": 1.0, "log_side": log_side, "objects": objects}
+    return {
+        "intercept": 1.0,
+        "log_side": log_side,
+        "objects": objects,
+        "steps": task_steps(shape, shape.target.id),
+    }
+
+
+def method_x(shape: Shape) -> dict[str, float]:
+    return {"intercept": 1.0, "steps": task_steps(shape, shape.target.id)}
 
 
 def transfer_x(shape: Shape) -> dict[str, float]:
     ins = shape.in_edges(shape.target.id)
     other = sum(e.beta for e in ins if shape.vertex(e.src).dfa_node not in shape.accepting)
-    return {"intercept": 1.0, "not_accepting": other, "jump": sum(e.beta * e.jump for e in ins)}
+    jump = sum(e.beta * e.jump for e in ins)
+    return {
+        "intercept": 1.0,
+        "not_accepting": other,
+        "jump": jump,
+        "steps": task_steps(shape, shape.target.id),
+    }
 
 
 # ---- the model ------------------------------------------------------------------------------------------
@@ -220,7 +266,9 @@ class Part:
     sd: float
     records: int
     dof: float  # n − trace of the hat matrix
-    excluded: int = 0  # censored records left out (targets) ...
+    censored: int = (
+        0  # targets that never reached their threshold, entered as censored at what they spent ...
+    )
     unreached: int = 0  # ... or sources that stopped without their threshold, kept at what they spent
     sd_assumed: bool = False  # no degree of freedom left: sd is ASSUMED_SD
 
@@ -273,7 +321,7 @@ class CostModel:
         p = self.methods.get(name)
         if p is None or "scratch" not in self.parts:
             return None
-        return self._offset(p, {"intercept": 1.0}, shape)
+        return self._offset(p, method_x(shape), shape)
 
     def predict(self, shape: Shape) -> Prediction | None:
         """The curriculum's predictions, or None when the model cannot make them (another environment, or a
@@ -307,11 +355,27 @@ class Prediction:
     methods: tuple[tuple[str, LogNormal], ...]  # target-only baselines (GSRS, ...)
 
     @property
+    def shaped_alone(self) -> LogNormal | None:
+        """The target alone with DFA shaping: the fitted `SHAPING_METHOD` baseline, when the model has it."""
+        return dict(self.methods).get(SHAPING_METHOD)
+
+    @property
+    def best_alone(self) -> tuple[str, LogNormal]:
+        """The cheaper (by median) of the target alone without and with DFA shaping: ("scratch" | "shaping",
+        its prediction)."""
+        s = self.shaped_alone
+        if s is not None and s.median < self.alone.median:
+            return "shaping", s
+        return "scratch", self.alone
+
+    @property
     def costs_more(self) -> bool:
-        """The verdict: the curriculum's predicted total (median) is not below the target alone's."""
-        return bool(self.tasks) and self.total.median >= self.alone.median
+        """The verdict: the curriculum's predicted total (median) is not below the target alone's, with or
+        without DFA shaping."""
+        return bool(self.tasks) and self.total.median >= self.best_alone[1].median
 
 
+SHAPING_METHOD = "gsrs"  # the target-only baseline that is the target alone with DFA shaping (GSRS)
 PREDICTION_OPTIONS = ("budget_by_prediction", "plateau_min_predicted")  # learner options that read them
 
 
@@ -359,10 +423,15 @@ def _solve(a: list[list[float]], b: list[float]) -> list[float]:
 
 
 def fit_part(
-    features: Sequence[str], xs: Sequence[Mapping[str, float]], ys: Sequence[float], offsets: Sequence[float]
+    features: Sequence[str],
+    xs: Sequence[Mapping[str, float]],
+    ys: Sequence[float],
+    offsets: Sequence[float],
+    censored: Sequence[bool] | None = None,
 ) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...], float, float, bool]:
-    """Penalised least squares of ys − offsets on the features with `PRIORS`: (coef, covariance, sd, dof,
-    whether sd was assumed). σ and the fit are iterated to a fixed point (the prior's weight depends on σ)."""
+    """The fit of ys − offsets on the features with `PRIORS`: (coef, covariance, sd, dof, whether sd was
+    assumed). Without censored records, penalised least squares, σ and the fit iterated to a fixed point
+    (the prior's weight depends on σ); with them (`censored[i]`: ys[i] is a lower bound), `_censored_fit`."""
     import numpy as np
 
     X = np.array([[x[f] for f in features] for x in xs], dtype=float)
@@ -370,6 +439,9 @@ def fit_part(
     n, k = X.shape
     prec = np.array([0.0 if PRIORS[f] is None else 1.0 / PRIORS[f][1] ** 2 for f in features])
     m = np.array([0.0 if PRIORS[f] is None else PRIORS[f][0] for f in features])
+    cens = np.array(censored if censored is not None else [False] * n, dtype=bool)
+    if cens.any():
+        return _censored_fit(X, y, cens, prec, m)
     sd, assumed = ASSUMED_SD, False
     theta = m
     cov = np.eye(k)
@@ -390,6 +462,10 @@ def fit_part(
     cov = np.linalg.inv(A)
     theta = cov @ (X.T @ y / sd**2 + prec * m)
     dof = n - float(np.trace(cov @ X.T @ X)) / sd**2
+    return _fit_tuple(theta, cov, sd, dof, assumed)
+
+
+def _fit_tuple(theta: Any, cov: Any, sd: float, dof: float, assumed: bool) -> Any:
     return (
         tuple(float(v) for v in theta),
         tuple(tuple(float(v) for v in row) for row in cov),
@@ -399,13 +475,69 @@ def fit_part(
     )
 
 
+def _censored_fit(X: Any, y: Any, cens: Any, prec: Any, m: Any) -> Any:
+    """The maximum a posteriori of the censored normal (Tobit) likelihood with the Gaussian priors: an
+    observed record contributes log φ((y − xθ)/σ) − log σ, a censored one log Φ(−(y − xθ)/σ), the chance
+    that the record lies above its bound; σ is fitted with θ (log σ, flat prior) while the observed records
+    leave a degree of freedom, else held at `ASSUMED_SD`. The covariance is the inverse Hessian in θ at the
+    optimum (σ held), the observed records weighing 1/σ² and each censored one λ(λ − z)/σ², λ the inverse
+    Mills ratio at its z; dof = n − the trace of that hat matrix."""
+    import numpy as np
+    from scipy.optimize import minimize
+    from scipy.special import log_ndtr
+
+    n, k = X.shape
+    obs = ~cens
+    n_obs = int(obs.sum())
+    assumed = n_obs - k < 1
+
+    def split(v: Any) -> tuple[Any, float]:
+        return v[:k], (math.log(ASSUMED_SD) if assumed else float(v[k]))
+
+    def objective(v: Any) -> tuple[float, Any]:
+        theta, s = split(v)
+        sd = math.exp(s)
+        mu = X @ theta
+        r = (y[obs] - mu[obs]) / sd
+        z = (y[cens] - mu[cens]) / sd
+        logsf = log_ndtr(-z)
+        lam = np.exp(-0.5 * z**2 - 0.5 * math.log(2 * math.pi) - logsf)
+        f = 0.5 * float(r @ r) + n_obs * s - float(logsf.sum()) + 0.5 * float(prec @ (theta - m) ** 2)
+        g_theta = -(X[obs].T @ r) / sd - (X[cens].T @ lam) / sd + prec * (theta - m)
+        if assumed:
+            return f, g_theta
+        g_s = -float(r @ r) + n_obs - float(lam @ z)
+        return f, np.append(g_theta, g_s)
+
+    # the start: least squares on every record at its value (censored ones at their bound)
+    A0 = X.T @ X + np.diag(prec)
+    theta0 = np.linalg.solve(A0, X.T @ y + prec * m)
+    r0 = y - X @ theta0
+    s0 = math.log(max(math.sqrt(float(r0 @ r0) / max(n - k, 1)), 0.05))
+    v0 = theta0 if assumed else np.append(theta0, s0)
+    res = minimize(objective, v0, jac=True, method="BFGS", options={"gtol": 1e-9, "maxiter": 2000})
+    theta, s = split(res.x)
+    sd = math.exp(s)
+    z = (y[cens] - X[cens] @ theta) / sd
+    lam = np.exp(-0.5 * z**2 - 0.5 * math.log(2 * math.pi) - log_ndtr(-z))
+    w = np.ones(n)
+    w[cens] = lam * (lam - z)
+    H = (X.T * w) @ X / sd**2
+    cov = np.linalg.inv(H + np.diag(prec))
+    dof = n - float(np.trace(cov @ H))
+    return _fit_tuple(theta, cov, sd, dof, assumed)
+
+
 def _part(features: Sequence[str], recs: Sequence[Record], offsets: Sequence[float], censoring: str) -> Part:
-    kept = [(r, o) for r, o in zip(recs, offsets, strict=True) if r.reached or censoring == "spent"]
+    """One part's fit: `censoring` "spent" (sources: a record is what it spent, reached or not) or
+    "censored" (targets: one that never reached its threshold is censored at what it spent)."""
+    censored = [censoring == "censored" and not r.reached for r in recs]
     coef, cov, sd, dof, assumed = fit_part(
         features,
-        [r.x for r, _ in kept],
-        [math.log(max(r.interactions, 1)) for r, _ in kept],
-        [o for _, o in kept],
+        [r.x for r in recs],
+        [math.log(max(r.interactions, 1)) for r in recs],
+        offsets,
+        censored,
     )
     unreached = sum(not r.reached for r in recs)
     return Part(
@@ -413,9 +545,9 @@ def _part(features: Sequence[str], recs: Sequence[Record], offsets: Sequence[flo
         coef,
         cov,
         sd,
-        len(kept),
+        len(recs),
         dof,
-        excluded=unreached if censoring == "exclude" else 0,
+        censored=sum(censored),
         unreached=unreached if censoring == "spent" else 0,
         sd_assumed=assumed,
     )
@@ -431,7 +563,7 @@ def fit(records: Iterable[Record], environment: str = CRAFTING_ID) -> CostModel:
     if by["source"]:
         parts["source"] = _part(FEATURES["source"], by["source"], [0.0] * len(by["source"]), "spent")
     if any(r.reached for r in by["scratch"]):
-        parts["scratch"] = _part(FEATURES["scratch"], by["scratch"], [0.0] * len(by["scratch"]), "exclude")
+        parts["scratch"] = _part(FEATURES["scratch"], by["scratch"], [0.0] * len(by["scratch"]), "censored")
     if "scratch" in parts:
         s = parts["scratch"]
 
@@ -439,11 +571,11 @@ def fit(records: Iterable[Record], environment: str = CRAFTING_ID) -> CostModel:
             return [s.mean(r.target_x or {}) for r in rs]
 
         if any(r.reached for r in by["transfer"]):
-            parts["transfer"] = _part(FEATURES["transfer"], by["transfer"], off(by["transfer"]), "exclude")
+            parts["transfer"] = _part(FEATURES["transfer"], by["transfer"], off(by["transfer"]), "censored")
         for name in sorted({r.method for r in by["method"]}):
             rs = [r for r in by["method"] if r.method == name]
             if any(r.reached for r in rs):
-                methods[name] = _part(FEATURES["method"], rs, off(rs), "exclude")
+                methods[name] = _part(FEATURES["method"], rs, off(rs), "censored")
     return CostModel(environment, parts, methods)
 
 
@@ -463,22 +595,23 @@ def _part_doc(p: Part) -> dict[str, Any]:
         "residual_sd": _r(p.sd),
         "records": p.records,
         "dof": _r(p.dof),
-        "censored_excluded": p.excluded,
+        "censored": p.censored,
         "unreached_kept": p.unreached,
         "sd_assumed": p.sd_assumed,
     }
 
 
 FORM = {
-    "source": "log I = a + b·log(side/12) + c·objects + d·inherits (interactions spent)",
-    "scratch": "log I0 = a + b·log(side/12) + c·objects",
-    "transfer": "log I_T = log I0(target) + a + b·not_accepting + c·jump",
-    "method": "log I_m = log I0(target) + a",
+    "source": "log I = a + b·log(side/12) + c·objects + d·inherits + e·(steps − 4) (interactions spent)",
+    "scratch": "log I0 = a + b·log(side/12) + c·objects + e·(steps − 4)",
+    "transfer": "log I_T = log I0(target) + a + b·not_accepting + c·jump + e·(steps − 4)",
+    "method": "log I_m = log I0(target) + a + e·(steps − 4)",
     "total": "Fenton–Wilkinson log-normal of Σ sources + target after transfer",
     "fit": "penalised least squares on natural-log interactions; free intercepts, Gaussian priors on the"
-    " other coefficients; σ² = RSS / (n − trace of the hat matrix)",
-    "censored": "targets that never reached their threshold are excluded (counted in censored_excluded);"
-    " a source's record is the interactions it spent, reached or not (counted in unreached_kept)",
+    " other coefficients; σ² = RSS / (n − trace of the hat matrix); a part with censored records: the"
+    " maximum a posteriori of the censored normal (Tobit) likelihood, covariance from its Hessian",
+    "censored": "a target that never reached its threshold is censored at what it spent (counted in"
+    " censored); a source's record is the interactions it spent, reached or not (counted in unreached_kept)",
 }
 
 
@@ -516,7 +649,7 @@ def _read_part(d: Mapping[str, Any], name: str) -> Part:
         sd,
         int(d["records"]),
         float(d["dof"]),
-        int(d.get("censored_excluded", 0)),
+        int(d.get("censored", 0)),
         int(d.get("unreached_kept", 0)),
         bool(d.get("sd_assumed", False)),
     )

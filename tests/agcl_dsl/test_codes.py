@@ -16,7 +16,7 @@ from agcl_dsl.diagnostics import Diagnostic, UserError
 ROOT = Path(__file__).resolve().parents[2]
 CODE = re.compile(r"\b[EW]\d{3}\b")
 NOQA = re.compile(r"#\s*noqa\b.*$", re.MULTILINE)  # a linter's suppression names its rules, not ours
-LAYERS = ("agcl_dsl", "solver", "runtime")
+LAYERS = ("agcl_dsl", "solver", "runtime", "agcl")
 LIVE = {c for c, entry in CODES.items() if not entry.retired}
 
 

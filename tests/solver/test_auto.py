@@ -5,6 +5,7 @@ predictions; the plan reads back, is byte-deterministic and carries the chosen s
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import astuple
 from pathlib import Path
 
 import pytest
@@ -14,7 +15,7 @@ from agcl_dsl.frontend import check_source
 from agcl_dsl.plan import check_integrity, plan_from_json, plan_text, plan_to_json
 from solver.auto import SHAPING_METHOD, shaped
 from solver.compile import compile_model
-from solver.total_cost import LogNormal, load_model, model_text, shipped_model
+from solver.total_cost import LogNormal, Shape, load_model, lognormal_sum, model_text, shipped_model
 
 ROOT = Path(__file__).resolve().parents[2]
 POGO = (ROOT / "examples" / "pogo_stick.agcl").read_text()
@@ -42,7 +43,7 @@ def _model_file(tmp_path: Path, transfer_shift: float = 0.0, gsrs_shift: float =
     parts["transfer"] = dataclasses.replace(tr, coef=(tr.coef[0] + transfer_shift, *tr.coef[1:]))
     g = cm.methods[SHAPING_METHOD]
     methods = dict(cm.methods)
-    methods[SHAPING_METHOD] = dataclasses.replace(g, coef=(g.coef[0] + gsrs_shift,))
+    methods[SHAPING_METHOD] = dataclasses.replace(g, coef=(g.coef[0] + gsrs_shift, *g.coef[1:]))
     path = tmp_path / "model.json"
     path.write_text(model_text(dataclasses.replace(cm, parts=parts, methods=methods)), encoding="utf-8")
     return path
@@ -61,7 +62,6 @@ def test_auto_picks_the_least_predicted_mean_and_records_every_candidate():
     assert all(s.low <= s.median <= s.high and s.median <= s.mean for s in a.candidates)
     assert c.plan.training.shaping == a.shaping
     assert a.strategy in a.reason or "curriculum" in a.reason
-    assert a.strategy != "none"
     from solver.explain import explain
 
     text = explain(c)
@@ -70,7 +70,7 @@ def test_auto_picks_the_least_predicted_mean_and_records_every_candidate():
 
 
 def test_auto_picks_none_when_the_model_predicts_no_gain(tmp_path):
-    cm = load_model(_model_file(tmp_path, transfer_shift=3.0, gsrs_shift=1.0))
+    cm = load_model(_model_file(tmp_path, transfer_shift=3.0, gsrs_shift=2.0))
     c = compile_model(_auto(), cost_model=cm)
     a = c.plan.auto
     assert a is not None and (a.strategy, a.shaping) == ("none", "none")
@@ -102,14 +102,24 @@ def test_a_written_shaping_is_the_only_one_weighed():
     assert {s.shaping for s in c.plan.auto.candidates} == {"none"}
 
 
-def test_the_shaped_total_shifts_every_task_by_the_gsrs_offset():
+def test_a_shaped_curriculum_is_its_sources_plus_the_shaped_target_alone():
     cm = shipped_model()
-    g = cm.methods[SHAPING_METHOD]
+    c = compile_model(_auto())
+    shape = Shape.of_plan(c.plan)
+    gsrs = cm.method(SHAPING_METHOD, shape)
     one = LogNormal(9.0, 0.3)
-    got = shaped(cm, [one])
-    assert got is not None
-    assert got.mu == pytest.approx(9.0 + g.coef[0])
-    assert got.sd == pytest.approx((0.3**2 + g.cov[0][0]) ** 0.5)
+    got = shaped(cm, shape, [one])
+    assert got is not None and gsrs is not None
+    assert (got.mu, got.sd) == pytest.approx(astuple(lognormal_sum([one, gsrs])))
+    assert got.mean == pytest.approx(one.mean + gsrs.mean)  # so never below the shaped target alone
+
+
+def test_auto_picks_a_curriculum_when_the_model_predicts_it_cheapest(tmp_path):
+    cm = load_model(_model_file(tmp_path, transfer_shift=-3.0, gsrs_shift=3.0))
+    c = compile_model(_auto(), cost_model=cm)
+    a = c.plan.auto
+    assert a is not None and a.strategy in ("sequence", "graph") and a.shaping == "none"
+    assert len(c.plan.curriculum.vertices) > 1 and not [d for d in c.warnings if d.code == "W104"]
 
 
 def test_auto_is_refused_without_a_cost_model_for_the_environment():

@@ -30,7 +30,12 @@ def _initial(side: int, trees: int, table: int = 0) -> dict[str, float]:
 PLAN = {  # the parts of plan.json calibrate reads
     "version": "agcl-plan/1",
     "environment": {"id": "agcl/Crafting-v0", "settings": {}, "events_per_step": 1},
-    "dfa": {"accepting": [2], "initial": 0, "num_states": 3},
+    "dfa": {
+        "accepting": [2],
+        "initial": 0,
+        "num_states": 3,
+        "edges": [{"src": 0, "dst": 0}, {"src": 0, "dst": 1}, {"src": 1, "dst": 2}, {"src": 2, "dst": 2}],
+    },
     "curriculum": {
         "vertices": [
             {"id": "n1", "initial": _initial(7, 1), "dfa_node": 1, "is_target": False},
@@ -128,13 +133,13 @@ def test_calibrate_fits_a_bench_folder_and_writes_what_it_was_fitted_on(tmp_path
     assert fit["records"]["toy/agcl-graph/source"] == 6 and fit["source_commits"] == [COMMIT]
     assert fit["agcl_versions"] == ["0.1.0"] and fit["unfinished_runs_skipped"] == 1
     s, src = model.parts["scratch"], model.parts["source"]
-    assert (s.records, s.excluded) == (2, 1)  # the censored scratch run is left out, and counted
+    assert (s.records, s.censored) == (3, 1)  # the censored scratch run enters as "more than", counted
     assert (src.records, src.unreached) == (6, 1)  # a source is what it spent
-    assert s.coef[0] + s.coef[2] * 5 == pytest.approx(math.log(math.sqrt(30000 * 40000)))
+    assert s.coef[0] + s.coef[2] * 5 > math.log(math.sqrt(30000 * 40000))  # above the two that reached
     t = model.parts["transfer"]
     own = [9000, 48500 - 18500, 12000]  # time to threshold less the sources'
     assert t.coef[0] + t.coef[2] * 0.08 == pytest.approx(
-        sum(math.log(v) for v in own) / 3 - math.log(math.sqrt(30000 * 40000)), abs=1e-6
+        sum(math.log(v) for v in own) / 3 - (s.coef[0] + s.coef[2] * 5 - 2 * s.coef[3]), abs=1e-6
     )
     assert set(model.methods) == {"gsrs"}
     (check,) = [c for c in fit["quality"]["checks"] if c["method"] == "scratch"]

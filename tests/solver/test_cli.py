@@ -61,7 +61,7 @@ def test_svg_without_graphviz_writes_the_plan_then_exits_2(tmp_path, monkeypatch
     assert main(["compile", str(EXAMPLE), "-o", str(out), "--emit", "svg"]) == 2
     err = capsys.readouterr().err
     # after the warnings of the compile (W103: the cost model's verdict, tests/solver/test_explain.py)
-    assert "\nerror[E302]: --emit svg: SVG output needs Graphviz's `dot` program" in err
+    assert re.search(r"(^|\n)error\[E302\]: --emit svg: SVG output needs Graphviz's `dot` program", err)
     assert "apt-get install graphviz" in err and f"the plan is written all the same: {out}" in err
     assert load_plan(out).curriculum.vertices  # the computed plan is kept
 

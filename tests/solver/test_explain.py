@@ -49,7 +49,7 @@ def test_explain_prints_each_prediction_the_total_and_the_target_alone(compiled)
     assert f"fitted on {sum(runs.values())} runs of " in section and "pogo_stick" in section
     assert re.search(
         rf"verdict: the curriculum is predicted to cost more than the target alone \(predicted"
-        rf" medians {NUMBER} ≥ {NUMBER}\)",
+        rf" medians {NUMBER} ≥ {NUMBER}(, with DFA shaping)?\)",
         section,
     )
     # the total is the sum's: more than the sum of the medians is possible, never less than the largest part
@@ -62,13 +62,22 @@ def test_the_verdict_warns_for_pogo_stick_and_leaves_the_plan_unchanged(tmp_path
     err = capsys.readouterr().err
     assert re.search(
         rf"warning\[W103\]: the curriculum is predicted to cost more than training the target alone: {NUMBER}"
-        rf" interactions \(sources {NUMBER}, target after transfer {NUMBER}\) against {NUMBER} from scratch",
+        rf" interactions \(sources {NUMBER}, target after transfer {NUMBER}\) against {NUMBER} from scratch"
+        rf"( and {NUMBER} with DFA shaping \(gsrs\))?",
         err,
     )
-    assert "hint: training the target alone (`agcl run plan.json --scratch`) is predicted cheaper" in err
-    # a target-only method is named when the model predicts it below the curriculum's total
     p = compile_model(load_model(EXAMPLE)).prediction
-    assert p is not None
+    assert p is not None and p.costs_more
+    # the hint names what is predicted cheaper: the target alone, else the target alone with shaping
+    scratch_hint = "hint: training the target alone (`agcl run plan.json --scratch`) is predicted cheaper"
+    shaping_hint = (
+        "hint: training the target alone with `training { shaping = dfa_distance; }` is predicted cheaper"
+    )
+    assert (scratch_hint in err, shaping_hint in err) == (
+        p.total.median >= p.alone.median,
+        p.total.median < p.alone.median,
+    )
+    # a target-only method is named when the model predicts it below the curriculum's total
     gsrs = dict(p.methods)["gsrs"]
     assert ("gsrs (reward shaping)" in err) == (gsrs.median < p.total.median)
     # a model under which the curriculum is cheaper: no warning, the same plan

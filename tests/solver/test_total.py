@@ -147,10 +147,9 @@ def test_total_is_refused_without_a_cost_model():
     assert d.code == "E105" and "minimise = total" in d.message and d.span is not None
 
 
-# CPU seconds, so that the machine's load does not decide: the aim is 2 s on every example; under the model
-# fitted on six tasks, pogo_20_k2 / _k3 (several tasks per DFA node) miss it (about 5.5 / 7.7 s of wall time
-# on a loaded 2-core machine, docs/curriculum.md) and are held to a looser bound until the search is faster
-SLOW_TOTAL = {"pogo_20_k2.agcl": 20.0, "pogo_20_k3.agcl": 20.0}
+# CPU seconds, so that the machine's load does not decide: 2 s on every example (the slowest, pogo_36, took
+# 0.26 s under the shipped model; docs/curriculum.md)
+TOTAL_CPU_S = 2.0
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
@@ -162,7 +161,7 @@ def test_total_compiles_every_crafting_example_within_its_cpu_bound(path):
     compile_model(model)  # warm: imports, the shipped model
     start = time.process_time()
     compile_model(model)
-    assert time.process_time() - start < SLOW_TOTAL.get(path.name, 2.0)
+    assert time.process_time() - start < TOTAL_CPU_S
 
 
 def _slot(node: int, widths: tuple[float, ...]) -> Slot:
@@ -203,7 +202,7 @@ def _flat_sources(cm: CostModel) -> CostModel:
     parts = dict(cm.parts)
     s, t = parts["source"], parts["transfer"]
     parts["source"] = dataclasses.replace(s, coef=(0.0, *s.coef[1:]))
-    parts["transfer"] = dataclasses.replace(t, coef=(t.coef[0], t.coef[1], 8.0))
+    parts["transfer"] = dataclasses.replace(t, coef=(t.coef[0], t.coef[1], 8.0, *t.coef[3:]))
     return dataclasses.replace(cm, parts=parts)
 
 

@@ -1,6 +1,7 @@
 """The total-cost model (solver.total_cost): the fit recovers known coefficients, a coefficient the data
-cannot identify stays at its prior, censored targets are excluded and counted, the Fenton–Wilkinson sum,
-the model file round trip and its errors, and the shipped model's predictions for a small curriculum."""
+cannot identify stays at its prior, censored targets enter the fit as censored (Tobit) and recover what
+excluding them cannot, a task's DFA steps, the Fenton–Wilkinson sum, the model file round trip and its
+errors, and the shipped model's predictions for a small curriculum."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from solver.total_cost import (
     Shape,
     ShapeEdge,
     ShapeVertex,
+    dfa_steps,
     fit,
     fit_part,
     load_model,
@@ -27,6 +29,7 @@ from solver.total_cost import (
     model_text,
     parse_model,
     shipped_model,
+    task_steps,
 )
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,35 +39,47 @@ def _world(side: float, objects: int) -> dict[str, float]:
     return {"world_size.width": side, "world_size.height": side, "trees.env": objects, "trees.inv": 0.0}
 
 
-def _source_x(side: float, objects: int, inherits: float) -> dict[str, float]:
-    return {"intercept": 1.0, "log_side": math.log(side / 12), "objects": objects, "inherits": inherits}
+def _source_x(side: float, objects: int, inherits: float, steps: float = 0.0) -> dict[str, float]:
+    x = {"intercept": 1.0, "log_side": math.log(side / 12), "objects": objects, "inherits": inherits}
+    return {**x, "steps": steps}
+
+
+def _scratch_x(side: float, objects: int, steps: float = 0.0) -> dict[str, float]:
+    return {"intercept": 1.0, "log_side": math.log(side / 12), "objects": objects, "steps": steps}
 
 
 def test_fit_recovers_known_coefficients_from_synthetic_records():
     rng = random.Random(3)
-    truth = {"intercept": 8.0, "log_side": 2.0, "objects": 0.3, "inherits": -0.8}
+    truth = {"intercept": 8.0, "log_side": 2.0, "objects": 0.3, "inherits": -0.8, "steps": 0.4}
     recs = []
     for _ in range(400):
-        x = _source_x(rng.randint(6, 20), rng.randint(0, 6), float(rng.random() < 0.5))
+        x = _source_x(rng.randint(6, 20), rng.randint(0, 6), float(rng.random() < 0.5), rng.randint(-3, 0))
         mu = sum(truth[k] * x[k] for k in truth)
         recs.append(Record("source", x, round(math.exp(mu + rng.gauss(0, 0.2))), True, "t", "agcl-graph"))
     scratch_truth = (10.5, 2.5, 0.1)
     for _ in range(200):
         side, objects = rng.randint(8, 24), rng.randint(2, 9)
-        x0 = {"intercept": 1.0, "log_side": math.log(side / 12), "objects": objects}
+        x0 = _scratch_x(side, objects)
         mu0 = scratch_truth[0] + scratch_truth[1] * x0["log_side"] + scratch_truth[2] * objects
         recs.append(Record("scratch", x0, round(math.exp(mu0 + rng.gauss(0, 0.3))), True, "t", "scratch"))
-        xt = {"intercept": 1.0, "not_accepting": float(rng.random() < 0.5), "jump": rng.random() * 0.3}
+        xt = {
+            "intercept": 1.0,
+            "not_accepting": float(rng.random() < 0.5),
+            "jump": rng.random() * 0.3,
+            "steps": 0.0,
+        }
         mut = mu0 - 1.0 + 0.7 * xt["not_accepting"] + 1.5 * xt["jump"]
         recs.append(Record("transfer", xt, round(math.exp(mut + rng.gauss(0, 0.3))), True, "t", "g", x0))
-        recs.append(Record("method", {"intercept": 1.0}, round(math.exp(mu0 - 0.25)), True, "t", "gsrs", x0))
+        xm = {"intercept": 1.0, "steps": 0.0}
+        recs.append(Record("method", xm, round(math.exp(mu0 - 0.25)), True, "t", "gsrs", x0))
     m = fit(recs)
     src = dict(zip(m.parts["source"].features, m.parts["source"].coef, strict=True))
     for k, v in truth.items():
         assert src[k] == pytest.approx(v, abs=0.06), k
     assert m.parts["source"].sd == pytest.approx(0.2, abs=0.03)
-    assert m.parts["scratch"].coef == pytest.approx(scratch_truth, abs=0.1)
-    assert m.parts["transfer"].coef == pytest.approx((-1.0, 0.7, 1.5), abs=0.25)
+    assert m.parts["scratch"].coef[:3] == pytest.approx(scratch_truth, abs=0.1)
+    assert m.parts["scratch"].coef[3] == pytest.approx(0.0, abs=1e-9)  # steps never varies: at its prior
+    assert m.parts["transfer"].coef[:3] == pytest.approx((-1.0, 0.7, 1.5), abs=0.25)
     assert m.methods["gsrs"].coef[0] == pytest.approx(-0.25, abs=0.1)
 
 
@@ -82,24 +97,57 @@ def test_a_coefficient_the_data_cannot_identify_stays_at_its_prior():
     assert assumed1 and sd1 == ASSUMED_SD and dof1 == pytest.approx(0.0)
 
 
-def test_censored_targets_are_excluded_and_counted_sources_kept_at_what_they_spent():
-    x0 = {"intercept": 1.0, "log_side": 0.0, "objects": 7.0}
+def test_censored_targets_enter_as_censored_and_sources_are_kept_at_what_they_spent():
+    x0 = _scratch_x(12, 7)
     xs = _source_x(10, 5, 1.0)
     recs = [
         Record("scratch", x0, 30_000, True, "t", "scratch"),
         Record("scratch", x0, 40_000, True, "t", "scratch"),
+        Record("scratch", x0, 35_000, True, "t", "scratch"),
         Record("scratch", x0, 300_000, False, "t", "scratch"),
         Record("source", xs, 10_000, True, "t", "g"),
         Record("source", xs, 20_000, False, "t", "g"),
     ]
     m = fit(recs)
     s = m.parts["scratch"]
-    assert (s.records, s.excluded) == (2, 1)
-    assert m.alone(_shape()).median == pytest.approx(math.sqrt(30_000 * 40_000), rel=1e-6)
+    assert (s.records, s.censored) == (4, 1)
+    # the censored run says "more than 300,000": the median rises above the three that reached it
+    reached_only = fit([r for r in recs if r.reached or r.part == "source"])
+    assert reached_only.parts["scratch"].censored == 0
+    assert m.alone(_shape()).median > 1.2 * reached_only.alone(_shape()).median
     src = m.parts["source"]
     assert (src.records, src.unreached) == (2, 1)
     assert "transfer" not in m.parts  # no records: no part, and no prediction of a curriculum
     assert m.predict(_shape()) is None
+
+
+def test_the_censored_fit_recovers_what_dropping_censored_runs_biases():
+    """Log-normal times cut at a cap: the Tobit fit finds the true mean and sd; the reached runs alone are
+    biased low."""
+    rng = random.Random(5)
+    mu, sd, cap = math.log(200_000), 0.8, 300_000
+    xs, ys, cens = [], [], []
+    for _ in range(400):
+        y = mu + rng.gauss(0, sd)
+        xs.append({"intercept": 1.0})
+        ys.append(min(y, math.log(cap)))
+        cens.append(y >= math.log(cap))
+    assert 0.2 < sum(cens) / len(cens) < 0.5
+    coef, cov, fitted_sd, dof, assumed = fit_part(("intercept",), xs, ys, [0.0] * len(xs), cens)
+    assert coef[0] == pytest.approx(mu, abs=0.1) and fitted_sd == pytest.approx(sd, abs=0.1)
+    assert math.sqrt(cov[0][0]) < 0.1 and not assumed
+    kept = [y for y, c in zip(ys, cens, strict=True) if not c]
+    (low,), *_ = fit_part(("intercept",), xs[: len(kept)], kept, [0.0] * len(kept))
+    assert low < mu - 0.2
+
+
+def test_a_tasks_steps_are_its_fewest_dfa_transitions_less_four():
+    # 0 → 1 → 2 → 3 (accepting), a shortcut 0 → 2, self-loops left out
+    steps = dfa_steps(0, [(0, 0), (0, 1), (1, 2), (0, 2), (2, 3), (3, 3)])
+    assert steps == {0: 0, 1: 1, 2: 1, 3: 2}
+    shape = _shape()
+    assert shape.steps == {0: 0, 1: 1, 2: 2}
+    assert [task_steps(shape, v) for v in ("a", "b", "target")] == [-3.0, -2.0, -2.0]
 
 
 def test_lognormal_sum_matches_mean_and_variance():
@@ -123,6 +171,7 @@ def _shape() -> Shape:
         ),
         (ShapeEdge("a", "b", 0.1, 1.0), ShapeEdge("b", "target", 0.08, 1.0)),
         frozenset({2}),
+        dfa_steps(0, [(0, 1), (1, 2)]),
     )
 
 
@@ -133,17 +182,17 @@ def test_prediction_of_a_curriculum_adds_its_tasks_and_offsets_the_target_by_scr
     assert p is not None and [vid for vid, _ in p.tasks] == ["a", "b"]
     src = m.parts["source"]
     a = dict(zip(src.features, src.coef, strict=True))
-    want_a = a["intercept"] + a["log_side"] * math.log(7 / 12) + a["objects"] * 1
+    want_a = a["intercept"] + a["log_side"] * math.log(7 / 12) + a["objects"] * 1 - 3 * a["steps"]
     assert p.tasks[0][1].mu == pytest.approx(want_a)
     assert p.tasks[1][1].mu == pytest.approx(
-        want_a + a["log_side"] * math.log(10 / 7) + 4 * a["objects"] + a["inherits"]
+        want_a + a["log_side"] * math.log(10 / 7) + 4 * a["objects"] + a["inherits"] + a["steps"]
     )
-    t = m.parts["transfer"]
-    assert p.target.mu == pytest.approx(p.alone.mu + t.coef[0] + t.coef[2] * 0.08)
+    t = dict(zip(m.parts["transfer"].features, m.parts["transfer"].coef, strict=True))
+    assert p.target.mu == pytest.approx(p.alone.mu + t["intercept"] + t["jump"] * 0.08 - 2 * t["steps"])
     assert p.total.mean == pytest.approx(sum(q.mean for _, q in p.tasks) + p.target.mean)
     assert p.costs_more == (p.total.median >= p.alone.median)
     # another environment: no prediction
-    other = Shape("agcl/Turtlebot-v0", shape.vertices, shape.edges, shape.accepting)
+    other = Shape("agcl/Turtlebot-v0", shape.vertices, shape.edges, shape.accepting, shape.steps)
     assert m.predict(other) is None
 
 
