@@ -37,12 +37,13 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agcl_dsl.plan import load_plan  # noqa: E402
+from runtime.checkpoints import checkpoint_path, load_checkpoint, save_checkpoint  # noqa: E402
 from runtime.dqn import (
     DQNConfig,  # noqa: E402
     network_from_state,  # noqa: E402
 )
-from runtime.executor import checkpoint_path, load_checkpoint, save_checkpoint, task_seed, task_specs  # noqa: E402
 from runtime.manifest import write_manifest  # noqa: E402
+from runtime.schedule import task_seed, task_specs  # noqa: E402
 from runtime.train import TaskJob, TaskSpec, make_product_env, train_task  # noqa: E402
 
 

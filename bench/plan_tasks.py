@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from agcl_dsl.plan import Plan
-from runtime.executor import task_specs
+from runtime.schedule import task_specs
 from runtime.train import TaskSpec
 
 

@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from agcl_dsl.plan import Plan, PlanThreshold  # noqa: E402
 from runtime.dqn import DQNConfig  # noqa: E402
 from runtime.envs import CraftingEnv, CraftingLayout, make_vec_env  # noqa: E402
-from runtime.executor import task_specs  # noqa: E402
+from runtime.schedule import task_specs  # noqa: E402
 from runtime.train import TaskJob, TaskSpec, make_product_env, train_task  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "pogo_stick.agcl"

@@ -104,7 +104,8 @@ def _prepare(args: argparse.Namespace) -> tuple[Any, ...]:
     """Loads and checks everything; raises UsageError before anything is written."""
     from agcl_dsl.plan import PlanError, load_plan
     from runtime.dqn import DQNConfig
-    from runtime.executor import RunSettings, stages, task_specs
+    from runtime.executor import RunSettings
+    from runtime.schedule import stages, task_specs
     from runtime.train import make_product_env
 
     if args.out is None and args.resume is None:
@@ -251,9 +252,11 @@ def _run(args: argparse.Namespace) -> int:
 
     from rich.console import Console
 
-    from runtime.executor import CHECKPOINT_DIR, RunInterrupted, execute
+    from runtime.checkpoints import CHECKPOINT_DIR
+    from runtime.executor import execute
     from runtime.results import build_results, print_summary, summary_table, write_all
     from runtime.results_model import RunInfo
+    from runtime.workers import RunInterrupted
 
     console = Console(stderr=True)
     start = time.perf_counter()
@@ -344,14 +347,9 @@ def _render(args: argparse.Namespace) -> int:
     if out.suffix.lower() not in (".gif", ".png"):
         raise UsageError(f"{out.name}: the image must be a .gif or a .png", path="--out")
 
-    from runtime.executor import (
-        UnverifiedCheckpoint,
-        checkpoint_path,
-        load_checkpoint,
-        task_specs,
-        verified_bytes,
-    )
+    from runtime.checkpoints import UnverifiedCheckpoint, checkpoint_path, load_checkpoint, verified_bytes
     from runtime.render import NotDrawable, greedy_frames, write_images
+    from runtime.schedule import task_specs
 
     path = checkpoint_path(run_dir, task)
     if not path.is_file():

@@ -13,17 +13,24 @@ to the next attempt; when none is left, S's successors get S's own network, as w
 rule of `drop_failed_sources` applies to it). Every task trained so is paid: its interactions count in the
 run's total like any source's. A source with no replacement in the plan gets a record saying so and is handed
 on as it is. A repair task's seed is derived from (run seed, its task id) like every task's.
+
+`repair_stage` is the executor's step after a stage (the repair tasks trained through its `train`, so they
+are checkpointed and resumed like any task); `repair_task_ids` lists every task id a repair could use.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Annotated, Literal
 
-from agcl_dsl.plan import Assignment, PlanRepair, PlanThreshold
+from agcl_dsl.plan import Assignment, Plan, PlanRepair, PlanThreshold
 from agcl_dsl.typedjson import Doc
-from runtime.train import TaskResult, TaskSpec
+from runtime.checkpoints import CurriculumError
+from runtime.dqn import DQNConfig
+from runtime.schedule import task_seed
+from runtime.train import SourceUse, TaskJob, TaskOutcome, TaskResult, TaskSpec
 
 RepairKind = Literal["between", "smaller_world"]
 
@@ -74,3 +81,121 @@ def replacement_spec(spec: TaskSpec, repair: PlanRepair, task_id: str) -> TaskSp
 
 def retry_spec(spec: TaskSpec, task_id: str) -> TaskSpec:
     return dataclasses.replace(spec, vertex_id=task_id)
+
+
+def repair_task_ids(plan: Plan, sources: Sequence[str], config: DQNConfig) -> list[str]:
+    """Every task id a repair could use, checked against the plan's own ids (CurriculumError on a clash)."""
+    if not config.repair_failed_sources:
+        return []
+    ids = [
+        rid
+        for vid in sources
+        for attempt in range(1, config.repairs_per_source + 1)
+        for rid in repair_ids(vid, attempt)
+    ]
+    clash = sorted(set(ids) & {v.id for v in plan.curriculum.vertices})
+    if clash:
+        raise CurriculumError(
+            f"vertex {clash[0]!r} has the id of a repair task; rename it or set repair_failed_sources = false"
+        )
+    return ids
+
+
+def repair_stage(
+    plan: Plan,
+    failed: list[TaskJob],
+    config: DQNConfig,
+    seed: int,
+    room: Callable[[], int],
+    finished: dict[str, TaskOutcome],
+    handed: dict[str, TaskOutcome],
+    records: list[RepairRecord],
+    train: Callable[[list[TaskJob]], None],
+) -> list[str]:
+    """Repairs the stage's failed sources (`runtime.repair`), attempt by attempt, the replacements of one
+    attempt trained together and then their retries; updates `handed` and `records`; returns the task ids
+    trained (or loaded), in order. Each repair task gets its source's budget, at most what `room()` leaves
+    of the sources' half of the run's budget (handed out in vertex order); one left without any is not
+    trained, and its record says so."""
+    ran: list[str] = []
+    threshold = plan.training.source_threshold
+    why = {job.spec.vertex_id: reason(finished[job.spec.vertex_id].result, threshold) for job in failed}
+
+    def budgeted(jobs: list[TaskJob]) -> list[TaskJob]:
+        # the room before any of these ran (a resumed run loads some of them): the same budgets either way
+        free = room() + sum(
+            finished[j.spec.vertex_id].result.interactions for j in jobs if j.spec.vertex_id in finished
+        )
+        out = []
+        for job in jobs:
+            budget = min(job.budget, free)
+            if job.spec.vertex_id in finished or budget >= job.config.num_envs:
+                out.append(dataclasses.replace(job, budget=budget))
+                free -= budget
+        return out
+
+    for job in failed:
+        if not plan.curriculum.vertex(job.spec.vertex_id).repairs:
+            vid = job.spec.vertex_id
+            records.append(RepairRecord(vid, 1, why[vid], None, None, (), False, None, False, vid))
+    pending = [job for job in failed if plan.curriculum.vertex(job.spec.vertex_id).repairs]
+    for attempt in range(1, config.repairs_per_source + 1):
+        pending = [j for j in pending if len(plan.curriculum.vertex(j.spec.vertex_id).repairs) >= attempt]
+        if not pending:
+            break
+        tried = []
+        for job in pending:
+            vid = job.spec.vertex_id
+            proposal = plan.curriculum.vertex(vid).repairs[attempt - 1]
+            rep_id, _ = repair_ids(vid, attempt)
+            spec = replacement_spec(job.spec, proposal, rep_id)
+            tried.append((job, proposal, dataclasses.replace(job, spec=spec, seed=task_seed(seed, rep_id))))
+        reps = budgeted([rep for _, _, rep in tried])
+        train(reps)
+        ran += [rep.spec.vertex_id for rep in reps]
+        retries = []
+        for job, _, rep in tried:
+            rep_id = rep.spec.vertex_id
+            if rep_id in finished and finished[rep_id].result.reached_threshold:
+                _, retry_id = repair_ids(job.spec.vertex_id, attempt)
+                retries.append(
+                    dataclasses.replace(
+                        job,
+                        spec=retry_spec(job.spec, retry_id),
+                        seed=task_seed(seed, retry_id),
+                        init=finished[rep_id].network,
+                        init_states=None,
+                        sources=(SourceUse(rep_id, 1.0, 1.0, False),),
+                    )
+                )
+        retries = budgeted(retries)
+        train(retries)
+        ran += [r.spec.vertex_id for r in retries]
+        still = []
+        for job, proposal, rep in tried:
+            vid, rep_id = job.spec.vertex_id, rep.spec.vertex_id
+            _, retry_id = repair_ids(vid, attempt)
+            trained = rep_id in finished
+            learned = trained and finished[rep_id].result.reached_threshold
+            retried = learned and retry_id in finished
+            retry_ok = retried and finished[retry_id].result.reached_threshold
+            handed_on = retry_id if retry_ok else rep_id if learned else vid
+            records.append(
+                RepairRecord(
+                    vid,
+                    attempt,
+                    why[vid] + ("" if trained else "; no budget left for the replacement"),
+                    proposal.kind,
+                    rep_id if trained else None,
+                    proposal.initial,
+                    learned,
+                    retry_id if retried else None,
+                    retry_ok,
+                    handed_on,
+                )
+            )
+            handed[vid] = finished[handed_on]
+            if trained and not learned:
+                still.append(job)
+        pending = still
+    return ran

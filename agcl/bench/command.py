@@ -98,7 +98,7 @@ def _bench(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from agcl.bench.display import bench_display
-    from runtime.executor import RunInterrupted
+    from runtime.workers import RunInterrupted
 
     console = Console(stderr=True)
     again = f"rerun `agcl bench {args.experiment} --out {prep.out_dir}` with the same options to continue"

@@ -190,7 +190,7 @@ def training_key(text: str) -> str:
 def check_runnable(plan: Plan, source: Path) -> None:
     """What `agcl run` checks before it writes anything: DQN options, the curriculum, every task's env."""
     from runtime.dqn import DQNConfig
-    from runtime.executor import stages, task_specs
+    from runtime.schedule import stages, task_specs
     from runtime.train import make_product_env
 
     try:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from bench.plan_tasks import tasks_in_order
-from runtime.executor import task_specs
+from runtime.schedule import task_specs
 from tests.runtime.compiled import compiled_plan
 
 

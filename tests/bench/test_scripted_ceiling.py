@@ -9,7 +9,7 @@ import pytest
 
 from bench.scripted_ceiling import scripted_ceiling
 from runtime.envs.controllers import TaskController, wanted_events
-from runtime.executor import task_specs
+from runtime.schedule import task_specs
 from runtime.train import make_product_env
 from tests.runtime.compiled import compiled_plan
 

@@ -233,9 +233,9 @@ def test_bad_plans_exit_2_and_write_nothing(corrupt, plan_file, tmp_path, capsys
 def test_every_user_error_is_a_user_error_root_subclass():
     from agcl.bench.runner import BenchError
     from agcl_dsl.plan import PlanError
+    from runtime.checkpoints import CurriculumError
     from runtime.dqn import TrainingOptionError
     from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment
-    from runtime.executor import CurriculumError
     from runtime.results_io import ResultsError
 
     for cls in (

@@ -13,7 +13,7 @@ from agcl_dsl.frontend import check_source
 from agcl_dsl.learners import LEARNERS
 from agcl_dsl.plan import PlanThreshold
 from runtime.dqn import DQNConfig, TrainingOptionError, epsilon, sized_to_task
-from runtime.executor import task_specs
+from runtime.schedule import task_specs
 from runtime.train import TaskJob, train_task
 from tests.agcl_dsl.test_golden_diagnostics import BASE
 from tests.runtime.compiled import compiled_plan

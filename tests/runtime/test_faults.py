@@ -111,7 +111,7 @@ def test_a_killed_run_leaves_no_child_processes(plan_file, tmp_path):
 def test_a_worker_whose_parent_died_while_it_started_ends_at_once():
     """The pool passes its own pid: a worker re-parented before its initializer ran (the parent was killed
     while the worker imported torch) exits there instead of watching its new parent."""
-    code = "import time; from runtime.executor import _worker_init; _worker_init({}); time.sleep(1); print(1)"
+    code = "import time; from runtime.pool import worker_init; worker_init({}); time.sleep(1); print(1)"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for parent, alive in ((os.getpid(), True), (os.getpid() + 1_000_000, False)):  # the true parent, another
         done = subprocess.run(

@@ -1,7 +1,7 @@
 """Repair instead of drop (runtime.repair, the executor): a source that missed its threshold is replaced by
 the plan's easier task, retried from it, and the network handed on is the retry's or the replacement's; every
 repair is paid, recorded in results.json and the summary, reproducible and resumable; with the option off
-nothing changes. Budgets shared by prediction and the plateau minimum from it (runtime.executor)."""
+nothing changes. Budgets shared by prediction and the plateau minimum from it (runtime.schedule)."""
 
 from __future__ import annotations
 
@@ -13,22 +13,17 @@ from pathlib import Path
 import pytest
 import torch
 
-import runtime.executor
+import runtime.backends
 from agcl_dsl.frontend import load_model
 from agcl_dsl.overrides import with_overrides
 from agcl_dsl.plan import Plan, dump_plan
+from runtime.checkpoints import checkpoint_path
 from runtime.dqn import DQNConfig
-from runtime.executor import (
-    RunSettings,
-    checkpoint_path,
-    execute,
-    plateau_minimum,
-    source_budgets,
-    task_budgets,
-)
+from runtime.executor import RunSettings, execute
 from runtime.results import build_results, summary_table, write_all
 from runtime.results_io import load_results
 from runtime.results_model import RunInfo
+from runtime.schedule import plateau_minimum, source_budgets, task_budgets
 from runtime.train import TaskJob, train_task
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -73,7 +68,7 @@ def _scripted(
         )
         return dataclasses.replace(outcome, result=result)
 
-    monkeypatch.setattr(runtime.executor, "train_task", scripted)
+    monkeypatch.setattr(runtime.backends, "train_task", scripted)
 
 
 ALL_REACH = {"n1": True, "n2": True, "n3": True}

@@ -11,8 +11,8 @@ import pytest
 
 from agcl_dsl.typedjson import ShapeError
 from runtime.bookkeeping import CurvePoint
+from runtime.checkpoints import atomic_torch_save
 from runtime.dqn import DQNConfig
-from runtime.executor import atomic_torch_save
 from runtime.results import atomic_write_text, build_results, learning_curve_figure, write_all
 from runtime.results_model import Results, RunInfo
 from runtime.train import SourceUse, TaskOutcome, TaskResult

@@ -11,7 +11,8 @@ import torch
 
 from agcl_dsl.frontend import check_source
 from runtime.dqn import DQNConfig
-from runtime.executor import RunSettings, execute, task_specs
+from runtime.executor import RunSettings, execute
+from runtime.schedule import task_specs
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv, distance_potential, plan_shaping
 from runtime.train import make_product_env
 from solver.compile import compile_model

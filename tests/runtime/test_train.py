@@ -10,7 +10,7 @@ import torch
 
 from agcl_dsl.plan import PlanThreshold
 from runtime.dqn import DQNConfig, mlp, network_from_state, network_state
-from runtime.executor import task_specs
+from runtime.schedule import task_specs
 from runtime.stopping import PlateauRule, plateaued
 from runtime.train import TaskJob, make_product_env, train_task
 from runtime.transfer import combine

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from agcl_dsl.frontend import load_model
-from runtime.executor import task_specs
+from runtime.schedule import task_specs
 from solver import exhaustive, search
 from solver.compile import compile_model
 from solver.explain import explain

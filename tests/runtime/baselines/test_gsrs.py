@@ -13,7 +13,8 @@ from runtime.baselines import run_method
 from runtime.baselines.scratch import run_scratch
 from runtime.baselines.target import target_job
 from runtime.dqn import DQNConfig
-from runtime.executor import RunSettings, task_specs
+from runtime.executor import RunSettings
+from runtime.schedule import task_specs
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv, distance_potential, shaping_terms
 from runtime.train import make_product_env, train_task
 from tests.runtime.compiled import compiled_plan

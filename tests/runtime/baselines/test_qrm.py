@@ -15,7 +15,8 @@ from runtime.adam import ADAM_BETAS, ADAM_EPS
 from runtime.baselines import run_method
 from runtime.baselines.qrm import QRMLearner
 from runtime.dqn import Batch, DQNConfig, mlp
-from runtime.executor import RunSettings, task_specs
+from runtime.executor import RunSettings
+from runtime.schedule import task_specs
 from runtime.train import make_product_env
 from tests.runtime.compiled import compiled_plan
 
