@@ -1,4 +1,4 @@
-"""Collecting jobs from worker processes and Ray tasks as they finish, for the executor and the benchmark.
+"""Collecting jobs from worker processes and Ray tasks as they finish, for the worker pool (`runtime.pool`).
 
 `finished_futures` (a `concurrent.futures` process pool) and `finished_refs` (Ray tasks) yield each job with
 its value or the exception it raised, in finishing order, and drain the workers' message queue into

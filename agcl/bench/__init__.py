@@ -1,5 +1,6 @@
 """`agcl bench`: an experiment (examples/experiments/<name>.toml) run as (task, method, seed) jobs, fairly and
-resumably, and reported as results.json, table.md, curves.png and survival.png.
+resumably (in the worker pool, `runtime.pool`), and reported as results.json, table.md, curves.png and
+survival.png.
 
 Not to be confused with the repository's top-level bench/: those are side-by-side benchmark scripts of the
 implementation itself (speed, compile times, ceilings; `make bench`, docs/BENCHMARKS.md); this package is the
@@ -10,7 +11,6 @@ through the runtime.
 command.py     the subcommand's arguments and handler (added to `agcl` by agcl.cli)
 experiment.py  the toml file → Experiment
 plans.py       one plan per AGCL variant of each task's .agcl file (the solver's API); the job list
-pool.py        jobs in this process, a spawn process pool or Ray
 runner.py      checks, resume, running the jobs, per-run result.json
 survival.py    Kaplan–Meier median and CI, log-rank test, IQM and probability of improvement (bootstrap CIs)
 report.py      per-cell statistics and comparisons, table.md, results.json, curves.png, survival.png (pure

@@ -97,7 +97,7 @@ def prepare(opts: BenchOptions) -> Prepared:
     if opts.executor not in EXECUTORS:
         raise BenchError(f"unknown executor {opts.executor!r} (local or ray)")
     if opts.executor == "ray":
-        from agcl.bench.pool import ray_available
+        from runtime.pool import ray_available
 
         if not ray_available():
             raise BenchError("--executor ray needs Ray: pip install 'agcl[ray]' (or use --executor local)")
@@ -368,7 +368,7 @@ def execute_bench(
 ) -> tuple[list[Run], int]:
     """Writes the plans, runs the jobs not yet finished (`bench_units`); returns every run (job order) and
     how many ran."""
-    from agcl.bench.pool import run_local, run_ray
+    from runtime.pool import make_pool
     from runtime.results import atomic_write_text
 
     for plan in {job.plan.path: job.plan for job in prep.jobs}.values():
@@ -378,16 +378,16 @@ def execute_bench(
     display.begin(len(prep.jobs), len(prep.jobs) - len(todo))
     runs = dict(prep.stored)
     failed = []
-    backend = run_ray if executor == "ray" else run_local
-    for (unit, _), docs, exc in backend(run_unit, units, workers, display.message):
-        for i, job in enumerate(unit):
-            display.finish(job.key)
-            if exc is not None:
-                failed.append(job)
-                if i == 0:
-                    on_error(job, "".join(traceback.format_exception(exc)))
-                continue
-            runs[job.key] = run_from_document(job.task, docs[i], docs[i]["plan"])
+    with make_pool(executor, workers) as pool:
+        for (unit, _), docs, exc in pool.run(run_unit, units, display.message):
+            for i, job in enumerate(unit):
+                display.finish(job.key)
+                if exc is not None:
+                    failed.append(job)
+                    if i == 0:
+                        on_error(job, "".join(traceback.format_exception(exc)))
+                    continue
+                runs[job.key] = run_from_document(job.task, docs[i], docs[i]["plan"])
     if failed:
         names = ", ".join(f"{j.task}/{j.method}/seed-{j.seed}" for j in failed)
         raise JobsFailed(f"{len(failed)} run(s) failed: {names}; the others are kept in {prep.out_dir}")
