@@ -24,7 +24,6 @@ from pathlib import Path
 
 from agcl_dsl.plan import Plan
 from runtime.backends import Progress, TaskBackend
-from runtime.checkpoints import atomic_torch_save as atomic_torch_save  # re-exported: runtime.baselines
 from runtime.checkpoints import load_finished, save_checkpoint
 from runtime.dqn import DQNConfig
 from runtime.pool import make_pool

@@ -72,11 +72,13 @@ from runtime.agent import Agent
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_spec
 from runtime.bookkeeping import LearningLog
+from runtime.checkpoints import atomic_torch_save
 from runtime.dqn import DQNConfig, ReplayBuffer, configure_torch, epsilon, mlp, network_state, sized_to_task
 from runtime.envs import action_repeat, episode_horizon
 from runtime.envs.snapshot import is_restorable
-from runtime.executor import RunSettings, atomic_torch_save, task_seed
+from runtime.executor import RunSettings
 from runtime.product import ProductVecEnv
+from runtime.schedule import task_seed
 from runtime.train import TaskSpec, make_product_env
 
 METHOD = "self-play"

@@ -13,8 +13,10 @@ import dataclasses
 from pathlib import Path
 
 from agcl_dsl.plan import Plan
+from runtime.checkpoints import save_checkpoint
 from runtime.dqn import DQNConfig
-from runtime.executor import RunOutcome, RunSettings, save_checkpoint, stages, task_seed, task_specs
+from runtime.executor import RunOutcome, RunSettings
+from runtime.schedule import stages, task_seed, task_specs
 from runtime.shaping import DistanceShaping
 from runtime.train import TaskJob, TaskOutcome, TaskSpec
 

@@ -42,8 +42,9 @@ from runtime.baselines import MethodResult, Progress
 from runtime.bookkeeping import rolling_mean, threshold_holds
 from runtime.dqn import DQNConfig, configure_torch, epsilon, mlp, sized_to_task
 from runtime.envs import episode_horizon
-from runtime.executor import RunSettings, stages, task_seed, task_specs
+from runtime.executor import RunSettings
 from runtime.product import ProductStep, ProductVecEnv
+from runtime.schedule import stages, task_seed, task_specs
 from runtime.train import make_product_env
 
 NAME = "teacher-student"
