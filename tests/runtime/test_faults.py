@@ -67,6 +67,12 @@ def _alive(pid: int) -> bool:
     return st is not None and st[0] != "Z"  # a zombie has exited (whoever adopted it reaps it)
 
 
+def _as_in_a_terminal() -> None:
+    """SIGINT at its default, as a terminal's foreground job has it: a test run started in the background
+    (`cmd &`, nohup) inherits SIGINT ignored, and Python then installs no KeyboardInterrupt handler."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_pool_run(plan: Path, out: Path) -> tuple[subprocess.Popen, set[int]]:
     """`agcl run --workers 2` in its own session, once its pool (manager + 2 workers) is up."""
     cmd = [sys.executable, "-m", "agcl.cli", "run", str(plan), "--out", str(out), "--budget", "200000"]
@@ -77,6 +83,7 @@ def _start_pool_run(plan: Path, out: Path) -> tuple[subprocess.Popen, set[int]]:
         stderr=subprocess.PIPE,
         env=env,
         start_new_session=True,
+        preexec_fn=_as_in_a_terminal,
     )
     deadline = time.monotonic() + 120
     children: set[int] = set()
