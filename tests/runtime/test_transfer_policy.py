@@ -136,21 +136,16 @@ def _run_info() -> RunInfo:
     return RunInfo(seed=0, budget=2_000, scratch=False, executor="local", workers=1, resumed=())
 
 
-def test_a_source_that_missed_its_threshold_but_reached_the_floor_is_handed_on(tmp_path, monkeypatch):
+@pytest.mark.parametrize("failed_success, dropped", [(0.2, False), (0.05, True)])
+def test_a_source_that_missed_its_threshold_is_handed_on_above_the_floor_and_dropped_below(
+    tmp_path, monkeypatch, failed_success, dropped
+):
     plan = compiled_plan("pogo_stick")
     jobs: dict[str, TaskJob] = {}
-    _scripted(monkeypatch, {"n2"}, jobs, failed_success=0.2)
+    _scripted(monkeypatch, {"n2"}, jobs, failed_success=failed_success)
     config = dataclasses.replace(TINY, distill_before_training=False, failed_source_floor=0.1)
     execute(plan, tmp_path, RunSettings(budget=2_000, seed=0, workers=1), config)
-    uses = {u.vertex_id: u for u in jobs["n4"].sources}
-    assert not uses["n2"].dropped and uses["n2"].weight == uses["n2"].beta
-    assert jobs["n4"].init is not None
-
-
-def test_a_source_below_the_floor_is_dropped(tmp_path, monkeypatch):
-    plan = compiled_plan("pogo_stick")
-    jobs: dict[str, TaskJob] = {}
-    _scripted(monkeypatch, {"n2"}, jobs, failed_success=0.05)
-    config = dataclasses.replace(TINY, distill_before_training=False, failed_source_floor=0.1)
-    execute(plan, tmp_path, RunSettings(budget=2_000, seed=0, workers=1), config)
-    assert {u.vertex_id: u for u in jobs["n4"].sources}["n2"].dropped
+    use = {u.vertex_id: u for u in jobs["n4"].sources}["n2"]
+    assert use.dropped == dropped
+    if not dropped:
+        assert use.weight == use.beta and jobs["n4"].init is not None
