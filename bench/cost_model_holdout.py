@@ -21,8 +21,8 @@ is not reached (at most half its runs reached the threshold) has only a lower bo
 runs spent: its log error is then an upper bound ("< x") and it is left out of the RMS. The RMS log error
 is over the cells with a KM median and a prediction, overall and per method.
 
-Note what the fit itself does with censored runs (`solver.total_cost`): a target that never reached its
-threshold is left out of the fit, so a task whose scratch runs all fail teaches the model nothing.
+The fit itself (`solver.total_cost`) enters a target that never reached its threshold as censored at what
+it spent (a Tobit likelihood), so a task whose scratch runs all fail still says "more than this".
 """
 
 from __future__ import annotations
