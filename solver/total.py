@@ -220,17 +220,17 @@ class _Model:
         self.tr = cm.parts["transfer"]
         sc = cm.parts["scratch"]
         refs = [p.ref for p in inst.params]
+        self.steps = inst.node_steps()
         shape = Shape(
             env,
             (ShapeVertex("target", dict(zip(refs, inst.target_initial, strict=True)), -1, True),),
             (),
             frozenset(inst.accepting),
-            inst.node_steps(),
+            self.steps,
         )
         from solver.total_cost import scratch_x, task_steps
 
         self.target_steps = task_steps(shape, "target")
-        self.steps = inst.node_steps()
 
         x0 = scratch_x(shape)
         self.scratch_mu = sc.mean(x0)
