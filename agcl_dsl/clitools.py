@@ -65,6 +65,15 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
 
 
+def _forget_handled_interrupt() -> None:
+    """Tell CPython the Ctrl-C was handled. CPython (3.8 on) sets a flag when a KeyboardInterrupt leaves any
+    `exec`/`eval` of a string, even one a caller catches later (dataclasses and namedtuple build their methods
+    that way, so a Ctrl-C during a lazy import trips it), and under `python -m` the interpreter then ends
+    itself by SIGINT (returncode -2) instead of with our exit code. Every exec of a string clears the flag
+    first, so an empty one forgets the interrupt we handled."""
+    exec("")
+
+
 def run_command(
     prog: str,
     parser: argparse.ArgumentParser,
@@ -86,6 +95,7 @@ def run_command(
     except KeyboardInterrupt:
         how = interrupted(args)
         print(f"{prog}: interrupted" + (f"; {how}" if how else ""), file=sys.stderr)
+        _forget_handled_interrupt()
         return EXIT_INTERRUPTED
     except Exception as exc:  # everything else is a bug of ours
         debug = getattr(args, "debug", False)

@@ -128,10 +128,6 @@ def test_a_worker_whose_parent_died_while_it_started_ends_at_once():
         assert (done.returncode, done.stdout.strip()) == ((0, "1") if alive else (1, ""))
 
 
-# slow: under the load of the parallel suite the run printed its one line ("agcl: interrupted; continue
-# with ...") and then ended by SIGINT (returncode -2, not 75) in 1 of 2 clean-clone runs; alone and in its
-# file under `-n 2` it passed 5 of 5. The cause is not found; `make test-all` runs it.
-@pytest.mark.slow
 def test_ctrl_c_prints_one_line_and_ends_the_workers(long_plan_file, tmp_path):
     proc, children = _start_pool_run(long_plan_file, tmp_path / "out")
     pooled = [tmp_path / "out" / "checkpoints" / f"{v}.pt" for v in ("n2", "n3", "n4", "n5")]
