@@ -133,6 +133,15 @@ _DQN_OPTIONS = (
     Option("hidden", "widths", (64, 64), doc="hidden layer widths of the Q-network"),
     Option("lr", "float", 1e-3, lo=0, lo_open=True, hi=10, doc="Adam's learning rate"),
     Option("gamma", "float", 0.98, lo=0, hi=1, doc="discount"),
+    Option(
+        "n_step",
+        "int",
+        1,
+        lo=1,
+        hi=32,
+        doc="the TD target's return spans up to this many steps of a sub-env before it bootstraps, fewer "
+        "where the episode ends (1: the one-step target)",
+    ),
     Option("batch_size", "int", 128, lo=1, hi=65_536),
     Option("buffer_size", "int", 50_000, lo=1, hi=10_000_000, doc="replay capacity (transitions)"),
     Option(

@@ -30,7 +30,9 @@ class Agent:
     ):
         layers = linear_layers(net)
         self.net, self.learner = net, learner
-        self.buffer = ReplayBuffer(learner.config.buffer_size, layers[0].in_features)
+        self.buffer = ReplayBuffer(
+            learner.config.buffer_size, layers[0].in_features, multi_step=learner.config.n_step > 1
+        )
         self.schedule = UpdateSchedule(learner, self.buffer, learner.config, min_buffer)
         self.num_actions = layers[-1].out_features if num_actions is None else num_actions
 

@@ -1,10 +1,11 @@
 """K independent DQN learners of one network shape updated in one call: `batched_update`.
 
-`batched_update` is `runtime.dqn.TDLearner.update` (Double-DQN targets, mean Huber loss, the Linear/ReLU
-backward written out, gradient-norm clipping, one Adam step) for K learners whose parameters are stacked
-over a leading K dimension (`StackedLearners`): each learner has its own online and target network, its own
-batch of transitions, its own gradient norm and clip, its own Adam moments and step count; the matmuls are
-`torch.baddbmm` / `torch.bmm` over K. Nothing is shared between learners but the kernel calls.
+`batched_update` is `runtime.dqn.TDLearner.update` (Double-DQN targets, n-step ones included, mean Huber
+loss, the Linear/ReLU backward written out, gradient-norm clipping, one Adam step) for K learners whose
+parameters are stacked over a leading K dimension (`StackedLearners`): each learner has its own online and
+target network, its own batch of transitions, its own gradient norm and clip, its own Adam moments and
+step count; the matmuls are `torch.baddbmm` / `torch.bmm` over K. Nothing is shared between learners but
+the kernel calls.
 
 Stacking moves the learners' state into the stack: each `TDLearner`'s online and target parameters and its
 Adam moments become views of its row (`TDLearner.move_to`), so a stacked learner still acts, syncs its
@@ -25,7 +26,7 @@ from dataclasses import dataclass
 import torch
 
 from runtime.adam import adam_step
-from runtime.dqn import CLIP_EPS, Batch, TDLearner
+from runtime.dqn import CLIP_EPS, Batch, TDLearner, bootstrap_discount
 
 BMM_BLAS_MIN = 400  # torch's bmm below this many multiply-adds per matrix: its own loop, not the BLAS call
 
@@ -40,20 +41,24 @@ def bitwise_batchable(shapes: Sequence[tuple[int, int]], batch_size: int) -> boo
 @dataclass(frozen=True, slots=True)
 class StackedBatch:
     """K learners' batches: `states` is (K, 2n, obs), each learner's obs stacked over its next_obs as in
-    `runtime.dqn.Batch`; `action` (K, n) int64, `reward` and `terminated` (K, n)."""
+    `runtime.dqn.Batch`; `action` (K, n) int64, `reward` and `terminated` (K, n), `steps` (K, n) int64 or
+    None as the batches' (learners of one config: all have it or none does)."""
 
     states: torch.Tensor
     action: torch.Tensor
     reward: torch.Tensor
     terminated: torch.Tensor
+    steps: torch.Tensor | None = None
 
     @classmethod
     def stack(cls, batches: Sequence[Batch]) -> StackedBatch:
+        steps = [b.steps for b in batches if b.steps is not None]
         return cls(
             torch.stack([b.states for b in batches]),
             torch.stack([b.action for b in batches]),
             torch.stack([b.reward for b in batches]),
             torch.stack([b.terminated for b in batches]),
+            torch.stack(steps) if steps else None,
         )
 
 
@@ -72,6 +77,7 @@ class StackedLearners:
         self.learners = tuple(learners)
         self.shapes = first.online.shapes
         self.config = first.config
+        self.gamma_powers = first.gamma_powers
         k, p = len(learners), first.online.flat.numel()
         self.online, self.target = torch.empty(k, p), torch.empty(k, p)
         self.exp_avg, self.exp_avg_sq = torch.empty(k, p), torch.empty(k, p)
@@ -128,7 +134,7 @@ def batched_update(learners: StackedLearners, batch: StackedBatch) -> torch.Tens
     q = acts[-1]
     next_q = _activations(learners.target_weights, learners.target_biases, batch.states[:, n:])[-1]
     best = (q[:, n:] if config.double_dqn else next_q).argmax(2, keepdim=True)
-    discount = (1.0 - batch.terminated).mul_(config.gamma)
+    discount = bootstrap_discount(batch.terminated, batch.steps, config.gamma, learners.gamma_powers)
     y = torch.addcmul(batch.reward, discount, next_q.gather(2, best).squeeze_(2))
     action = batch.action.unsqueeze(2)
     dq = q[:, :n].gather(2, action).squeeze_(2).sub_(y).clamp_(-config.huber_delta, config.huber_delta)

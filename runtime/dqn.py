@@ -2,7 +2,9 @@
 
 The update (`TDLearner.update`) is the whole learning rule: Double-DQN targets
 y = r + γ·(1 − terminated)·Q_target(s', argmax_a Q_online(s', a)), bootstrapping masked by `terminated` only
-(a time-limit truncation still bootstraps), the mean Huber loss of Q_online(s, a) − y, gradient-norm clipping
+(a time-limit truncation still bootstraps); with `n_step` > 1 a transition's r is the discounted return of
+k ≤ n_step steps, s' the state k steps on and γ becomes γ^k (`runtime.nstep` makes those transitions), the
+mean Huber loss of Q_online(s, a) − y, gradient-norm clipping
 at `max_grad_norm`, one Adam step. It runs on flat buffers: the online network's parameters, their gradient
 and Adam's moments are each one tensor (the `nn.Sequential` Q-network's parameters are views into the first),
 and the backward pass of Linear/ReLU/Huber is written out with torch ops, so an update is a few dozen tensor
@@ -54,6 +56,7 @@ class DQNConfig:
     hidden: tuple[int, ...] = _DEFAULTS["hidden"]
     lr: float = _DEFAULTS["lr"]
     gamma: float = _DEFAULTS["gamma"]
+    n_step: int = _DEFAULTS["n_step"]
     batch_size: int = _DEFAULTS["batch_size"]
     buffer_size: int = _DEFAULTS["buffer_size"]
     learning_starts: int = _DEFAULTS["learning_starts"]
@@ -177,14 +180,30 @@ def epsilon(config: DQNConfig, interactions: int, transferred: bool) -> float:
     return start + frac * (config.eps_end - start)
 
 
+def gamma_powers(gamma: float, n_step: int) -> torch.Tensor:
+    """γ^0, …, γ^n_step as float32 (each the float64 power, rounded once): the discounts of k-step targets."""
+    return torch.tensor([gamma**k for k in range(n_step + 1)], dtype=torch.float32)
+
+
+def bootstrap_discount(
+    terminated: torch.Tensor, steps: torch.Tensor | None, gamma: float, powers: torch.Tensor
+) -> torch.Tensor:
+    """γ^k·(1 − terminated) per transition, k its `steps` (`powers` = `gamma_powers`); with `steps` None
+    (every k = 1) it is (1 − terminated)·γ."""
+    discount = 1.0 - terminated
+    return discount.mul_(gamma) if steps is None else discount.mul_(powers[steps])
+
+
 @dataclass(frozen=True, slots=True)
 class Batch:
-    """Sampled transitions; `states` is obs stacked over next_obs (2 × batch rows, one forward for both)."""
+    """Sampled transitions; `states` is obs stacked over next_obs (2 × batch rows, one forward for both).
+    `steps` (int64) is how many steps each transition's return spans, None when every one spans one."""
 
     states: torch.Tensor
     action: torch.Tensor  # int64
     reward: torch.Tensor
     terminated: torch.Tensor
+    steps: torch.Tensor | None = None
 
     @property
     def obs(self) -> torch.Tensor:
@@ -196,12 +215,14 @@ class Batch:
 
 
 class ReplayBuffer:
-    """A ring buffer of transitions, one float32 row each: obs | next_obs | action | reward | terminated."""
+    """A ring buffer of transitions, one float32 row each: obs | next_obs | action | reward | terminated,
+    and | steps (the steps its return spans) when `multi_step` (a learner with `n_step` > 1)."""
 
-    def __init__(self, capacity: int, obs_size: int):
+    def __init__(self, capacity: int, obs_size: int, multi_step: bool = False):
         self.capacity = capacity
         self.obs_size = obs_size
-        self.rows = torch.zeros(capacity, 2 * obs_size + 3, dtype=torch.float32)
+        self.multi_step = multi_step
+        self.rows = torch.zeros(capacity, 2 * obs_size + 3 + multi_step, dtype=torch.float32)
         self._rows = self.rows.numpy()  # the same memory, for numpy writes
         self.size = 0
         self.pos = 0
@@ -213,11 +234,16 @@ class ReplayBuffer:
         reward: np.ndarray,
         next_obs: np.ndarray,
         terminated: np.ndarray,
+        steps: np.ndarray | None = None,
     ) -> None:
-        """Adds a batch of transitions (one per sub-env), wrapping around at capacity."""
+        """Adds a batch of transitions (one per sub-env, or what `runtime.nstep` hands on), wrapping around
+        at capacity; `steps` (default: 1 each) is stored only by a `multi_step` buffer."""
         n = len(action)
         idx = (self.pos + np.arange(n)) % self.capacity
-        self._rows[idx] = np.column_stack([obs, next_obs, action, reward, terminated])
+        columns = [obs, next_obs, action, reward, terminated]
+        if self.multi_step:
+            columns.append(np.ones(n) if steps is None else steps)
+        self._rows[idx] = np.column_stack(columns)
         self.pos = int((self.pos + n) % self.capacity)
         self.size = min(self.capacity, self.size + n)
 
@@ -228,8 +254,16 @@ class ReplayBuffer:
         o = self.obs_size
         states = rows[..., : 2 * o].reshape(count, batch_size, 2, o).transpose(1, 2).reshape(count, -1, o)
         action = rows[..., 2 * o].long()
+        steps = rows[..., 2 * o + 3].long() if self.multi_step else None
         return [
-            Batch(states[i], action[i], rows[i, :, 2 * o + 1], rows[i, :, 2 * o + 2]) for i in range(count)
+            Batch(
+                states[i],
+                action[i],
+                rows[i, :, 2 * o + 1],
+                rows[i, :, 2 * o + 2],
+                None if steps is None else steps[i],
+            )
+            for i in range(count)
         ]
 
     def states(self) -> np.ndarray:
@@ -301,6 +335,7 @@ class TDLearner:
         self.exp_avg_sq = torch.zeros_like(self.grad)
         self.denom = torch.empty_like(self.grad)
         self.steps = 0
+        self.gamma_powers = gamma_powers(config.gamma, config.n_step)
 
     def sync_target(self) -> None:
         self.target.flat.copy_(self.online.flat)
@@ -317,13 +352,14 @@ class TDLearner:
         self.exp_avg, self.exp_avg_sq = exp_avg, exp_avg_sq
 
     def targets(self, batch: Batch) -> torch.Tensor:
-        """r + γ·(1 − terminated)·Q_target(s', a*), a* the online (Double DQN) or the target net's argmax."""
+        """r + γ^k·(1 − terminated)·Q_target(s', a*), a* the online (Double DQN) or the target net's argmax,
+        k the transition's steps (1 for all without `batch.steps`)."""
         return self._targets(batch, self.online(batch.next_obs))
 
     def _targets(self, batch: Batch, online_next: torch.Tensor) -> torch.Tensor:
         next_q = self.target(batch.next_obs)
         best = (online_next if self.config.double_dqn else next_q).argmax(1, keepdim=True)
-        discount = (1.0 - batch.terminated).mul_(self.config.gamma)
+        discount = bootstrap_discount(batch.terminated, batch.steps, self.config.gamma, self.gamma_powers)
         return torch.addcmul(batch.reward, discount, next_q.gather(1, best).squeeze_(1))
 
     def update(self, batch: Batch) -> None:

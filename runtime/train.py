@@ -3,8 +3,9 @@
 `train_task(job)` is a pure function of the job (task, initial network, budget, seed): the same job gives the
 same weights and the same numbers, whichever process or machine runs it. That is what makes the executor's
 parallel stages and `--resume` reproducible. The loop: act ε-greedily in all sub-envs at once, store the
-transitions, take one gradient step per `interactions_per_update` interactions (after `learning_starts`),
-sync the target network every `target_update` steps, and stop as soon as the rolling success rate (or mean
+transitions (n-step ones with `n_step` > 1, `runtime.nstep`), take one gradient step per
+`interactions_per_update` interactions (after `learning_starts`), sync the target network every
+`target_update` steps, and stop as soon as the rolling success rate (or mean
 return) over the last `window` episodes reaches the threshold, or (with `job.stop_on_plateau`, which the
 executor sets for source tasks) when the learning curve has plateaued below it (`runtime.stopping`). The
 update ratio and the books (episodes, threshold, curve) are `runtime.bookkeeping`'s, shared with the
@@ -47,6 +48,7 @@ from runtime.dqn import (
     sized_to_task,
 )
 from runtime.envs import episode_horizon, make_vec_env
+from runtime.nstep import NStepWindows
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
@@ -193,6 +195,7 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
     plateau = False
     agent = Agent.on(online, config)
     buffer, schedule = agent.buffer, agent.schedule
+    windows = NStepWindows(config.n_step, config.gamma)
     log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
     interactions = 0
     obs = env.reset()
@@ -200,7 +203,8 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         eps = epsilon(config, interactions, transferred)
         actions = agent.act(obs, eps, rng)
         step = env.step(actions)
-        buffer.add(obs, actions, step.reward * config.reward_scale, step.next_obs, step.terminated)
+        reward = step.reward * config.reward_scale
+        windows.add(buffer, obs, actions, reward, step.next_obs, step.terminated, step.done)
         interactions += step.env_steps  # env steps: num_envs, or more with action repeat
         log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs

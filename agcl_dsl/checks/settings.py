@@ -307,7 +307,7 @@ def check_block(
                 "E019",
                 f"unknown {block.name} setting '{key}'",
                 s.key,
-                *(did_you_mean(key, tuple(block.specs)) or _misplaced(block.name, key)),
+                *_unknown_key_hints(block, key),
                 block.known or f"known settings: {', '.join(block.specs)}",
             )
             continue
@@ -320,13 +320,28 @@ def check_block(
             yield error("E038", f"the {block.name} block needs a '{key}' setting", owner)
 
 
-def _misplaced(block_name: str, key: str) -> tuple[str, ...]:
-    """A hint for a training key that is (close to) an environment setting, which belongs elsewhere."""
+def _unknown_key_hints(block: Block, key: str) -> tuple[str, ...]:
+    """The did-you-mean of an unknown key among the block's own settings, unless it is a training key closer
+    to an environment setting (which belongs elsewhere) than to any of them: then the hint says so."""
+    own = difflib.get_close_matches(key, sorted(set(block.specs)), n=1, cutoff=0.6)
+    misplaced = _misplaced(block.name, key)
+    if misplaced is not None and (not own or _similarity(key, misplaced) > _similarity(key, own[0])):
+        return (f"'{misplaced}' is an environment setting: set it in `environment {{ }}`",)
+    return did_you_mean(key, tuple(block.specs))
+
+
+def _similarity(key: str, candidate: str) -> float:
+    """difflib's ratio, as `difflib.get_close_matches` scores a candidate."""
+    return difflib.SequenceMatcher(None, candidate, key).ratio()
+
+
+def _misplaced(block_name: str, key: str) -> str | None:
+    """The environment setting a training key is (close to), if any."""
     if block_name != "training":
-        return ()
+        return None
     settings = sorted({k for e in ENVIRONMENTS.values() for k in e.settings})
     close = difflib.get_close_matches(key, settings, n=1, cutoff=0.6)
-    return (f"'{close[0]}' is an environment setting: set it in `environment {{ }}`",) if close else ()
+    return close[0] if close else None
 
 
 def check_settings(ctx: Context) -> Iterator[Diagnostic]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import pytest
 import torch
 
 import runtime.backends
@@ -17,12 +18,13 @@ from tests.runtime.compiled import compiled_plan
 TINY = DQNConfig(learning_starts=200, batch_size=32, hidden=(16, 16), num_envs=8)
 
 
-def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, monkeypatch):
+@pytest.mark.parametrize("config", [TINY, dataclasses.replace(TINY, n_step=3)], ids=["1-step", "3-step"])
+def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, monkeypatch, config):
     plan = compiled_plan("tree_and_rock")
     settings = RunSettings(budget=3_000, seed=1, workers=1)
-    full = execute(plan, tmp_path / "full", settings, TINY)
+    full = execute(plan, tmp_path / "full", settings, config)
     first = full.order[0][0]
-    assert execute(plan, tmp_path / "full", settings, TINY).resumed == ()  # no resume: checkpoints ignored
+    assert execute(plan, tmp_path / "full", settings, config).resumed == ()  # no resume: checkpoints ignored
     # a partial run: only the first task is finished (its checkpoint is what the crash left behind)
     partial_dir = tmp_path / "partial"
     partial_dir.mkdir()
@@ -37,7 +39,7 @@ def test_resume_skips_finished_tasks_and_matches_an_uninterrupted_run(tmp_path, 
         return train_task(job, progress)
 
     monkeypatch.setattr(runtime.backends, "train_task", recording_train_task)
-    resumed = execute(plan, partial_dir, settings, TINY, resume=True)
+    resumed = execute(plan, partial_dir, settings, config, resume=True)
     assert resumed.resumed == (first,)
     assert first not in trained and len(trained) == len(full.outcomes) - 1
     for vid, outcome in full.outcomes.items():

@@ -51,6 +51,15 @@ def test_lockstep_outcomes_are_those_of_train_task_alone():
     assert all(t.cpu_time_s > 0 and t.wall_time_s > 0 for t in together)
 
 
+def test_lockstep_n_step_outcomes_are_those_of_train_task_alone():
+    config = dataclasses.replace(TINY, n_step=3)
+    jobs = [_job(seed=seed, budget=2_000, config=config) for seed in (0, 1)]
+    together = train_in_lockstep(jobs)
+    for mine, job in zip(together, jobs, strict=True):
+        _same(mine.outcome, train_task(job))
+        assert mine.batched_updates == mine.outcome.result.updates > 0
+
+
 def test_a_shape_whose_batched_matmuls_round_otherwise_is_updated_one_learner_at_a_time():
     small = dataclasses.replace(TINY, batch_size=4, hidden=(4,))  # 4 · 4 · actions < 400 multiply-adds
     learners = [TDLearner(mlp(10, small.hidden, 5), mlp(10, small.hidden, 5), small) for _ in range(2)]

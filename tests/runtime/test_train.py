@@ -33,6 +33,16 @@ def test_same_job_same_numbers_and_weights():
     assert not torch.equal(other.network["weights"]["0.weight"], a.network["weights"]["0.weight"])
 
 
+def test_n_step_jobs_are_deterministic_and_learn_otherwise_than_one_step():
+    config = dataclasses.replace(TINY, n_step=3)
+    a, b = train_task(_job(config=config)), train_task(_job(config=config))
+    assert a.result.numbers() == b.result.numbers()
+    for key, value in a.network["weights"].items():
+        assert torch.equal(value, b.network["weights"][key]), key
+    one_step = train_task(_job())
+    assert not torch.equal(a.network["weights"]["0.weight"], one_step.network["weights"]["0.weight"])
+
+
 def test_update_count_follows_the_ratio():
     for ratio in (1, 2, 4, 16):
         config = dataclasses.replace(TINY, interactions_per_update=ratio)
