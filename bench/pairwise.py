@@ -1,5 +1,6 @@
-"""Every pair of methods of each task of an `agcl bench` directory: KM medians and the log-rank p, read from
-the run files (DIR/runs/<task>/<method>/seed-<s>/result.json), several directories pooled per task.
+"""Every pair of methods of each task of an `agcl bench` directory: KM medians, their ratio and the log-rank
+p, read from the run files (DIR/runs/<task>/<method>/seed-<s>/result.json), several directories pooled per
+task.
 
 `agcl bench` compares the best AGCL variant with the best other method; this prints every pair, for the
 tables of docs/RESULTS.md. Usage: `python bench/pairwise.py DIR [DIR ...]`.
@@ -12,7 +13,7 @@ import itertools
 import json
 from pathlib import Path
 
-from agcl.bench.survival import kaplan_meier, logrank
+from agcl.bench.survival import MedianRatio, kaplan_meier, logrank, median_ratio
 
 
 def load(dirs: list[Path]) -> dict[str, dict[str, list[tuple[int, bool]]]]:
@@ -30,8 +31,21 @@ def load(dirs: list[Path]) -> dict[str, dict[str, list[tuple[int, bool]]]]:
     return out
 
 
+HEADER = ("A", "B", "A: KM median (reached)", "B: KM median (reached)", "B's median / A's [CI]", "log-rank p")
+
+
 def fmt(x: float | None) -> str:
     return "not reached" if x is None else f"{x:,.0f}"
+
+
+def fmt_ratio(r: MedianRatio) -> str:
+    """B's KM median over A's: "1.77× [0.55–3.24]", "≥ 9.15×" where B's median was not reached."""
+    if r.value is None:
+        return "undefined"
+    if r.at_least:
+        return f"≥ {r.value:.3g}×"
+    low, high = ("?" if x is None else f"{x:.3g}" for x in r.ci)
+    return f"{r.value:.3g}× [{low}–{'∞' if high == '?' else high}]"
 
 
 def main() -> None:
@@ -39,13 +53,15 @@ def main() -> None:
     ap.add_argument("dirs", nargs="+", type=Path)
     args = ap.parse_args()
     for task, methods in load(args.dirs).items():
-        print(f"## {task}\n\n| A | B | A: KM median (reached) | B: KM median (reached) | log-rank p |")
-        print("|---|---|---|---|---|")
+        print(f"## {task}\n")
+        print("| " + " | ".join(HEADER) + " |")
+        print("|---|---|---|---|---|---|")
         for a, b in itertools.combinations(methods, 2):
             (ta, ca), (tb, cb) = zip(*methods[a], strict=True), zip(*methods[b], strict=True)
             ka, kb = kaplan_meier(ta, ca), kaplan_meier(tb, cb)
             p = logrank(ta, ca, tb, cb).p
             cells = [a, b, f"{fmt(ka.median)} ({ka.events}/{ka.n})", f"{fmt(kb.median)} ({kb.events}/{kb.n})"]
+            cells.append(fmt_ratio(median_ratio(ka, kb, max(tb))))
             print("| " + " | ".join([*cells, "undefined" if p is None else f"{p:.3g}"]) + " |")
         print()
 

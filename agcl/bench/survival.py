@@ -26,6 +26,12 @@ there and its time is what it spent, so its true time is larger):
 - Probability of improvement of X over Y: P(X > Y) + ½ P(X = Y) for one run of each, i.e. the
   Mann–Whitney U of X against Y divided by n·m; over several tasks the mean of the per-task values. CI: a
   percentile bootstrap drawing X's and Y's runs independently with replacement (within each task).
+- The ratio of two KM medians, B's over A's ("A needs R× fewer interactions than B"): the point value from
+  the two medians, and an interval from their CIs, [B's lower end / A's upper end, B's upper end / A's
+  lower end], an end None where a CI end it divides by or into is unbounded (conservative: the two CIs'
+  coverage is not combined). Where B's median is not reached, S_B stays above 0.5 up to B's last time T_B,
+  so B's median (if any) exceeds T_B and the ratio is at least T_B / A's median: a lower bound, marked so.
+  Undefined (None) when A's median is not reached.
 - Every bootstrap uses `BOOTSTRAP_RESAMPLES` resamples from a fresh `numpy.random.default_rng(seed)` with a
   fixed seed, so the same input gives the same CI.
 - The survival curve for plots: the fraction of runs that reached the threshold, 1 − S(t), a right-
@@ -65,6 +71,16 @@ class LogRank:
     @property
     def chi2(self) -> float | None:
         return None if self.statistic is None else self.statistic**2
+
+
+@dataclass(frozen=True, slots=True)
+class MedianRatio:
+    """B's KM median over A's (definitions: the module's docstring); `at_least`: B's median was not reached
+    and `value` is the lower bound T_B / A's median. `value` None: undefined (A's median not reached)."""
+
+    value: float | None
+    at_least: bool
+    ci: Interval
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,6 +139,19 @@ def kaplan_meier(
         (_first_at_most_half(t, low), _first_at_most_half(t, high)),
         confidence,
     )
+
+
+def median_ratio(a: KaplanMeier, b: KaplanMeier, b_last_time: float) -> MedianRatio:
+    """B's KM median over A's, with the interval from their CIs; `b_last_time` is B's largest time (the
+    bound used when B's median is not reached)."""
+    if a.median is None or a.median <= 0:
+        return MedianRatio(None, False, (None, None))
+    if b.median is None:
+        return MedianRatio(b_last_time / a.median, True, (b_last_time / a.median, None))
+    (a_lo, a_hi), (b_lo, b_hi) = a.ci, b.ci
+    low = None if b_lo is None or a_hi is None or a_hi <= 0 else b_lo / a_hi
+    high = None if b_hi is None or a_lo is None or a_lo <= 0 else b_hi / a_lo
+    return MedianRatio(b.median / a.median, False, (low, high))
 
 
 def _first_at_most_half(t: Any, curve: Any) -> float | None:

@@ -30,4 +30,19 @@ def test_every_pair_with_its_km_medians_and_logrank(tmp_path):
     (row,) = [line for line in out.splitlines() if line.startswith("| fast | slow")]
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[2:4] == ["120 (5/5)", "700 (3/5)"]
-    assert float(cells[4]) < 0.01  # every fast run reached before any slow one
+    assert cells[4].startswith("5.83× [")  # 700 / 120
+    assert float(cells[5]) < 0.01  # every fast run reached before any slow one
+
+
+def test_the_ratio_is_a_lower_bound_where_b_never_reaches_half(tmp_path):
+    _write(tmp_path, "fast", [100, 110, 120, 130, 140])
+    _write(tmp_path, "never", [5000, 5000, 5000], budget=1000)  # all censored at 1000
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "bench" / "pairwise.py"), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    (row,) = [line for line in out.splitlines() if line.startswith("| fast | never")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[3:5] == ["not reached (0/3)", "≥ 8.33×"]  # 1000 / 120

@@ -9,11 +9,13 @@ import pytest
 
 from agcl.bench.survival import (
     BOOTSTRAP_RESAMPLES,
+    KaplanMeier,
     iqm,
     iqm_estimate,
     iqm_stratified,
     kaplan_meier,
     logrank,
+    median_ratio,
     probability_of_improvement,
     probability_of_improvement_stratified,
     reached_curve,
@@ -178,3 +180,44 @@ def test_reached_curve_is_one_minus_km():
     flat = reached_curve([5000, 5000], [True, True], until=5000)
     assert (flat.x, flat.fraction) == ((0, 5000), (0, 0))
     assert reached_curve([], [], until=10).fraction == (0, 0)
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "last", "expected"),
+    [
+        # both medians reached: B/A, and the interval [B low / A high, B high / A low]
+        (
+            KaplanMeier(10, 10, 100.0, (80.0, 125.0)),
+            KaplanMeier(10, 8, 300.0, (200.0, 600.0)),
+            900.0,
+            (3.0, False, (1.6, 7.5)),
+        ),
+        # an unbounded CI end leaves that end of the ratio's interval unbounded
+        (
+            KaplanMeier(10, 10, 100.0, (80.0, None)),
+            KaplanMeier(10, 6, 300.0, (200.0, None)),
+            900.0,
+            (3.0, False, (None, None)),
+        ),
+        # B's median not reached: at least B's last time over A's median
+        (
+            KaplanMeier(10, 10, 100.0, (80.0, 125.0)),
+            KaplanMeier(10, 2, None, (None, None)),
+            600.0,
+            (6.0, True, (6.0, None)),
+        ),
+        # A's median not reached: undefined
+        (
+            KaplanMeier(10, 2, None, (None, None)),
+            KaplanMeier(10, 10, 100.0, (80.0, 125.0)),
+            200.0,
+            (None, False, (None, None)),
+        ),
+    ],
+)
+def test_the_median_ratio_and_its_interval(a, b, last, expected):
+    value, at_least, ci = expected
+    r = median_ratio(a, b, last)
+    assert r.at_least is at_least
+    assert r.value == (None if value is None else pytest.approx(value))
+    assert r.ci == tuple(None if x is None else pytest.approx(x) for x in ci)
