@@ -13,7 +13,8 @@ import itertools
 import json
 from pathlib import Path
 
-from agcl.bench.survival import MedianRatio, kaplan_meier, logrank, median_ratio
+from agcl.bench.report import ratio_text
+from agcl.bench.survival import kaplan_meier, logrank, median_ratio
 
 
 def load(dirs: list[Path]) -> dict[str, dict[str, list[tuple[int, bool]]]]:
@@ -38,16 +39,6 @@ def fmt(x: float | None) -> str:
     return "not reached" if x is None else f"{x:,.0f}"
 
 
-def fmt_ratio(r: MedianRatio) -> str:
-    """B's KM median over A's: "1.77× [0.55–3.24]", "≥ 9.15×" where B's median was not reached."""
-    if r.value is None:
-        return "undefined"
-    if r.at_least:
-        return f"≥ {r.value:.3g}×"
-    low, high = ("?" if x is None else f"{x:.3g}" for x in r.ci)
-    return f"{r.value:.3g}× [{low}–{'∞' if high == '?' else high}]"
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dirs", nargs="+", type=Path)
@@ -61,7 +52,7 @@ def main() -> None:
             ka, kb = kaplan_meier(ta, ca), kaplan_meier(tb, cb)
             p = logrank(ta, ca, tb, cb).p
             cells = [a, b, f"{fmt(ka.median)} ({ka.events}/{ka.n})", f"{fmt(kb.median)} ({kb.events}/{kb.n})"]
-            cells.append(fmt_ratio(median_ratio(ka, kb, max(tb))))
+            cells.append(ratio_text(median_ratio(ka, kb, max(tb))))
             print("| " + " | ".join([*cells, "undefined" if p is None else f"{p:.3g}"]) + " |")
         print()
 

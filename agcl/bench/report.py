@@ -116,6 +116,7 @@ class Comparison:
     welch_p: float | None
     welch_df: float | None
     welch_note: str
+    ratio: survival.MedianRatio  # the other's KM median over the AGCL variant's (> 1: AGCL needs fewer)
 
     @property
     def verdict(self) -> str:
@@ -210,9 +211,14 @@ def compare(stats: Sequence[MethodStats]) -> list[Comparison]:
                 welch_p=p,
                 welch_df=df,
                 welch_note=note,
+                ratio=survival.median_ratio(_km(a), _km(b), max(b.times)),
             )
         )
     return out
+
+
+def _km(s: MethodStats) -> survival.KaplanMeier:
+    return survival.KaplanMeier(s.runs, s.reached, s.km_median, s.km_ci)
 
 
 def _welch(a: MethodStats, b: MethodStats) -> tuple[float | None, float | None, float | None, str]:
@@ -265,6 +271,17 @@ def estimate_text(value: float | None, ci: Interval) -> str:
     return f"{_fraction(value)} [{_fraction(ci[0])}–{_fraction(ci[1])}]"
 
 
+def ratio_text(r: survival.MedianRatio) -> str:
+    """B's KM median over A's: '1.77× [0.545–∞]'; '≥ 9.15×' where B's median was not reached (a lower
+    bound); 'undefined' where A's was not."""
+    if r.value is None:
+        return "undefined"
+    if r.at_least:
+        return f"≥ {r.value:.3g}×"
+    low, high = ("?" if r.ci[0] is None else f"{r.ci[0]:.3g}"), ("∞" if r.ci[1] is None else f"{r.ci[1]:.3g}")
+    return f"{r.value:.3g}× [{low}–{high}]"
+
+
 def comparison_line(c: Comparison) -> str:
     if c.welch_t is not None and c.welch_p is not None:
         welch = f"t = {c.welch_t:.3f}, p = {_p(c.welch_p)}"
@@ -275,7 +292,8 @@ def comparison_line(c: Comparison) -> str:
         welch = f"undefined ({c.welch_note})"
     return (
         f"{c.task}: best AGCL {c.agcl} (KM median {_count(c.agcl_km_median, NOT_REACHED)}) vs best other "
-        f"{c.other} (KM median {_count(c.other_km_median, NOT_REACHED)}): {c.verdict}; "
+        f"{c.other} (KM median {_count(c.other_km_median, NOT_REACHED)}; {c.other}'s over {c.agcl}'s: "
+        f"{ratio_text(c.ratio)}): {c.verdict}; "
         f"P({c.agcl} final success > {c.other}) = {estimate_text(c.improvement, c.improvement_ci)}; "
         f"secondary, Welch's t-test on the times: {welch}"
     )

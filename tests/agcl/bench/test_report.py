@@ -102,6 +102,21 @@ def test_an_insignificant_difference_says_so_with_the_log_rank_p():
     assert line.index("log-rank p") < line.index("Welch")  # the primary test first
 
 
+@pytest.mark.parametrize(
+    ("other", "text"),
+    [
+        ([400, 600, 800, 1000], "2.5×"),  # KM medians 600 over 240
+        ([None, None, None, None], "≥ 20.8×"),  # never reached: its last time (the budget, 5000) over 240
+    ],
+)
+def test_the_comparison_states_the_ratio_of_the_km_medians(other, text):
+    runs = [*_runs("t", "scratch", other), *_runs("t", "agcl-graph", [200, 240, 260, 300])]
+    (c,) = compare(method_stats(runs))
+    assert f"scratch's over agcl-graph's: {text}" in comparison_line(c)
+    doc = _strict(results_document({}, runs, method_stats(runs), [c]))
+    assert doc["comparisons"][0]["ratio"]["at_least"] is text.startswith("≥")
+
+
 def test_best_is_the_lowest_km_median_then_more_reached_then_mean_then_name():
     runs = [
         # lower mean (censored runs at their bound would favour it) but a higher KM median
