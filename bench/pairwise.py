@@ -52,7 +52,7 @@ def main() -> None:
             ka, kb = kaplan_meier(ta, ca), kaplan_meier(tb, cb)
             p = logrank(ta, ca, tb, cb).p
             cells = [a, b, f"{fmt(ka.median)} ({ka.events}/{ka.n})", f"{fmt(kb.median)} ({kb.events}/{kb.n})"]
-            cells.append(ratio_text(median_ratio(ka, kb, max(tb))))
+            cells.append(ratio_text(median_ratio(ka, kb, max(ta), max(tb))))
             print("| " + " | ".join([*cells, "undefined" if p is None else f"{p:.3g}"]) + " |")
         print()
 

@@ -211,7 +211,7 @@ def compare(stats: Sequence[MethodStats]) -> list[Comparison]:
                 welch_p=p,
                 welch_df=df,
                 welch_note=note,
-                ratio=survival.median_ratio(_km(a), _km(b), max(b.times)),
+                ratio=survival.median_ratio(_km(a), _km(b), max(a.times), max(b.times)),
             )
         )
     return out
@@ -273,11 +273,11 @@ def estimate_text(value: float | None, ci: Interval) -> str:
 
 def ratio_text(r: survival.MedianRatio) -> str:
     """B's KM median over A's: '1.77× [0.545–∞]'; '≥ 9.15×' where B's median was not reached (a lower
-    bound); 'undefined' where A's was not."""
+    bound), '≤ 0.57×' where A's was not (an upper bound); 'undefined' where neither was."""
     if r.value is None:
         return "undefined"
-    if r.at_least:
-        return f"≥ {r.value:.3g}×"
+    if r.bound != "estimate":
+        return f"{'≥' if r.bound == 'at least' else '≤'} {r.value:.3g}×"
     low, high = ("?" if r.ci[0] is None else f"{r.ci[0]:.3g}"), ("∞" if r.ci[1] is None else f"{r.ci[1]:.3g}")
     return f"{r.value:.3g}× [{low}–{high}]"
 

@@ -31,7 +31,8 @@ there and its time is what it spent, so its true time is larger):
   lower end], an end None where a CI end it divides by or into is unbounded (conservative: the two CIs'
   coverage is not combined). Where B's median is not reached, S_B stays above 0.5 up to B's last time T_B,
   so B's median (if any) exceeds T_B and the ratio is at least T_B / A's median: a lower bound, marked so.
-  Undefined (None) when A's median is not reached.
+  Where A's is not reached and B's is, likewise at most B's median / T_A: an upper bound. Undefined (None)
+  when neither is reached.
 - Every bootstrap uses `BOOTSTRAP_RESAMPLES` resamples from a fresh `numpy.random.default_rng(seed)` with a
   fixed seed, so the same input gives the same CI.
 - The survival curve for plots: the fraction of runs that reached the threshold, 1 − S(t), a right-
@@ -75,11 +76,12 @@ class LogRank:
 
 @dataclass(frozen=True, slots=True)
 class MedianRatio:
-    """B's KM median over A's (definitions: the module's docstring); `at_least`: B's median was not reached
-    and `value` is the lower bound T_B / A's median. `value` None: undefined (A's median not reached)."""
+    """B's KM median over A's (definitions: the module's docstring). `bound`: "estimate" (both medians
+    reached), "at least" (B's was not: `value` is T_B / A's median) or "at most" (A's was not: B's median /
+    T_A). `value` None: undefined (neither was reached)."""
 
     value: float | None
-    at_least: bool
+    bound: str
     ci: Interval
 
 
@@ -141,17 +143,20 @@ def kaplan_meier(
     )
 
 
-def median_ratio(a: KaplanMeier, b: KaplanMeier, b_last_time: float) -> MedianRatio:
-    """B's KM median over A's, with the interval from their CIs; `b_last_time` is B's largest time (the
-    bound used when B's median is not reached)."""
-    if a.median is None or a.median <= 0:
-        return MedianRatio(None, False, (None, None))
+def median_ratio(a: KaplanMeier, b: KaplanMeier, a_last_time: float, b_last_time: float) -> MedianRatio:
+    """B's KM median over A's, with the interval from their CIs; `a_last_time` and `b_last_time` are each
+    sample's largest time (the bound used where that side's median is not reached)."""
+    if a.median is None and b.median is None:
+        return MedianRatio(None, "estimate", (None, None))
     if b.median is None:
-        return MedianRatio(b_last_time / a.median, True, (b_last_time / a.median, None))
+        assert a.median is not None
+        return MedianRatio(b_last_time / a.median, "at least", (b_last_time / a.median, None))
+    if a.median is None:
+        return MedianRatio(b.median / a_last_time, "at most", (None, b.median / a_last_time))
     (a_lo, a_hi), (b_lo, b_hi) = a.ci, b.ci
     low = None if b_lo is None or a_hi is None or a_hi <= 0 else b_lo / a_hi
     high = None if b_hi is None or a_lo is None or a_lo <= 0 else b_hi / a_lo
-    return MedianRatio(b.median / a.median, False, (low, high))
+    return MedianRatio(b.median / a.median, "estimate", (low, high))
 
 
 def _first_at_most_half(t: Any, curve: Any) -> float | None:

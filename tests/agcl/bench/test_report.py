@@ -103,18 +103,24 @@ def test_an_insignificant_difference_says_so_with_the_log_rank_p():
 
 
 @pytest.mark.parametrize(
-    ("other", "text"),
+    ("mine", "other", "text", "bound"),
     [
-        ([400, 600, 800, 1000], "2.5×"),  # KM medians 600 over 240
-        ([None, None, None, None], "≥ 20.8×"),  # never reached: its last time (the budget, 5000) over 240
+        ([200, 240, 260, 300], [400, 600, 800, 1000], "2.5×", "estimate"),  # KM medians 600 over 240
+        (
+            [200, 240, 260, 300],
+            [None] * 4,
+            "≥ 20.8×",
+            "at least",
+        ),  # its last time (the budget, 5000) over 240
+        ([None] * 4, [400, 600, 800, 1000], "≤ 0.12×", "at most"),  # 600 over the AGCL side's last time
     ],
 )
-def test_the_comparison_states_the_ratio_of_the_km_medians(other, text):
-    runs = [*_runs("t", "scratch", other), *_runs("t", "agcl-graph", [200, 240, 260, 300])]
+def test_the_comparison_states_the_ratio_of_the_km_medians(mine, other, text, bound):
+    runs = [*_runs("t", "scratch", other), *_runs("t", "agcl-graph", mine)]
     (c,) = compare(method_stats(runs))
     assert f"scratch's over agcl-graph's: {text}" in comparison_line(c)
     doc = _strict(results_document({}, runs, method_stats(runs), [c]))
-    assert doc["comparisons"][0]["ratio"]["at_least"] is text.startswith("≥")
+    assert doc["comparisons"][0]["ratio"]["bound"] == bound
 
 
 def test_best_is_the_lowest_km_median_then_more_reached_then_mean_then_name():

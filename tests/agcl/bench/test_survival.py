@@ -183,41 +183,43 @@ def test_reached_curve_is_one_minus_km():
 
 
 @pytest.mark.parametrize(
-    ("a", "b", "last", "expected"),
+    ("a", "b", "expected"),
     [
         # both medians reached: B/A, and the interval [B low / A high, B high / A low]
         (
             KaplanMeier(10, 10, 100.0, (80.0, 125.0)),
             KaplanMeier(10, 8, 300.0, (200.0, 600.0)),
-            900.0,
-            (3.0, False, (1.6, 7.5)),
+            (3.0, "estimate", (1.6, 7.5)),
         ),
         # an unbounded CI end leaves that end of the ratio's interval unbounded
         (
             KaplanMeier(10, 10, 100.0, (80.0, None)),
             KaplanMeier(10, 6, 300.0, (200.0, None)),
-            900.0,
-            (3.0, False, (None, None)),
+            (3.0, "estimate", (None, None)),
         ),
-        # B's median not reached: at least B's last time over A's median
+        # B's median not reached: at least B's last time (600) over A's median
         (
             KaplanMeier(10, 10, 100.0, (80.0, 125.0)),
             KaplanMeier(10, 2, None, (None, None)),
-            600.0,
-            (6.0, True, (6.0, None)),
+            (6.0, "at least", (6.0, None)),
         ),
-        # A's median not reached: undefined
+        # A's median not reached: at most B's median over A's last time (400)
         (
             KaplanMeier(10, 2, None, (None, None)),
             KaplanMeier(10, 10, 100.0, (80.0, 125.0)),
-            200.0,
-            (None, False, (None, None)),
+            (0.25, "at most", (None, 0.25)),
+        ),
+        # neither reached: undefined
+        (
+            KaplanMeier(10, 2, None, (None, None)),
+            KaplanMeier(10, 1, None, (None, None)),
+            (None, "estimate", (None, None)),
         ),
     ],
 )
-def test_the_median_ratio_and_its_interval(a, b, last, expected):
-    value, at_least, ci = expected
-    r = median_ratio(a, b, last)
-    assert r.at_least is at_least
+def test_the_median_ratio_and_its_interval(a, b, expected):
+    value, bound, ci = expected
+    r = median_ratio(a, b, a_last_time=400.0, b_last_time=600.0)
+    assert r.bound == bound
     assert r.value == (None if value is None else pytest.approx(value))
     assert r.ci == tuple(None if x is None else pytest.approx(x) for x in ci)
