@@ -19,7 +19,8 @@ one is refused here too. Read here: `max_steps` (the catalogue's default: 150 on
 Turtlebot, 100 for the Panda) and `step_reward` (default −1); the crafting worlds' `recipe.<class>`,
 `craft_station` and `beam_encoding` (see `agcl_dsl.layout`), the Panda's `max_objects`
 (`runtime.envs.panda`), and every env's `action_repeat` (default 1; k > 1 wraps the vectorised env in
-`runtime.envs.repeat.RepeatVecEnv`, each action applied up to k env steps; the gymnasium form refuses it);
+`runtime.envs.repeat.RepeatVecEnv`, each action applied up to k env steps, and the gymnasium form in
+`runtime.envs.repeat.RepeatAction`, the same rule for one env);
 `goal_reward` belongs to the env × DFA product and is accepted here unread.
 """
 
@@ -44,7 +45,7 @@ from agcl_dsl.environments import (
 from agcl_dsl.plan import PlanClass
 from runtime.envs.crafting import CraftingEnv, CraftingLayout, CraftingVecEnv, EnvStep
 from runtime.envs.errors import EnvironmentConfigError, UnknownEnvironment, UnknownTask
-from runtime.envs.repeat import MAX_ACTION_REPEAT, RepeatVecEnv
+from runtime.envs.repeat import MAX_ACTION_REPEAT, RepeatAction, RepeatVecEnv
 from runtime.envs.tasks import EnvTask, example_task, plan_task
 from runtime.envs.turtlebot import SurrogateTurtlebotEnv, SurrogateTurtlebotVecEnv
 
@@ -173,7 +174,7 @@ def action_repeat(settings: Mapping[str, Any]) -> int:
 
 def make_env(
     env_id: str, plan: str | Path | None = None, task: str | None = None, **kwargs: Any
-) -> SingleEnv:
+) -> SingleEnv | RepeatAction:
     """The single env `env_id` (what `gym.make` calls; the module docstring says which task it is for)."""
     kind = _kind(env_id)
     if plan is None and task is not None:
@@ -183,18 +184,15 @@ def make_env(
     spec: EnvTask = example_task(env_id) if plan is None else plan_task(plan, task or "target")
     settings = dict(spec.settings)
     max_steps, step_reward = _steps_and_reward(env_id, settings)
-    if action_repeat(settings) != 1:
-        raise EnvironmentConfigError(
-            "action_repeat is applied to the vectorised env training steps (make_vec_env); the gymnasium "
-            "form takes one env step per action (wrap it in a repeat of your own)"
-        )
+    repeat = action_repeat(settings)
     built = {
         "layout": kind.layout(spec.classes, settings),
         "config": dict(spec.initial),
         "max_steps": max_steps,
         "step_reward": step_reward,
     }
-    return kind.single(**{**built, **kwargs})
+    env = kind.single(**{**built, **kwargs})
+    return env if repeat == 1 else RepeatAction(env, repeat)
 
 
 _register_with_gymnasium()

@@ -22,12 +22,19 @@ run with action repeat and one without spend their budgets on the same number of
 interactions to threshold compare directly. What the agent makes is fewer decisions (about 1/k of them):
 fewer stored transitions, each covering up to k env steps, with the update ratio per env step as before
 (so about k gradient steps per stored transition where the default has one).
+
+`RepeatAction(env, k)` is the same rule for one gymnasium env (what `gym.make` builds when the task says
+`action_repeat = k`): a `step` applies the action up to k times, ends early at the first event
+(`info["event"]` not None), termination or truncation, sums the rewards (in float64, then float32, as the
+vectorised form does) and puts the env steps taken in `info["steps"]`; sub-env i of a `RepeatVecEnv` seeded
+with s is reproduced step for step by the single env of stream i and seed s under `RepeatAction`.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from runtime.envs.base import EnvStep
@@ -35,14 +42,19 @@ from runtime.envs.base import EnvStep
 MAX_ACTION_REPEAT = 1_000
 
 
+def checked_repeat(repeat: Any) -> int:
+    """`repeat` when it is a whole number in [1, MAX_ACTION_REPEAT]; ValueError otherwise."""
+    if isinstance(repeat, bool) or not isinstance(repeat, int) or not 1 <= repeat <= MAX_ACTION_REPEAT:
+        raise ValueError(f"action_repeat must be an integer in [1, {MAX_ACTION_REPEAT}], got {repeat!r}")
+    return repeat
+
+
 class RepeatVecEnv:
     """The inner vectorised env, each action repeated up to `repeat` env steps (module docstring)."""
 
     def __init__(self, inner: Any, repeat: int):
-        if isinstance(repeat, bool) or not isinstance(repeat, int) or not 1 <= repeat <= MAX_ACTION_REPEAT:
-            raise ValueError(f"action_repeat must be an integer in [1, {MAX_ACTION_REPEAT}], got {repeat!r}")
         self.inner = inner
-        self.repeat = repeat
+        self.repeat = checked_repeat(repeat)
         self.num_envs: int = inner.num_envs
         self.num_actions: int = inner.num_actions
         self.observation_size: int = inner.observation_size
@@ -81,3 +93,19 @@ class RepeatVecEnv:
         close = getattr(self.inner, "close", None)
         if close is not None:
             close()
+
+
+class RepeatAction(gym.Wrapper):
+    """One gymnasium env, each action applied for up to `repeat` env steps (module docstring)."""
+
+    def __init__(self, env: gym.Env, repeat: int):
+        super().__init__(env)
+        self.repeat = checked_repeat(repeat)
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        total, taken = 0.0, 0
+        while True:
+            obs, reward, terminated, truncated, info = self.env.step(action)
+            total, taken = total + float(reward), taken + 1
+            if terminated or truncated or info.get("event") is not None or taken == self.repeat:
+                return obs, float(np.float32(total)), terminated, truncated, {**info, "steps": taken}

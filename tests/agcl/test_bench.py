@@ -23,6 +23,7 @@ from agcl.bench.report import (
     results_document,
     table_markdown,
 )
+from agcl.bench.runner import BenchOptions, prepare
 from agcl.cli import main
 from agcl_dsl.clitools import EXIT_USER
 from runtime.baselines import METHODS, MethodResult
@@ -361,6 +362,18 @@ def test_every_shipped_experiment_loads():
     assert len(load_experiment("scaling").tasks) >= 6
     assert load_experiment("noisy").noise_seed == "per-run"
     assert os.path.basename(str(load_experiment("gridworld").tasks[0].file)) == "pogo_stick.agcl"
+
+
+@pytest.mark.parametrize("name", known_experiments())
+def test_every_shipped_experiment_compiles_a_plan_for_each_of_its_methods(name, tmp_path):
+    """What `agcl bench NAME` checks before it trains: each method's plan of each task compiles for
+    that task's world (a method the world refuses, such as `agcl-auto` without a cost model for it, fails)."""
+    prepared = prepare(BenchOptions(name, seeds=1, out=tmp_path / "out"))
+    exp = prepared.experiment
+    assert {(job.task, job.method) for job in prepared.jobs} == {
+        (task.name, method) for task in exp.tasks for method in exp.methods
+    }
+    assert not (tmp_path / "out").exists()
 
 
 def test_ray_gives_the_numbers_of_the_in_process_run(tmp_path):

@@ -213,20 +213,51 @@ def test_a_bad_action_repeat_is_refused(value):
         _surrogate(ROW, 1, value)
 
 
-def test_the_gymnasium_form_refuses_action_repeat(tmp_path):
+@pytest.mark.parametrize("env_id", ["agcl/Crafting-v0", SURROGATE])
+def test_the_gymnasium_form_repeats_as_the_vectorised_form(env_id, tmp_path):
+    """`gym.make` on a task with action_repeat = 3 steps, rewards, events and truncates as sub-env 0 of the
+    vectorised env with the same seed under `RepeatVecEnv`, and says how many env steps each step took."""
     import json
 
     import gymnasium as gym
 
-    from runtime.envs import EnvironmentConfigError
+    from runtime.envs import make_vec_env
     from tests.runtime.compiled import write_plan
 
-    path = write_plan("tree_and_rock", tmp_path / "plan.json")
+    example = "tree_and_rock" if env_id == "agcl/Crafting-v0" else "turtlebot"
+    path = write_plan(example, tmp_path / "plan.json")
     data = json.loads(path.read_text())
-    data["environment"]["settings"]["action_repeat"] = 2
+    data["environment"]["id"] = env_id
+    data["environment"]["settings"].update(action_repeat=3, max_steps=40)
     path.write_text(json.dumps(data))
-    with pytest.raises(EnvironmentConfigError, match="action_repeat"):
-        gym.make("agcl/Crafting-v0", plan=str(path))
+    single = gym.make(env_id, plan=str(path), seed=7)
+    spec = task_specs(compiled_plan(example))["target"]
+    settings = {**dict(spec.settings), "action_repeat": 3, "max_steps": 40}
+    vec = make_vec_env(env_id, spec.classes, dict(spec.initial), 1, 7, settings)
+    obs, _ = single.reset()
+    np.testing.assert_array_equal(obs, vec.reset()[0])
+    rng = np.random.default_rng(1)
+    steps, events, truncations = [], 0, 0
+    for _ in range(60):
+        action = int(rng.integers(vec.num_actions))
+        obs, reward, terminated, truncated, info = single.step(action)
+        out = vec.step(np.array([action]))
+        np.testing.assert_array_equal(obs, out.obs[0])
+        assert (reward, truncated, info["steps"]) == (
+            float(out.reward[0]),
+            bool(out.truncated[0]),
+            out.steps[0],
+        )
+        assert info["event"] == (vec.event_names[out.event[0]] if out.event[0] >= 0 else None)
+        assert not terminated
+        steps.append(info["steps"])
+        events += info["event"] is not None
+        truncations += truncated
+        if truncated:
+            np.testing.assert_array_equal(single.reset()[0], vec.reset_where(np.array([True]))[0])
+    assert 3 in steps and truncations >= 2  # whole repeats, and repeats cut at the horizon
+    assert sum(steps) > 60
+    single.close()
 
 
 def test_agclc_check_accepts_the_setting():

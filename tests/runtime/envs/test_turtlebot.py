@@ -195,7 +195,9 @@ def test_product_rewards_a_scripted_pogo_stick():
     """examples/turtlebot.agcl with trees, a rock and the table in a row: drive until blocked and act."""
     model, classes, props, dfa = _example()
     config = _config(3.0, 2.0, trees=2, rocks=1, crafting_table=1)
-    env = make_vec_env(TURTLEBOT_ID, classes, config, 1, 0, model.environment.settings_dict())
+    settings = model.environment.settings_dict()
+    settings.pop("action_repeat")  # the script counts single env steps; repeat: test_exploration.py
+    env = make_vec_env(TURTLEBOT_ID, classes, config, 1, 0, settings)
     product = ProductVecEnv(env, dfa, dfa.accepting, props, 1000.0, True)
     product.reset()
     row = [(0.55, 1.0), (0.85, 1.0), (1.15, 1.0), (1.45, 1.0)]  # tree, tree, rock, table
