@@ -48,7 +48,6 @@ from runtime.dqn import (
     sized_to_task,
 )
 from runtime.envs import episode_horizon, make_vec_env
-from runtime.nstep import NStepWindows
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
@@ -195,7 +194,6 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
     plateau = False
     agent = Agent.on(online, config)
     buffer, schedule = agent.buffer, agent.schedule
-    windows = NStepWindows(config.n_step, config.gamma)
     log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
     interactions = 0
     obs = env.reset()
@@ -204,7 +202,7 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         actions = agent.act(obs, eps, rng)
         step = env.step(actions)
         reward = step.reward * config.reward_scale
-        windows.add(buffer, obs, actions, reward, step.next_obs, step.terminated, step.done)
+        agent.store(obs, actions, reward, step.next_obs, step.terminated, step.done)
         interactions += step.env_steps  # env steps: num_envs, or more with action repeat
         log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs

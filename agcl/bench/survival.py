@@ -154,7 +154,10 @@ def median_ratio(a: KaplanMeier, b: KaplanMeier, a_last_time: float, b_last_time
     if a.median is None:
         return MedianRatio(b.median / a_last_time, "at most", (None, b.median / a_last_time))
     (a_lo, a_hi), (b_lo, b_hi) = a.ci, b.ci
-    low = None if b_lo is None or a_hi is None or a_hi <= 0 else b_lo / a_hi
+    if a_hi is None:  # A's CI unbounded above: B's lower end over infinity
+        low: float | None = 0.0
+    else:
+        low = None if b_lo is None or a_hi <= 0 else b_lo / a_hi
     high = None if b_hi is None or a_lo is None or a_lo <= 0 else b_hi / a_lo
     return MedianRatio(b.median / a.median, "estimate", (low, high))
 

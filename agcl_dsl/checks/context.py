@@ -80,9 +80,19 @@ def all_refs(ctx: Context) -> tuple[ast.Ref, ...]:
     return tuple(refs)
 
 
-def did_you_mean(name: str, candidates: list[str] | tuple[str, ...]) -> tuple[str, ...]:
+def closest(name: str, candidates: list[str] | tuple[str, ...]) -> str | None:
+    """The candidate closest to `name` by difflib's ratio (at least 0.6), or None."""
     close = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
-    return (f"did you mean '{close[0]}'?",) if close else ()
+    return close[0] if close else None
+
+
+def mean_hint(close: str | None) -> tuple[str, ...]:
+    """The hint naming a close candidate, or none."""
+    return (f"did you mean '{close}'?",) if close is not None else ()
+
+
+def did_you_mean(name: str, candidates: list[str] | tuple[str, ...]) -> tuple[str, ...]:
+    return mean_hint(closest(name, candidates))
 
 
 def error(code: str, message: str, node: object, *hints: str) -> Diagnostic:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from agcl_dsl import ast
-from agcl_dsl.checks.context import Context, did_you_mean, error
+from agcl_dsl.checks.context import Context, closest, did_you_mean, error, mean_hint
 from agcl_dsl.checks.types import fmt_number
 from agcl_dsl.diagnostics import Diagnostic
 from agcl_dsl.environments import ENVIRONMENTS
@@ -323,11 +323,11 @@ def check_block(
 def _unknown_key_hints(block: Block, key: str) -> tuple[str, ...]:
     """The did-you-mean of an unknown key among the block's own settings, unless it is a training key closer
     to an environment setting (which belongs elsewhere) than to any of them: then the hint says so."""
-    own = difflib.get_close_matches(key, sorted(set(block.specs)), n=1, cutoff=0.6)
+    own = closest(key, tuple(block.specs))
     misplaced = _misplaced(block.name, key)
-    if misplaced is not None and (not own or _similarity(key, misplaced) > _similarity(key, own[0])):
+    if misplaced is not None and (own is None or _similarity(key, misplaced) > _similarity(key, own)):
         return (f"'{misplaced}' is an environment setting: set it in `environment {{ }}`",)
-    return did_you_mean(key, tuple(block.specs))
+    return mean_hint(own)
 
 
 def _similarity(key: str, candidate: str) -> float:
@@ -339,9 +339,7 @@ def _misplaced(block_name: str, key: str) -> str | None:
     """The environment setting a training key is (close to), if any."""
     if block_name != "training":
         return None
-    settings = sorted({k for e in ENVIRONMENTS.values() for k in e.settings})
-    close = difflib.get_close_matches(key, settings, n=1, cutoff=0.6)
-    return close[0] if close else None
+    return closest(key, tuple(k for e in ENVIRONMENTS.values() for k in e.settings))
 
 
 def check_settings(ctx: Context) -> Iterator[Diagnostic]:

@@ -15,10 +15,12 @@ from agcl.bench.report import (
     comparison_line,
     method_stats,
     plot_survival,
+    ratio_text,
     results_document,
     table_markdown,
     write_report,
 )
+from agcl.bench.survival import MedianRatio
 from runtime.baselines import MethodResult
 
 BUDGET = 5000
@@ -100,6 +102,12 @@ def test_an_insignificant_difference_says_so_with_the_log_rank_p():
     assert c.verdict == f"no significant difference (log-rank p = {c.logrank_p:.3g})"
     line = comparison_line(c)
     assert line.index("log-rank p") < line.index("Welch")  # the primary test first
+
+
+def test_the_ratio_text_prints_each_end_of_its_interval():
+    assert ratio_text(MedianRatio(1.99, "estimate", (0.0, None))) == "1.99× [0–∞]"  # A's CI unbounded above
+    assert ratio_text(MedianRatio(2.5, "estimate", (1.25, 7.5))) == "2.5× [1.25–7.5]"
+    assert ratio_text(MedianRatio(2.5, "estimate", (None, 7.5))) == "2.5× [?–7.5]"  # B's lower end unknown
 
 
 @pytest.mark.parametrize(

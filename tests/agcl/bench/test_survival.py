@@ -191,11 +191,11 @@ def test_reached_curve_is_one_minus_km():
             KaplanMeier(10, 8, 300.0, (200.0, 600.0)),
             (3.0, "estimate", (1.6, 7.5)),
         ),
-        # an unbounded CI end leaves that end of the ratio's interval unbounded
+        # A's CI unbounded above puts the interval's lower end at 0; B's unbounded above, its upper end at ∞
         (
             KaplanMeier(10, 10, 100.0, (80.0, None)),
             KaplanMeier(10, 6, 300.0, (200.0, None)),
-            (3.0, "estimate", (None, None)),
+            (3.0, "estimate", (0.0, None)),
         ),
         # B's median not reached: at least B's last time (600) over A's median
         (
