@@ -21,21 +21,25 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from runtime.envs import panda
-from runtime.envs.continuous import FACING, OBJECT_RADIUS, REACH, ROBOT_RADIUS
+from runtime.envs.continuous import FACING, OBJECT_RADIUS, REACH, ROBOT_RADIUS, TURN
+from runtime.envs.repeat import RepeatVecEnv
 from runtime.envs.robot import BREAK, CRAFT, FORWARD, LEFT, RIGHT, CraftingRobotVecEnv
 
 
 class TurtlebotController:
     """Drive sub-env `i` to a target object and act on it (module docstring).
 
-    Each step it aims at the target (rotating while the heading is more than π/16 off), acts once the
-    target's surface is within reach, and otherwise drives forward; a blocked drive (another object in the
-    way) turns it left and drives two steps before aiming again. `wanted` (event indices), when set, replaces
-    the recipe's choice of target: the nearest object whose break (collect) or craft fires one of them.
+    Each step it aims at the target (rotating while the heading is more than half a turn off: π/16, or
+    `repeat` · π/16 under action repeat, where one decision turns `repeat` · π/8, at most the π/8 that break
+    and craft allow), acts once the target's surface is within reach, and otherwise drives forward; a blocked
+    drive (another object in the way) turns it left and drives two steps before aiming again. `wanted` (event
+    indices), when set, replaces the recipe's choice of target: the nearest object whose break (collect) or
+    craft fires one of them.
     """
 
-    def __init__(self, env: CraftingRobotVecEnv, i: int = 0):
+    def __init__(self, env: CraftingRobotVecEnv, i: int = 0, repeat: int = 1):
         self.env, self.i = env, i
+        self.aim = min(FACING, repeat * TURN / 2)
         rules = env._rules
         self.recipe = rules.recipe
         self.station = rules.station_code
@@ -81,7 +85,7 @@ class TurtlebotController:
             return LEFT
         action, centre = goal
         off = (math.atan2(centre[1] - y, centre[0] - x) - heading + math.pi) % (2 * math.pi) - math.pi
-        if abs(off) > FACING / 2 + 1e-9:
+        if abs(off) > self.aim + 1e-9:
             return LEFT if off > 0 else RIGHT
         gap = math.hypot(centre[0] - x, centre[1] - y) - ROBOT_RADIUS - OBJECT_RADIUS
         if gap <= REACH:
@@ -133,9 +137,9 @@ class TaskController:
     turtlebots: list[TurtlebotController] = field(init=False)
 
     def __post_init__(self) -> None:
-        vec = base_env(self.product)
+        vec, repeat = base_env(self.product), action_repeat_of(self.product)
         if isinstance(vec, CraftingRobotVecEnv):
-            self.turtlebots = [TurtlebotController(vec, i) for i in range(vec.num_envs)]
+            self.turtlebots = [TurtlebotController(vec, i, repeat) for i in range(vec.num_envs)]
         elif isinstance(vec, panda.PandaPickPlaceVecEnv):
             self.turtlebots = []
         else:
@@ -158,6 +162,16 @@ class TaskController:
         for i in np.flatnonzero(done).tolist():
             if self.turtlebots:
                 self.turtlebots[i].restart()
+
+
+def action_repeat_of(env: object) -> int:
+    """The action repeat of a product env's world (`runtime.envs.repeat.RepeatVecEnv`; 1 without one)."""
+    if isinstance(env, RepeatVecEnv):
+        return env.repeat
+    for attr in ("product", "env", "inner"):
+        if hasattr(env, attr):
+            return action_repeat_of(getattr(env, attr))
+    return 1
 
 
 def base_env(env: object) -> object:
