@@ -128,7 +128,16 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
         ),
         EnvironmentEntry(
             PANDA_ID,
-            ("max_steps", "step_reward", "goal_reward", "max_objects", "action_repeat"),
+            (
+                "max_steps",
+                "step_reward",
+                "goal_reward",
+                "max_objects",
+                "action_repeat",
+                "reach_radius",
+                "grasp_tolerance",
+                "place_tolerance",
+            ),
             (),
             "a Panda arm reaching, picking and placing, in PyBullet",
             "panda.agcl",

@@ -17,8 +17,9 @@ to the env × DFA product (`runtime.product`), which `agcl run` builds around it
 The settings each accepts are declared in `agcl_dsl.environments` (what `agclc check` reads); an undeclared
 one is refused here too. Read here: `max_steps` (the catalogue's default: 150 on the grid, 300 for the
 Turtlebot, 100 for the Panda) and `step_reward` (default −1); the crafting worlds' `recipe.<class>`,
-`craft_station` and `beam_encoding` (see `agcl_dsl.layout`), the Panda's `max_objects`
-(`runtime.envs.panda`), and every env's `action_repeat` (default 1; k > 1 wraps the vectorised env in
+`craft_station` and `beam_encoding` (see `agcl_dsl.layout`), the Panda's `max_objects` and goal
+tolerances `reach_radius`, `grasp_tolerance`, `place_tolerance` (cm; `runtime.envs.panda`), and every env's
+`action_repeat` (default 1; k > 1 wraps the vectorised env in
 `runtime.envs.repeat.RepeatVecEnv`, each action applied up to k env steps, and the gymnasium form in
 `runtime.envs.repeat.RepeatAction`, the same rule for one env);
 `goal_reward` belongs to the env × DFA product and is accepted here unread.

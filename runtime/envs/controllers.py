@@ -96,7 +96,13 @@ class TurtlebotController:
 
 def panda_action(state: dict) -> int:
     """Open if closed empty; move over the nearest cube (x, then y), descend, close; carry it over the goal,
-    descend, open."""
+    descend, open.
+
+    It reads none of the goal tolerances (the layout's `reach`, `grasp`, `place`): it closes or opens within
+    half a step (`STEP / 2`, 1.5 cm) of its target on each horizontal axis, at the table, which is as close
+    as the gripper's 3 cm moves come without first bumping a wall of the box. So it fires reach, pick and
+    place under every tolerance at which that end is sure to count (grasp ≥ 1.5 cm, reach and place
+    ≥ 1.5 · √2 ≈ 2.1 cm: the defaults and any looser ones); under tighter ones it may miss."""
     g, held = state["gripper"], state["held"]
     if held < 0:
         if state["width"] < panda.OPEN_WIDTH:

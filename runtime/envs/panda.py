@@ -14,23 +14,27 @@ run at ~0.5k steps/s and it has no discrete actions or events). One headless phy
   (`calculateInverseKinematics` from the current joints, gripper pointing down), the fingers to the gripper's
   width, and a held cube to the gripper. There is no `stepSimulation`: grasps are kinematic attachments,
   which keeps a step deterministic and ~10× faster than physics; the arm does not collide with the cubes.
-- **Events** (at most one per step): `reach` when the gripper enters the reach ball (`REACH`) of a cube it is
-  not holding; `pick` when `close` is pressed with the gripper open, empty and a cube's centre within `GRASP`
-  of the gripper on every axis (the cube is then held, the fingers close on it; closing elsewhere closes the
-  fingers empty, and only `open` reopens them); `place` when `open` releases a held cube with its centre
-  within `PLACE` of the goal horizontally and on the table. Released elsewhere, the cube drops straight onto
-  the table. The objective F(reach ∧ F(pick ∧ F place)) is then one reach, one pick and one place.
+- **Events** (at most one per step): `reach` when the gripper enters the reach ball (radius `reach`) of a
+  cube it is not holding; `pick` when `close` is pressed with the gripper open, empty and a cube's centre
+  within `grasp` of the gripper on every axis (the cube is then held, the fingers close on it; closing
+  elsewhere closes the fingers empty, and only `open` reopens them); `place` when `open` releases a held cube
+  with its centre within `place` of the goal horizontally and on the table. Released elsewhere, the cube
+  drops straight onto the table. The objective F(reach ∧ F(pick ∧ F place)) is then one reach, one pick and
+  one place.
 - **Observation** (fixed size for a plan, `4 · max_objects + 11` floats, metres): the gripper's position
   relative to the box's floor centre (3), its width / open width (1), whether it holds a cube (1); per object
   slot (the setting `max_objects`, default 3, slots past the count are zero): the cube's position relative
   to the gripper (3) and 1 (1); the goal relative to the gripper (3); the box size (3).
-- **Settings**: `max_steps` (default 100), `step_reward` (−1), `goal_reward` (the product's), `max_objects`.
+- **Settings**: `max_steps` (default 100), `step_reward` (−1), `goal_reward` (the product's), `max_objects`,
+  and the goal tolerances in cm, `reach_radius` (default 4: `REACH`), `grasp_tolerance` (2: `GRASP`) and
+  `place_tolerance` (4: `PLACE`), each a finite number in (0, `MAX_TOLERANCE_CM`]; `PandaLayout` holds them
+  in metres (`reach`, `grasp`, `place`) for every task of a plan.
 - **Saved states** (asymmetric self-play): `snapshot()` / `restore_where(mask, snapshot)` save and restore
   every sub-env's state, the arm's joint angles included (the next inverse-kinematics call starts from them),
   so a restored sub-env steps on exactly as from the snapshot's moment. There is no inventory to compare, so
   the env declares its own match rule (`runtime.envs.snapshot`): a state's goal encoding is which cube is
   held (one-hot over the cubes, all zero for none) ⊕ every cube's centre; a state reaches a goal when it holds
-  the same cube (or none) and every cube's centre is within `PLACE` of the goal's.
+  the same cube (or none) and every cube's centre is within `place` of the goal's.
 """
 
 from __future__ import annotations
@@ -63,9 +67,11 @@ BOX_X = 0.45  # x of the box's centre in the robot's base frame (m)
 CUBE = 0.04
 HALF = CUBE / 2
 STEP = 0.03
-REACH = 0.04  # the reach ball's radius around a cube's centre
-GRASP = 0.02  # the largest offset of a cube's centre from the gripper, per axis, for a grasp
-PLACE = 0.04  # the largest horizontal distance of a placed cube from the goal
+REACH = 0.04  # default `reach_radius`: the reach ball's radius around a cube's centre
+GRASP = 0.02  # default `grasp_tolerance`: the largest offset of a cube's centre from the gripper, per axis
+PLACE = 0.04  # default `place_tolerance`: the largest horizontal distance of a placed cube from the goal
+TOLERANCES = (("reach_radius", REACH), ("grasp_tolerance", GRASP), ("place_tolerance", PLACE))  # setting, m
+MAX_TOLERANCE_CM = 20.0
 SEPARATION = 0.06
 TRIES = 200
 OPEN_WIDTH = 0.08
@@ -89,14 +95,19 @@ IK_ITERATIONS, IK_RESIDUAL = 60, 1e-4  # per call: the grasp frame then lags the
 
 @dataclass(frozen=True, slots=True)
 class PandaLayout:
-    """What every task of a plan shares: the number of object slots in the observation."""
+    """What every task of a plan shares: the number of object slots in the observation and the goal
+    tolerances (metres; the settings `reach_radius`, `grasp_tolerance`, `place_tolerance` in cm)."""
 
     max_objects: int = DEFAULT_MAX_OBJECTS
+    reach: float = REACH  # the reach ball's radius around a cube's centre
+    grasp: float = GRASP  # the largest offset of a cube's centre from the gripper, per axis, for a grasp
+    place: float = PLACE  # the largest horizontal distance of a placed cube from the goal
 
     @staticmethod
     def from_classes(
         classes: tuple[PlanClass, ...], settings: Mapping[str, Any] | None = None
     ) -> PandaLayout:
+        settings = settings or {}
         by_name = {c.name: c for c in classes}
         size = by_name.get(SIZE_CLASS)
         if size is None or any(q not in size.params for q in SIZE_PARAMS):
@@ -107,14 +118,28 @@ class PandaLayout:
             raise EnvironmentConfigError(
                 f"the Panda world needs a class {OBJECT_CLASS!r} with a parameter count"
             )
-        value = (settings or {}).get("max_objects", DEFAULT_MAX_OBJECTS)
+        value = settings.get("max_objects", DEFAULT_MAX_OBJECTS)
         if isinstance(value, bool) or not isinstance(value, int | float) or value < 1 or value != int(value):
             raise EnvironmentConfigError(f"max_objects must be a whole number >= 1, got {value!r}")
-        return PandaLayout(int(value))
+        reach, grasp, place = (tolerance(settings, key, default) for key, default in TOLERANCES)
+        return PandaLayout(int(value), reach, grasp, place)
 
     @property
     def observation_size(self) -> int:
         return 4 * self.max_objects + 11
+
+
+def tolerance(settings: Mapping[str, Any], key: str, default: float) -> float:
+    """The setting `key` (cm) in metres, `default` (m) when the settings do not say; a number in
+    (0, MAX_TOLERANCE_CM] (so NaN and infinities are refused)."""
+    if key not in settings:
+        return default
+    value = settings[key]
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value <= MAX_TOLERANCE_CM:
+        raise EnvironmentConfigError(
+            f"{key} must be a number of cm, above 0 and at most {MAX_TOLERANCE_CM:g}, got {value!r}"
+        )
+    return value / 100
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,7 +189,8 @@ class PandaScene:
     gripper: np.ndarray
 
 
-def sample_scene(rng: np.random.Generator, spec: PandaSpec) -> PandaScene:
+def sample_scene(rng: np.random.Generator, spec: PandaSpec, reach: float = REACH) -> PandaScene:
+    """Cubes and the goal apart on the table, the gripper outside every cube's reach ball (radius `reach`)."""
     inset = np.minimum(HALF, np.array(spec.size[:2]) / 2)  # a cube stays inside the box
     lo, hi = spec.low[:2] + inset, spec.high[:2] - inset
     placed = place_apart(rng, lo, hi, spec.count + 1, SEPARATION, TRIES)  # the cubes, then the goal
@@ -172,7 +198,7 @@ def sample_scene(rng: np.random.Generator, spec: PandaSpec) -> PandaScene:
     objects, goal = table[:-1], table[-1]
     points = spec.low + rng.random((TRIES, 3)) * (spec.high - spec.low)
     if len(objects):
-        far = (np.linalg.norm(points[:, None, :] - objects[None, :, :], axis=2) > REACH).all(axis=1)
+        far = (np.linalg.norm(points[:, None, :] - objects[None, :, :], axis=2) > reach).all(axis=1)
         points = points[far] if far.any() else spec.high[None, :]  # a crowded tiny box: the top corner
     return PandaScene(objects.reshape(spec.count, 3), goal, points[0])
 
@@ -278,7 +304,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
         self._cells = [_Cell(k) for _ in range(n)]
 
     def _sample(self, rng: np.random.Generator) -> PandaScene:
-        return sample_scene(rng, self.spec)
+        return sample_scene(rng, self.spec, self.layout.reach)
 
     def load_scene(self, i: int, scene: PandaScene) -> np.ndarray:
         """Put sub-env i in `scene`; the full observation."""
@@ -315,7 +341,10 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
                 cell.put(k, self._objects[i, k])
             cell.mark_goal(self._goal[i])
 
-    goal_rule = f"the cube held and every cube's centre within {PLACE * 100:g} cm"
+    @property
+    def goal_rule(self) -> str:
+        """The saved-state match rule in words; its distance is the place tolerance."""
+        return f"the cube held and every cube's centre within {self.layout.place * 100:g} cm"
 
     def goal_of(self, snapshot: PandaSnapshot) -> np.ndarray:
         """Which cube is held (one-hot, zero for none) ⊕ every cube's centre (metres), one row per sub-env."""
@@ -326,10 +355,10 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
         return np.concatenate([held, snapshot.objects.reshape(n, 3 * k).astype(np.float32)], axis=1)
 
     def goal_reached(self, state: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """The same cube held (or none) and every cube within `PLACE` of its goal centre."""
+        """The same cube held (or none) and every cube within the place tolerance of its goal centre."""
         k = self.spec.count
         offset = (state[:, k:] - goal[:, k:]).reshape(len(state), k, 3)
-        close = (np.linalg.norm(offset, axis=2) <= PLACE + 1e-6).all(axis=1)
+        close = (np.linalg.norm(offset, axis=2) <= self.layout.place + 1e-6).all(axis=1)
         return (state[:, :k] == goal[:, :k]).all(axis=1) & close
 
     def _free_in_reach(self, idx: np.ndarray) -> np.ndarray:
@@ -337,7 +366,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
             return np.zeros(len(idx), dtype=bool)
         dist = np.linalg.norm(self._objects[idx] - self._grip[idx, None, :], axis=2)
         free = np.arange(self.spec.count)[None, :] != self._held[idx, None]
-        return (free & (dist <= REACH)).any(axis=1)
+        return (free & (dist <= self.layout.reach)).any(axis=1)
 
     def step(self, actions: np.ndarray) -> EnvStep:
         a = checked_actions(actions, NUM_ACTIONS, self._started)
@@ -348,7 +377,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
         self._objects[rows[holding], self._held[holding]] = self._grip[holding]
         if self.spec.count:
             offset = np.abs(self._objects - self._grip[:, None, :])
-            graspable = (offset <= GRASP + 1e-9).all(axis=2)
+            graspable = (offset <= self.layout.grasp + 1e-9).all(axis=2)
             target = np.where(graspable, offset.sum(axis=2), np.inf).argmin(axis=1)
             picks = (a == CLOSE) & ~holding & (self._width == OPEN_WIDTH) & graspable.any(axis=1)
             self._held[picks] = target[picks]
@@ -358,7 +387,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
             cube = self._held[released]
             horizontal = np.linalg.norm(self._grip[released, :2] - self._goal[released, :2], axis=1)
             on_table = self._grip[released, 2] <= HALF + 1e-9
-            event[released] = np.where((horizontal <= PLACE) & on_table, PLACE_EVENT, -1)
+            event[released] = np.where((horizontal <= self.layout.place) & on_table, PLACE_EVENT, -1)
             self._objects[rows[released], cube, 2] = HALF  # a cube let go drops onto the table
             self._held[released] = -1
         self._width = np.where(a == OPEN, OPEN_WIDTH, self._width)

@@ -1,6 +1,6 @@
 """The environment catalogue states, per id, which of the compiler's models describe it: the buildability
-rule (resolved from its entry, not from a compare of ids) and the cost model, and the defaults the runtime
-and the reward bound read."""
+rule (resolved from its entry, not from a compare of ids) and the cost model, the defaults the runtime
+and the reward bound read, and the settings `agclc check` accepts (the Panda's goal tolerances)."""
 
 from __future__ import annotations
 
@@ -10,11 +10,14 @@ from agcl_dsl.environments import (
     DEFAULT_GOAL_REWARD,
     DEFAULT_STEP_REWARD,
     ENVIRONMENTS,
+    PANDA_ID,
     Buildability,
     EnvironmentConfigError,
     build_rule,
+    example_path,
     has_cost_model,
 )
+from agcl_dsl.frontend import check_source
 from agcl_dsl.layout import GRID, CraftingLayout, WorldSpec, least_side
 from agcl_dsl.plan import PlanClass
 
@@ -61,3 +64,16 @@ def test_the_grid_says_why_a_task_cannot_be_built():
     assert "do not fit" in (GRID.unrealisable(POGO, settings, crowded) or "")
     # a layout refused whatever the task (no world_size class) is no task's fault
     assert GRID.unrealisable(POGO[1:], settings, crowded) is None
+
+
+def test_the_panda_declares_its_goal_tolerances_and_agclc_check_accepts_them():
+    text = example_path(PANDA_ID).read_text()
+    assert "max_objects = 3;" in text
+    tolerances = "max_objects = 3;\n  reach_radius = 5;\n  grasp_tolerance = 5;\n  place_tolerance = 5.5;"
+    result = check_source(text.replace("max_objects = 3;", tolerances), "panda.agcl")
+    assert result.ok and not result.diagnostics, result.diagnostics
+    settings = result.model.environment.settings_dict()
+    assert (settings["reach_radius"], settings["grasp_tolerance"], settings["place_tolerance"]) == (5, 5, 5.5)
+    typo = check_source(text.replace("max_objects = 3;", "grasp_tolerence = 5;"), "panda.agcl")
+    assert [d.code for d in typo.diagnostics] == ["E019"]
+    assert "grasp_tolerance" in " ".join(typo.diagnostics[0].hints)

@@ -1,5 +1,5 @@
 """agcl/PandaPickPlace-v0: gymnasium conformance, seeding, the grasp and place rules, a scripted controller
-through the example's product, the arm following the gripper, and the settings."""
+through the example's product, the arm following the gripper, and the settings (the goal tolerances too)."""
 
 from __future__ import annotations
 
@@ -107,10 +107,13 @@ def _example():
     return model, classes, props, to_dfa(model.objective)
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_a_scripted_controller_reaches_picks_and_places_on_the_target(seed):
+def _scripted_run(seed, settings=()):
+    """The scripted controller through the example's product on the target (the example's settings and
+    `settings`): the last step, the events fired, the arm's errors."""
     model, classes, props, dfa = _example()
-    env = make_vec_env(PANDA_ID, classes, TARGET_CONFIG, 1, seed, model.environment.settings_dict())
+    env = make_vec_env(
+        PANDA_ID, classes, TARGET_CONFIG, 1, seed, {**model.environment.settings_dict(), **dict(settings)}
+    )
     product = ProductVecEnv(env, dfa, dfa.accepting, props, 1000.0, True)
     product.reset()
     events, errors = [], []
@@ -121,9 +124,25 @@ def test_a_scripted_controller_reaches_picks_and_places_on_the_target(seed):
             events.append(EVENTS[out.event[0]])
         if out.done[0]:
             break
+    return out, events, errors
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_a_scripted_controller_reaches_picks_and_places_on_the_target(seed):
+    out, events, errors = _scripted_run(seed)
     assert out.success[0] and out.reward[0] == 999.0
     assert events == ["reach", "pick", "place"]
     assert np.mean(errors) < 0.01  # the arm's grasp frame follows the commanded gripper (IK)
+
+
+LOOSE = {"reach_radius": 5, "grasp_tolerance": 5, "place_tolerance": 5.0}  # panda-gym's 5 cm
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_the_scripted_controller_completes_the_target_under_loosened_tolerances(seed):
+    out, events, _ = _scripted_run(seed, LOOSE)
+    assert out.success[0] and out.reward[0] == 999.0
+    assert events[-2:] == ["pick", "place"] and "reach" in events[:-2]
 
 
 def test_settings_and_bad_worlds():
@@ -192,3 +211,89 @@ def test_the_goal_rule_is_the_cube_held_and_every_cube_within_the_place_toleranc
         env.step(np.array([action]))
         reached.append(bool(env.goal_reached(env.goal_of(env.snapshot()), goal)[0]))
     assert reached == [True, False, True, True, False]  # after OPEN: the same place, but no cube held
+
+
+TOLERANCE_KEYS = ("reach_radius", "grasp_tolerance", "place_tolerance")
+DEFAULTS = {"reach_radius": 4, "grasp_tolerance": 2, "place_tolerance": 4}
+
+
+def test_the_default_tolerances_given_explicitly_change_nothing():
+    assert PandaLayout.from_classes(TARGET_CLASSES, DEFAULTS) == PandaLayout()
+    envs = [make_vec_env(PANDA_ID, TARGET_CLASSES, TARGET_CONFIG, 3, 4, s) for s in ({}, DEFAULTS)]
+    np.testing.assert_array_equal(envs[0].reset(), envs[1].reset())
+    rng = np.random.default_rng(3)
+    fired = set()
+    for _ in range(200):  # the scripted controller with random actions: every event fires
+        a = [panda_action(envs[0].state(i)) if rng.random() > 0.3 else int(rng.integers(8)) for i in range(3)]
+        plain, explicit = (env.step(np.array(a)) for env in envs)
+        for field in ("obs", "reward", "truncated", "event"):
+            np.testing.assert_array_equal(getattr(plain, field), getattr(explicit, field))
+        fired |= {int(e) for e in plain.event if e >= 0}
+        for env in envs:
+            env.reset_where(plain.truncated)
+    assert fired == {0, 1, 2}
+    assert envs[0].goal_rule == envs[1].goal_rule == "the cube held and every cube's centre within 4 cm"
+
+
+def _small(settings, scene):
+    """A one-cube 20 cm world with `settings`, put in `scene`."""
+    env = make_vec_env(PANDA_ID, TARGET_CLASSES, SMALL, 1, 0, {"max_objects": 1, **settings})
+    env.reset()
+    env.load_scene(0, scene)
+    return env
+
+
+def _event(env, action):
+    e = int(env.step(np.array([action])).event[0])
+    return EVENTS[e] if e >= 0 else None
+
+
+CUBE = [0.40, 0.0, HALF]
+
+
+@pytest.mark.parametrize(("settings", "picks"), [({}, False), ({"grasp_tolerance": 3.5}, True)])
+def test_grasp_tolerance_sets_how_far_off_a_cube_can_be_picked(settings, picks):
+    env = _small(settings, _scene([CUBE], [0.50, 0.05, HALF], [0.43, 0.0, HALF]))  # 3 cm off in x
+    assert _event(env, CLOSE) == ("pick" if picks else None)
+    assert env.state(0)["held"] == (0 if picks else -1)
+
+
+@pytest.mark.parametrize(("settings", "reaches"), [({}, False), ({"reach_radius": 7}, True)])
+def test_reach_radius_sets_the_reach_ball(settings, reaches):
+    env = _small(settings, _scene([CUBE], [0.50, 0.05, HALF], [0.40, 0.0, HALF + 3 * STEP]))  # 9 cm above
+    assert _event(env, DOWN) == ("reach" if reaches else None)  # 6 cm above the cube's centre
+    assert _event(env, DOWN) == (None if reaches else "reach")  # 3 cm: inside either ball
+
+
+@pytest.mark.parametrize(("settings", "places"), [({}, False), ({"place_tolerance": 6.5}, True)])
+def test_place_tolerance_sets_the_goal_distance_and_the_saved_state_rule(settings, places):
+    env = _small(settings, _scene([CUBE], [0.46, 0.0, HALF], CUBE))  # the goal 6 cm from the cube
+    assert _event(env, CLOSE) == "pick"
+    assert _event(env, OPEN) == ("place" if places else None)
+    cm = 6.5 if places else 4
+    assert env.goal_rule == f"the cube held and every cube's centre within {cm:g} cm"
+    goal = env.goal_of(env.snapshot())
+    env.load_scene(0, _scene([[0.46, 0.0, HALF]], [0.50, 0.05, HALF], [0.46, 0.0, HALF + 2 * STEP]))
+    assert bool(env.goal_reached(env.goal_of(env.snapshot()), goal)[0]) == places  # the cube 6 cm off
+
+
+def test_the_gripper_starts_outside_every_reach_ball_of_the_setting():
+    env = make_vec_env(PANDA_ID, TARGET_CLASSES, TARGET_CONFIG, 4, 1, {"reach_radius": 15})
+    for _ in range(10):
+        env.reset_where(np.ones(4, dtype=bool))
+        for i in range(4):
+            s = env.state(i)
+            assert (np.linalg.norm(s["objects"] - s["gripper"], axis=1) > 0.15).all()
+
+
+@pytest.mark.parametrize("key", TOLERANCE_KEYS)
+@pytest.mark.parametrize("value", [0, -1, 25, 20.5, "x", True, float("nan"), float("inf")])
+def test_a_bad_tolerance_is_refused_naming_the_setting(key, value):
+    with pytest.raises(EnvironmentConfigError, match=f"{key} must be a number of cm, above 0 and at most 20"):
+        make_vec_env(PANDA_ID, TARGET_CLASSES, TARGET_CONFIG, 1, 0, {key: value})
+
+
+@pytest.mark.parametrize("key", TOLERANCE_KEYS)
+def test_tolerances_up_to_20_cm_are_accepted_in_metres(key):
+    layout = PandaLayout.from_classes(TARGET_CLASSES, {key: 20})
+    assert getattr(layout, key.split("_")[0]) == 0.2
