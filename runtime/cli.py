@@ -376,11 +376,19 @@ def _render(args: argparse.Namespace) -> int:
     print(
         f"{out}: one {'greedy' if args.epsilon == 0 else f'ε-greedy (ε = {args.epsilon:g})'} episode of task "
         f"{task!r} (seed {args.seed}), {len(episode.frames)} frames: "
-        f"{'reached its goal' if episode.success else 'did not reach its goal'} in {episode.length} steps; "
+        f"{'reached its goal' if episode.success else 'did not reach its goal'} "
+        f"in {_episode_length(episode)}; "
         f"the network after {res.interactions} interactions "
         f"({'threshold reached' if res.reached_threshold else 'threshold not reached'})"
     )
     return EXIT_OK
+
+
+def _episode_length(episode: Any) -> str:
+    """'57 steps', or '57 decisions (112 env steps)' under action repeat."""
+    if episode.env_steps == episode.length:
+        return f"{episode.length} steps"
+    return f"{episode.length} decisions ({episode.env_steps} env steps)"
 
 
 PREVIOUS_OUTPUTS = ("results.json", "curves.csv", "learning_curve.png")

@@ -58,7 +58,8 @@ class NotDrawable(ValueError):
 class Episode:
     frames: tuple[np.ndarray, ...]  # (SIZE, SIZE, 3) uint8 each: after the reset, then after every step
     success: bool
-    length: int  # steps
+    length: int  # steps (agent decisions)
+    env_steps: int  # env steps: the length, or more under action repeat (`runtime.envs.repeat`)
 
 
 def greedy_frames(
@@ -75,7 +76,7 @@ def greedy_frames(
     try:
         obs = product.reset()
         frames, captions = [draw(0)], [f"t=0  node {int(product.dfa_nodes[0])}"]
-        length, success = 0, False
+        length, env_steps, success = 0, 0, False
         while max_steps is None or length < max_steps:
             with torch.no_grad():
                 action = net(torch.from_numpy(obs)).argmax(1).numpy()
@@ -84,6 +85,7 @@ def greedy_frames(
             before = int(product.dfa_nodes[0])
             out = _step_before_reset(product, action, lambda: frames.append(draw(0)))
             length += 1
+            env_steps += int(out.env_steps)
             event = int(out.event[0])
             node = int(product.table[before, event + 1])
             captions.append(
@@ -97,7 +99,8 @@ def greedy_frames(
         close = getattr(vec, "close", None)
         if close is not None:
             close()
-    return Episode(tuple(_label(f, c) for f, c in zip(frames, captions, strict=True)), success, length)
+    labelled = tuple(_label(f, c) for f, c in zip(frames, captions, strict=True))
+    return Episode(labelled, success, length, env_steps)
 
 
 def _step_before_reset(product: Any, action: np.ndarray, capture: Any) -> Any:

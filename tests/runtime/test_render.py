@@ -4,6 +4,7 @@ the gridworld and a PyBullet world, and every bad input a clear error (exit 2, n
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -81,12 +82,15 @@ def test_epsilon_acts_like_training_and_is_seeded(grid_run, tmp_path, capsys):
     assert "ε-greedy (ε = 1) episode" in capsys.readouterr().out
 
 
-def test_a_pybullet_world_is_drawn_by_tinyrenderer(tmp_path):
+def test_a_pybullet_world_is_drawn_by_tinyrenderer(tmp_path, capsys):
     plan = write_plan_with_options("turtlebot", tmp_path / "plan.json", OPTIONS)
     run = tmp_path / "run"
     assert main(["run", str(plan), "--out", str(run), "--budget", "200", "--scratch"]) == 0
     out = tmp_path / "turtlebot.png"
+    capsys.readouterr()
     assert main(["render", str(plan), "--run", str(run), "--out", str(out), "--max-steps", "6"]) == 0
+    said = re.search(r"in 6 decisions \((\d+) env steps\)", capsys.readouterr().out)  # action_repeat = 2
+    assert said is not None and 6 < int(said.group(1)) <= 12
     with Image.open(out) as strip:
         pixels = np.asarray(strip.convert("RGB")).reshape(-1, 3).astype(int)
     blue = (pixels[:, 2] > 150) & (pixels[:, 0] < 80) & (pixels[:, 1] < 100)  # the robot
