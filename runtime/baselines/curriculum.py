@@ -4,18 +4,29 @@ the executor, reported as a `MethodResult`.
 Which curriculum runs is the plan's: the benchmark compiles one plan per variant from the same `.agcl` file
 (`curriculum graph`, `curriculum sequence`, `jump = paper`, `curriculum auto`), and `run` / `run_auto` run
 whichever it is given.
-`scratch.py` is the same run on a one-stage curriculum holding only the target.
+`scratch.py` is the same run on a one-stage curriculum holding only the target. The result's details give
+every task's interactions, whether it reached its threshold, its final success and what its network
+started from (`start`: "scratch" where every source it transfers from was dropped, so a target that starts
+from scratch after its sources shows the curriculum paid for sources it did not use).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from pathlib import Path
 
 from agcl_dsl.plan import Plan
 from runtime.baselines import MethodResult, Progress
 from runtime.dqn import DQNConfig
 from runtime.executor import RunOutcome, RunSettings, execute
+from runtime.train import SourceUse
+
+
+def start_of(sources: Sequence[SourceUse]) -> str:
+    """What a task's network started from: "transferred" (Σβ·Q of the sources it kept) or "scratch" (it has
+    no source, or every one was dropped: `runtime.transfer_policy`)."""
+    return "transferred" if any(not use.dropped for use in sources) else "scratch"
 
 
 def result_of(name: str, outcome: RunOutcome, settings: RunSettings) -> MethodResult:
@@ -27,7 +38,12 @@ def result_of(name: str, outcome: RunOutcome, settings: RunSettings) -> MethodRe
     reached_at = None if held is None else sources + int(held)
     details = {
         "tasks": {
-            vid: {"interactions": o.result.interactions, "reached": o.result.reached_threshold}
+            vid: {
+                "interactions": o.result.interactions,
+                "reached": o.result.reached_threshold,
+                "final_success": o.result.final_success,
+                "start": start_of(o.result.sources),
+            }
             for vid, o in sorted(outcome.outcomes.items())
         }
     }
