@@ -16,6 +16,7 @@ controller that knows the world), never learners.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -170,19 +171,22 @@ class TaskController:
                 self.turtlebots[i].restart()
 
 
+def layers(env: object) -> Iterator[object]:
+    """The env and every env under it (its `product`, `env` or `inner` attribute), outermost first."""
+    while True:
+        yield env
+        under = next((getattr(env, a) for a in ("product", "env", "inner") if hasattr(env, a)), None)
+        if under is None:
+            return
+        env = under
+
+
 def action_repeat_of(env: object) -> int:
     """The action repeat of a product env's world (`runtime.envs.repeat.RepeatVecEnv`; 1 without one)."""
-    if isinstance(env, RepeatVecEnv):
-        return env.repeat
-    for attr in ("product", "env", "inner"):
-        if hasattr(env, attr):
-            return action_repeat_of(getattr(env, attr))
-    return 1
+    return next((e.repeat for e in layers(env) if isinstance(e, RepeatVecEnv)), 1)
 
 
 def base_env(env: object) -> object:
-    """The vectorised world under a product env and its wrappers (`product`, `env`, `inner` attributes)."""
-    for attr in ("product", "env", "inner"):
-        if hasattr(env, attr):
-            return base_env(getattr(env, attr))
-    return env
+    """The vectorised world under a product env and its wrappers."""
+    *_, world = layers(env)
+    return world
