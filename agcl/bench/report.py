@@ -80,6 +80,10 @@ class MethodStats:
     mean: float
     std: float  # sample standard deviation (0 with one seed)
     median: float
+    # a curriculum's runs whose target started from scratch (every source it transfers from dropped), and
+    # the runs that record where their target started (`details.target_start`)
+    scratch_targets: int = 0
+    starts_recorded: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -166,6 +170,8 @@ def method_stats(runs: Sequence[Run]) -> list[MethodStats]:
                 mean=statistics.fmean(times),
                 std=statistics.stdev(times) if len(times) > 1 else 0.0,
                 median=float(statistics.median(times)),
+                scratch_targets=sum(r.details.get("target_start") == "scratch" for r in results),
+                starts_recorded=sum("target_start" in r.details for r in results),
             )
         )
     return rows
@@ -316,6 +322,15 @@ def provenance(runs: Sequence[Run]) -> dict[str, str]:
     }
 
 
+def scratch_target_line(s: MethodStats) -> str:
+    """Where a curriculum's target started from scratch: its sources were trained and then not used."""
+    return (
+        f"{s.method}: the target started from scratch on {s.scratch_targets} of {s.starts_recorded} seeds "
+        "(every source it transfers from missed its threshold and was dropped), so those runs are a scratch "
+        "target after the cost of their sources"
+    )
+
+
 def table_markdown(
     stats: Sequence[MethodStats],
     comparisons: Sequence[Comparison],
@@ -346,6 +361,7 @@ def table_markdown(
             )
         lines.append("")
         lines += [f"{comparison_line(c)}" for c in comparisons if c.task == task]
+        lines += [scratch_target_line(s) for s in stats if s.task == task and s.scratch_targets]
         lines.append("")
     overall = aggregate(stats)
     if overall:

@@ -6,8 +6,9 @@ Which curriculum runs is the plan's: the benchmark compiles one plan per variant
 whichever it is given.
 `scratch.py` is the same run on a one-stage curriculum holding only the target. The result's details give
 every task's interactions, whether it reached its threshold, its final success and what its network
-started from (`start`: "scratch" where every source it transfers from was dropped, so a target that starts
-from scratch after its sources shows the curriculum paid for sources it did not use).
+started from (`start`: "scratch" where every source it transfers from was dropped), and, for a plan with
+sources, the target's (`target_start`): a target that starts from scratch after its sources shows the
+curriculum paid for sources it did not use.
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ def result_of(name: str, outcome: RunOutcome, settings: RunSettings) -> MethodRe
             for vid, o in sorted(outcome.outcomes.items())
         }
     }
+    if len(outcome.outcomes) > 1:  # a plan with sources: did the target use any of them?
+        details["target_start"] = start_of(target.sources)
     return MethodResult.of(
         name,
         settings,

@@ -3,6 +3,7 @@ log-rank verdicts, the all-tasks aggregate, results.json's fields and survival.p
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -230,3 +231,25 @@ def test_the_table_says_which_commit_and_kernels_its_runs_trained_with():
     assert "trained at an unrecorded commit, kernels unrecorded (1 runs)" in origin
     stats = method_stats(runs)
     assert origin in table_markdown(stats, compare(stats), {}, provenance(runs))
+
+
+def test_the_table_says_where_a_curriculum_target_started_from_scratch():
+    """Runs whose details record `target_start` = "scratch" (every source dropped) are counted and said;
+    a cell whose targets all used their sources, or that records nothing (scratch, GSRS), says nothing."""
+    starts = ["scratch", "transferred", "scratch"]
+    graph = [
+        Run(r.task, dataclasses.replace(r.result, details={"target_start": start}))
+        for r, start in zip(_runs("t", "agcl-graph", [300, 400, None]), starts, strict=True)
+    ]
+    kept = [
+        Run(r.task, dataclasses.replace(r.result, details={"target_start": "transferred"}))
+        for r in _runs("t", "agcl-sequence", [300, 400, 500])
+    ]
+    runs = [*graph, *kept, *_runs("t", "scratch", [200, 600, None])]
+    stats = method_stats(runs)
+    table = table_markdown(stats, compare(stats), {"t": {"budget": BUDGET}})
+    said = [line for line in table.splitlines() if "started from scratch" in line]
+    assert said == [
+        "agcl-graph: the target started from scratch on 2 of 3 seeds (every source it transfers from missed "
+        "its threshold and was dropped), so those runs are a scratch target after the cost of their sources"
+    ]

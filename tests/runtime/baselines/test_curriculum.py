@@ -34,6 +34,6 @@ def test_a_target_whose_sources_all_failed_starts_from_scratch_when_they_are_dro
     sources = [v.id for v in plan.curriculum.vertices if not v.is_target]
     assert sources and all(not tasks[vid]["reached"] for vid in sources)
     assert all(0.0 <= t["final_success"] <= 1.0 for t in tasks.values())
-    assert tasks["target"]["start"] == start
+    assert tasks["target"]["start"] == result.details["target_start"] == start
     first = [vid for vid in sources if not plan.curriculum.in_edges(vid)]
     assert first and all(tasks[vid]["start"] == "scratch" for vid in first)
