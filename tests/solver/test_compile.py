@@ -16,6 +16,9 @@ from solver.similarity import Scorer
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
+SLOW_MACHINE_LIMIT = 300.0  # seconds of solver time for the heavier searches below
+
+
 @pytest.fixture(scope="module")
 def model():
     return load_model(EXAMPLES / "pogo_stick.agcl")
@@ -209,7 +212,8 @@ def test_require_and_forbid_patterns_are_honoured(model, kind):
     forbid = ((Condition("world_size.width", "<=", 7.0), Condition("world_size.height", "<=", 7.0)),)
     require = ((Condition("rocks.env", ">=", 2.0), Condition("trees.env", ">=", 4.0)),)
     cur = dataclasses.replace(model.curriculum, kind=kind, forbid=forbid, require=require)
-    plan = compile_model(dataclasses.replace(model, curriculum=cur)).plan
+    # about 2-5 s of solver time: a limit far above it, so a loaded machine does not fail the test (E107)
+    plan = compile_model(dataclasses.replace(model, curriculum=cur), time_limit=SLOW_MACHINE_LIMIT).plan
     sources = [v.initial_dict() for v in plan.curriculum.vertices if not v.is_target]
     assert not any(all(c.holds(s) for c in forbid[0]) for s in sources)
     assert any(all(c.holds(s) for c in require[0]) for s in sources)
