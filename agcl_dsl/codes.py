@@ -256,6 +256,13 @@ CODES: dict[str, Code] = {
             "`$.curriculum.vertices`",
         ),
         _c(
+            "E215",
+            "run",
+            "the training option `hindsight` on an environment without a movable goal (only "
+            "agcl/PandaPickPlace-v0 has one), or with the environment setting `action_repeat` above 1",
+            "`$.training.options.hindsight`",
+        ),
+        _c(
             "E220",
             "bench",
             "`agcl bench`: an unknown experiment, method or task, a bad experiment file, a DIR holding "

@@ -142,6 +142,13 @@ _DQN_OPTIONS = (
         doc="the TD target's return spans up to this many steps of a sub-env before it bootstraps, fewer "
         "where the episode ends (1: the one-step target)",
     ),
+    Option(
+        "hindsight",
+        "bool",
+        False,
+        doc="also store each failed episode relabelled with the last goal it achieved (HER's final "
+        "strategy; an environment with a movable goal: agcl/PandaPickPlace-v0)",
+    ),
     Option("batch_size", "int", 128, lo=1, hi=65_536),
     Option("buffer_size", "int", 50_000, lo=1, hi=10_000_000, doc="replay capacity (transitions)"),
     Option(

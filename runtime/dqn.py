@@ -57,6 +57,7 @@ class DQNConfig:
     lr: float = _DEFAULTS["lr"]
     gamma: float = _DEFAULTS["gamma"]
     n_step: int = _DEFAULTS["n_step"]
+    hindsight: bool = _DEFAULTS["hindsight"]
     batch_size: int = _DEFAULTS["batch_size"]
     buffer_size: int = _DEFAULTS["buffer_size"]
     learning_starts: int = _DEFAULTS["learning_starts"]

@@ -63,6 +63,8 @@ class ProductStep:
     event: np.ndarray  # (N,) int16: the env's event this step (index into env.event_names, -1 for none)
     env_steps: int  # env steps this step took, summed over sub-envs: its interactions (num_envs, or more
     # with action repeat: `runtime.envs.repeat`)
+    env_reward: np.ndarray | None = None  # (N,) float32: the env's own reward (no goal reward, no shaping)
+    achieved: np.ndarray | None = None  # the env's `EnvStep.achieved` (runtime.hindsight), None: not reported
 
 
 def letters_by_event(
@@ -184,6 +186,8 @@ class ProductVecEnv:
             episode_length,
             out.event,
             self.num_envs if steps is None else int(steps.sum()),
+            np.asarray(out.reward, dtype=np.float32),
+            getattr(out, "achieved", None),
         )
 
     def _observe(self, env_obs: np.ndarray) -> np.ndarray:

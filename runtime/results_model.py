@@ -103,6 +103,9 @@ class TaskRow:
     distill_wall_time_s: Annotated[
         Seconds, Doc("seconds of the distillation before training (no env interactions; part of wall_time_s)")
     ]
+    relabelled_episodes: Annotated[
+        Count, Doc("failed episodes also stored relabelled with their last achieved goal (option hindsight)")
+    ]
     stage: Count
     offset: Annotated[Count, Doc("interactions of the tasks before this one, laid end to end in stage order")]
     handoff: Annotated[

@@ -3,7 +3,8 @@
 `train_task(job)` is a pure function of the job (task, initial network, budget, seed): the same job gives the
 same weights and the same numbers, whichever process or machine runs it. That is what makes the executor's
 parallel stages and `--resume` reproducible. The loop: act ε-greedily in all sub-envs at once, store the
-transitions (n-step ones with `n_step` > 1, `runtime.nstep`), take one gradient step per
+transitions (n-step ones with `n_step` > 1, `runtime.nstep`; with `hindsight` also the relabelled copies
+of failed episodes, `runtime.hindsight`), take one gradient step per
 `interactions_per_update` interactions (after `learning_starts`), sync the target network every
 `target_update` steps, and stop as soon as the rolling success rate (or mean
 return) over the last `window` episodes reaches the threshold, or (with `job.stop_on_plateau`, which the
@@ -48,6 +49,7 @@ from runtime.dqn import (
     sized_to_task,
 )
 from runtime.envs import episode_horizon, make_vec_env
+from runtime.hindsight import Hindsight
 from runtime.product import ProductVecEnv
 from runtime.shaping import DistanceShaping, ShapedProductVecEnv
 from runtime.stopping import PlateauRule, StopReason, plateaued, stop_reason
@@ -119,6 +121,7 @@ class TaskResult:
     init: InitKind = "scratch"
     sources: tuple[SourceUse, ...] = ()
     distill_wall_time_s: float = 0.0  # of the distillation before training (included in wall_time_s)
+    relabelled_episodes: int = 0  # failed episodes also stored relabelled (the option hindsight)
 
     def numbers(self) -> dict[str, Any]:
         """The reproducible part of the result (everything except wall times)."""
@@ -194,6 +197,7 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
     plateau = False
     agent = Agent.on(online, config)
     buffer, schedule = agent.buffer, agent.schedule
+    hindsight = Hindsight(env, config.gamma, config.n_step, config.reward_scale) if config.hindsight else None
     log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
     interactions = 0
     obs = env.reset()
@@ -203,6 +207,8 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         step = env.step(actions)
         reward = step.reward * config.reward_scale
         agent.store(obs, actions, reward, step.next_obs, step.terminated, step.done)
+        if hindsight is not None:
+            hindsight.record(obs, actions, step, buffer)
         interactions += step.env_steps  # env steps: num_envs, or more with action repeat
         log.record(step, interactions)  # finished episodes: rolling success, the threshold
         obs = step.obs
@@ -244,6 +250,7 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         init=init,
         sources=job.sources,
         distill_wall_time_s=distill_time,
+        relabelled_episodes=0 if hindsight is None else hindsight.episodes,
     )
     states = state_sample(buffer, job.keep_states, job.seed) if job.keep_states > 0 else None
     return TaskOutcome(result, network_state(online), states)

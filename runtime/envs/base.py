@@ -41,6 +41,9 @@ class EnvStep:
     truncated: np.ndarray  # (N,) bool: the episode hit max_steps
     event: np.ndarray  # (N,) int16: index into event_names, -1 for none
     steps: np.ndarray | None = None  # (N,) int64 env steps each sub-env took (action repeat); None: one each
+    # (N, G) float: per sub-env, the goal this step achieved, relative to the episode's goal (NaN rows: none);
+    # only an env with a `hindsight_goal` (runtime.hindsight) reports it
+    achieved: np.ndarray | None = None
 
 
 class VecEnvBase(ABC, Generic[S]):
@@ -111,11 +114,11 @@ class VecEnvBase(ABC, Generic[S]):
         self._obs = obs
         return obs
 
-    def _stepped(self, event: np.ndarray) -> EnvStep:
+    def _stepped(self, event: np.ndarray, achieved: np.ndarray | None = None) -> EnvStep:
         """The end of a step whose dynamics are done: count it, observe every sub-env."""
         self._t += 1
         self._obs = self._observe(self._all)
-        return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event)
+        return EnvStep(self._obs, self._reward.copy(), self._t >= self.max_steps, event, None, achieved)
 
     # Hooks (see the module docstring).
     @abstractmethod

@@ -57,6 +57,7 @@ from runtime.envs.batch import checked_actions
 from runtime.envs.bullet import Client
 from runtime.envs.continuous import place_apart
 from runtime.envs.errors import EnvironmentConfigError
+from runtime.envs.goals import HindsightGoal
 from runtime.envs.gym_form import OneEnv
 from runtime.envs.snapshot import take_snapshot
 
@@ -342,6 +343,13 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
             cell.mark_goal(self._goal[i])
 
     @property
+    def hindsight_goal(self) -> HindsightGoal:
+        """The place goal, movable in hindsight (`runtime.envs.goals`): its observation columns (the goal
+        relative to the gripper), the place event and the horizontal place tolerance."""
+        start = 5 + 4 * self.layout.max_objects
+        return HindsightGoal(start, start + 3, PLACE_EVENT, self.layout.place, 2)
+
+    @property
     def goal_rule(self) -> str:
         """The saved-state match rule in words; its distance is the place tolerance."""
         return f"the cube held and every cube's centre within {self.layout.place * 100:g} cm"
@@ -372,6 +380,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
         a = checked_actions(actions, NUM_ACTIONS, self._started)
         n, rows = self.num_envs, np.arange(self.num_envs)
         event = np.full(n, -1, dtype=np.int16)
+        achieved = np.full((n, 3), np.nan)
         self._grip = np.clip(self._grip + STEP * MOVES[a], self.spec.low, self.spec.high)
         holding = self._held >= 0
         self._objects[rows[holding], self._held[holding]] = self._grip[holding]
@@ -388,6 +397,8 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
             horizontal = np.linalg.norm(self._grip[released, :2] - self._goal[released, :2], axis=1)
             on_table = self._grip[released, 2] <= HALF + 1e-9
             event[released] = np.where((horizontal <= self.layout.place) & on_table, PLACE_EVENT, -1)
+            down = rows[released][on_table]  # a cube let go on the table: a place, were the goal there
+            achieved[down] = self._grip[down] - self._goal[down]
             self._objects[rows[released], cube, 2] = HALF  # a cube let go drops onto the table
             self._held[released] = -1
         self._width = np.where(a == OPEN, OPEN_WIDTH, self._width)
@@ -400,7 +411,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
             if held >= 0 or a[i] == OPEN:
                 for k in range(self.spec.count):
                     cell.put(k, self._objects[i, k])
-        return self._stepped(event)
+        return self._stepped(event, achieved)
 
     def _observe(self, idx: np.ndarray) -> np.ndarray:
         m, k = self.layout.max_objects, self.spec.count
