@@ -15,7 +15,11 @@ The copy is stored only where its DFA path differs from the episode's own: other
 episode's transitions with nothing learned from the move. A task whose DFA never reads the goal's event
 (reach and pick only) therefore stores no copy.
 
-The copies go through their own n-step windows (`runtime.nstep`), one episode at a time, into the task's
+QRM (`runtime.baselines.qrm`) takes the same copies without the DFA part: it stores env transitions with
+their letters and replays them for every DFA node, so its copy is the whole episode with the goal moved
+and the relabelled letters, stored wherever a letter changed.
+
+The DQN copies go through their own n-step windows (`runtime.nstep`), one episode at a time, into the task's
 replay buffer, scaled by `reward_scale` like every stored reward. They are no interactions: budgets,
 thresholds, curves, ε's decay and the update ratio count env steps only. Nothing here draws a random number,
 so a run with hindsight is as deterministic per seed as one without. Action repeat is refused (a repeated
@@ -24,6 +28,8 @@ movable goal (`HindsightError`, E215).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -42,14 +48,11 @@ class HindsightError(UserError, ValueError):
     default_path = "$.training.options.hindsight"
 
 
-class Hindsight:
-    """Records every sub-env's episode and stores the relabelled copy of those that qualify (module
-    docstring). `episodes` counts the copies stored."""
+class Episodes:
+    """Every sub-env's current episode, step by step (what a copy is made of): observations before and
+    after each action, the actions, the env's own rewards, its events and its achieved goals."""
 
-    def __init__(
-        self, env: ProductVecEnv | ShapedProductVecEnv, gamma: float, n_step: int, reward_scale: float
-    ):
-        product = env.product if isinstance(env, ShapedProductVecEnv) else env
+    def __init__(self, product: ProductVecEnv):
         goal = getattr(product.env, "hindsight_goal", None)
         if not isinstance(goal, HindsightGoal):
             raise HindsightError(
@@ -58,6 +61,77 @@ class Hindsight:
                 hints=("remove `hindsight = true` from `training { }`, or set action_repeat = 1",),
             )
         self.goal = goal
+        n, horizon, size = product.num_envs, int(product.env.max_steps), product.observation_size
+        self.obs = np.zeros((n, horizon, size), dtype=np.float32)
+        self.next_obs = np.zeros((n, horizon, size), dtype=np.float32)
+        self.action = np.zeros((n, horizon), dtype=np.int64)
+        self.reward = np.zeros((n, horizon), dtype=np.float64)
+        self.event = np.zeros((n, horizon), dtype=np.int64)
+        self.achieved = np.full((n, horizon, goal.stop - goal.start), np.nan)
+        self.length = np.zeros(n, dtype=np.int64)
+
+    def record(self, obs: np.ndarray, actions: np.ndarray, step: ProductStep) -> list[tuple[int, int]]:
+        """One vectorised step; (sub-env, length) of each episode it ended without success (their records
+        stay readable until the sub-env's next step)."""
+        if step.achieved is None or step.env_reward is None:
+            raise HindsightError(
+                "the environment reported no achieved goals", hints=("set action_repeat = 1",)
+            )
+        rows, t = np.arange(len(actions)), self.length
+        self.obs[rows, t], self.next_obs[rows, t] = obs, step.next_obs
+        self.action[rows, t], self.reward[rows, t] = actions, step.env_reward
+        self.event[rows, t], self.achieved[rows, t] = step.event, step.achieved
+        self.length += 1
+        ended = [(e, int(self.length[e])) for e in np.flatnonzero(step.done & ~step.success).tolist()]
+        self.length[step.done] = 0
+        return ended
+
+    def relabelled(self, e: int, length: int) -> Copy | None:
+        """Sub-env e's episode of `length` steps with its goal moved to the last point it achieved (its goal
+        columns shifted, the goal's event where the moved goal fires and nowhere else); None when it
+        achieved none."""
+        achieved, events = self.achieved[e, :length], self.event[e, :length]
+        hits = np.flatnonzero(~np.isnan(achieved).any(axis=1))
+        if not len(hits):
+            return None
+        goal = self.goal
+        moved = achieved[hits[-1]]
+        fires = goal.fires(achieved, moved)
+        obs, nxt = self.obs[e, :length].copy(), self.next_obs[e, :length].copy()
+        shift = moved.astype(np.float32)
+        obs[:, goal.start : goal.stop] += shift
+        nxt[:, goal.start : goal.stop] += shift
+        return Copy(
+            obs,
+            nxt,
+            self.action[e, :length].copy(),
+            self.reward[e, :length].copy(),
+            events.copy(),
+            np.where(fires, goal.event, np.where(events == goal.event, -1, events)),
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Copy:
+    """An episode with its goal moved (`Episodes.relabelled`)."""
+
+    obs: np.ndarray  # (T, D) float32, the goal columns shifted
+    next_obs: np.ndarray  # (T, D)
+    action: np.ndarray  # (T,) int64
+    env_reward: np.ndarray  # (T,) float64, the env's own
+    events: np.ndarray  # (T,) int64: the episode's own events
+    moved: np.ndarray  # (T,) int64: its events with the goal moved
+
+
+class Hindsight:
+    """Records every sub-env's episode and stores the relabelled copy of those that qualify into a DQN
+    task's replay buffer (module docstring). `episodes` counts the copies stored."""
+
+    def __init__(
+        self, env: ProductVecEnv | ShapedProductVecEnv, gamma: float, n_step: int, reward_scale: float
+    ):
+        product = env.product if isinstance(env, ShapedProductVecEnv) else env
+        self.recorder = Episodes(product)
         self.table = product.table
         self.initial = product.dfa.initial
         self.accepting = np.zeros(len(self.table), dtype=bool)
@@ -69,30 +143,13 @@ class Hindsight:
         self.reward_scale = reward_scale
         self.windows = NStepWindows(n_step, gamma)
         self.episodes = 0
-        n, horizon, size = product.num_envs, int(product.env.max_steps), product.observation_size
-        self._obs = np.zeros((n, horizon, size), dtype=np.float32)
-        self._next = np.zeros((n, horizon, size), dtype=np.float32)
-        self._action = np.zeros((n, horizon), dtype=np.int64)
-        self._reward = np.zeros((n, horizon), dtype=np.float64)
-        self._event = np.zeros((n, horizon), dtype=np.int64)
-        self._achieved = np.full((n, horizon, goal.stop - goal.start), np.nan)
-        self._length = np.zeros(n, dtype=np.int64)
 
     def record(self, obs: np.ndarray, actions: np.ndarray, step: ProductStep, buffer: ReplayBuffer) -> None:
         """One vectorised step of the task; the copies of the episodes it ended go into `buffer`."""
-        if step.achieved is None or step.env_reward is None:
-            raise HindsightError(
-                "the environment reported no achieved goals", hints=("set action_repeat = 1",)
-            )
-        rows, t = np.arange(len(actions)), self._length
-        self._obs[rows, t], self._next[rows, t] = obs, step.next_obs
-        self._action[rows, t], self._reward[rows, t] = actions, step.env_reward
-        self._event[rows, t], self._achieved[rows, t] = step.event, step.achieved
-        self._length += 1
-        for e in np.flatnonzero(step.done).tolist():
-            if not step.success[e]:
-                self._relabel(e, int(self._length[e]), buffer)
-            self._length[e] = 0
+        for e, length in self.recorder.record(obs, actions, step):
+            copy = self.recorder.relabelled(e, length)
+            if copy is not None:
+                self._store(copy, buffer)
 
     def _path(self, events: np.ndarray) -> np.ndarray:
         """The DFA nodes of a run over `events` (T,), from the initial node: T + 1 of them."""
@@ -102,40 +159,29 @@ class Hindsight:
             nodes[t + 1] = self.table[nodes[t], event + 1]
         return nodes
 
-    def _relabel(self, e: int, length: int, buffer: ReplayBuffer) -> None:
-        achieved, events = self._achieved[e, :length], self._event[e, :length]
-        hits = np.flatnonzero(~np.isnan(achieved).any(axis=1))
-        if not len(hits):
-            return
-        goal = achieved[hits[-1]]
-        fires = self.goal.fires(achieved, goal)
-        moved = np.where(fires, self.goal.event, np.where(events == self.goal.event, -1, events))
-        path = self._path(moved)
-        if np.array_equal(path, self._path(events)):
+    def _store(self, copy: Copy, buffer: ReplayBuffer) -> None:
+        path = self._path(copy.moved)
+        if np.array_equal(path, self._path(copy.events)):
             return
         terminal = self.accepting[path[1:]] | ~self.live[path[1:]]
-        end = int(np.argmax(terminal)) + 1 if terminal.any() else length
+        end = int(np.argmax(terminal)) + 1 if terminal.any() else len(terminal)
         path, terminal = path[: end + 1], terminal[:end]
-        obs, nxt = self._obs[e, :end].copy(), self._next[e, :end].copy()
-        shift = goal.astype(np.float32)
-        obs[:, self.goal.start : self.goal.stop] += shift
-        nxt[:, self.goal.start : self.goal.stop] += shift
+        obs, nxt = copy.obs[:end], copy.next_obs[:end]
         if self.one_hot is not None:
             obs[:, self.one_hot :] = 0.0
             nxt[:, self.one_hot :] = 0.0
             steps = np.arange(end)
             obs[steps, self.one_hot + path[:-1]] = 1.0
             nxt[steps, self.one_hot + path[1:]] = 1.0
-        reward = self._reward[e, :end] + self.goal_reward * self.accepting[path[1:]]
+        reward = copy.env_reward[:end] + self.goal_reward * self.accepting[path[1:]]
         if self.shaping is not None:
             potential, gamma = self.shaping
             reward = reward + shaping_terms(potential, gamma, path[:-1], path[1:], terminal)
         reward = (reward.astype(np.float32) * self.reward_scale).astype(np.float32)
-        action = self._action[e, :end]
         for t in range(end):
             last = np.array([t == end - 1])
             window = slice(t, t + 1)
             self.windows.add(
-                buffer, obs[window], action[window], reward[window], nxt[window], terminal[window], last
+                buffer, obs[window], copy.action[window], reward[window], nxt[window], terminal[window], last
             )
         self.episodes += 1

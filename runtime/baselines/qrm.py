@@ -30,7 +30,10 @@ Simplifications: the replay buffer's last column, a terminal flag for DQN, holds
 (the terminal flag depends on the node it is replayed for); the real transitions' truncation at the time
 limit bootstraps, as in DQN; nothing is written to the run's folder. The loop is `runtime.train.train_task`'s
 (act, store, then the update ratio, target syncs, threshold and curve of `runtime.bookkeeping`, the same
-objects) with this learner's action values and stored transition.
+objects) with this learner's action values and stored transition. With the option `hindsight`
+(`runtime.hindsight`), each failed episode that let a cube go on the table is also stored whole with its goal
+moved there and its letters relabelled, where a letter changed (`details.relabelled_episodes` counts them);
+the option `n_step` is not used (the stored transitions are one-step).
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ from runtime.bookkeeping import LearningLog
 from runtime.dqn import Batch, DQNConfig, TDLearner, configure_torch, epsilon, mlp, sized_to_task
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings
+from runtime.hindsight import Episodes
 from runtime.product import ProductVecEnv
 from runtime.train import make_product_env
 
@@ -131,6 +135,7 @@ def run(
     agent = Agent(online, learner, num_actions=env.num_actions)
     buffer, schedule = agent.buffer, agent.schedule
     log = LearningLog(threshold, config.log_every, job.budget, spec.vertex_id, progress)
+    episodes, relabelled = (Episodes(env) if config.hindsight else None), 0
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached:
@@ -140,6 +145,17 @@ def run(
         env_reward = step.reward - np.float32(env.goal_reward) * step.success
         letter = step.event.astype(np.int64) + 1
         buffer.add(obs, actions, env_reward * config.reward_scale, step.next_obs, letter)
+        for e, length in [] if episodes is None else episodes.record(obs, actions, step):
+            copy = episodes.relabelled(e, length)
+            if copy is not None and not np.array_equal(copy.moved, copy.events):
+                buffer.add(
+                    copy.obs,
+                    copy.action,
+                    copy.env_reward * config.reward_scale,
+                    copy.next_obs,
+                    copy.moved + 1,
+                )
+                relabelled += 1
         interactions += step.env_steps  # env steps (more than num_envs with action repeat)
         log.record(step, interactions)
         obs = step.obs
@@ -150,6 +166,7 @@ def run(
         "updates": schedule.updates,
         "final_return": log.mean_return,
         "replayed_nodes": [int(u) for u in learner.nodes],
+        "relabelled_episodes": relabelled,
     }
     curve = ((p.interactions, p.success) for p in log.curve)
     return MethodResult.of(

@@ -134,6 +134,11 @@ class SelfPlayRun:
                 "asymmetric self-play counts its games in env steps (Alice's and Bob's turns), so it does "
                 "not run with the environment setting action_repeat; leave it at 1"
             )
+        if config.hindsight:
+            raise ValueError(
+                "asymmetric self-play does not relabel its games' goals, so it does not run with the "
+                "training option hindsight; leave it false"
+            )
         horizon = episode_horizon(spec.env_id, dict(spec.settings))
         config = sized_to_task(config, horizon)  # ε's decay from eps_decay_horizons, when set
         self.spec, self.settings, self.config = spec, settings, config

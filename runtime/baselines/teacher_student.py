@@ -209,6 +209,11 @@ def run(
 ) -> MethodResult:
     order = task_order(plan)
     target = order[-1]
+    if config.hindsight:
+        raise ValueError(
+            "Teacher-Student's student does not relabel its episodes' goals, so it does not run with the "
+            "training option hindsight; leave it false"
+        )
     envs = make_envs(plan, order, config.num_envs, settings.seed)
     env = envs[target]
     config = sized_to_task(config, episode_horizon(plan.environment.id, dict(plan.environment.settings)))

@@ -163,3 +163,24 @@ def test_short_run_is_a_well_formed_result_and_deterministic_in_the_seed(tmp_pat
     assert xs == sorted(xs) and xs[-1] == a.target_interactions
     c = run_method("qrm", plan, tmp_path / "c", dataclasses.replace(settings, seed=3), TINY)
     assert c.details != a.details or c.curve != a.curve
+
+
+def _tiny_panda():
+    """The Panda plan, its target in a 10 cm box with one cube: picks and releases come by chance."""
+    plan = compiled_plan("panda")
+    tiny = {f"world_size.{side}": 10.0 for side in ("length", "width", "height")} | {"objects.count": 1.0}
+    vertices = tuple(
+        dataclasses.replace(v, initial=tuple(sorted(tiny.items()))) if v.id == "target" else v
+        for v in plan.curriculum.vertices
+    )
+    return dataclasses.replace(plan, curriculum=dataclasses.replace(plan.curriculum, vertices=vertices))
+
+
+def test_with_hindsight_it_also_stores_relabelled_episodes_and_stays_deterministic(tmp_path):
+    plan, settings = _tiny_panda(), RunSettings(budget=2_000, seed=1, workers=1)
+    config = dataclasses.replace(TINY, hindsight=True)
+    a = run_method("qrm", plan, tmp_path / "a", settings, config)
+    b = run_method("qrm", plan, tmp_path / "b", settings, config)
+    plain = run_method("qrm", plan, tmp_path / "c", settings, TINY)
+    assert a.untimed() == b.untimed() and a.details["relabelled_episodes"] > 0
+    assert plain.details["relabelled_episodes"] == 0

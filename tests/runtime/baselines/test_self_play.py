@@ -178,3 +178,10 @@ def test_on_the_robot_worlds_bob_starts_where_alice_started(example, env_id, mon
     np.testing.assert_array_equal(seen["bob"][3][:, :size], seen["alice"][0][:, :size])  # restored s_0
     assert run.self_play_episodes == 4 and run.bob_interactions == 4 * (sp.SELF_PLAY_STEPS - 3)
     assert run.result().details["match"] == f"{run.play.env.goal_rule} and DFA node"
+
+
+@pytest.mark.parametrize("method", ["self-play", "teacher-student"])
+def test_hindsight_is_refused_by_the_loops_that_do_not_relabel(tmp_path, method):
+    config = dataclasses.replace(DQNConfig(), hindsight=True)
+    with pytest.raises(ValueError, match="hindsight"):
+        run_method(method, compiled_plan("panda"), tmp_path, RunSettings(budget=1_000, seed=0), config)
