@@ -20,7 +20,9 @@ run at ~0.5k steps/s and it has no discrete actions or events). One headless phy
   elsewhere closes the fingers empty, and only `open` reopens them); `place` when `open` releases a held cube
   with its centre within `place` of the goal horizontally and on the table. Released elsewhere, the cube
   drops straight onto the table. The objective F(reach ∧ F(pick ∧ F place)) is then one reach, one pick and
-  one place.
+  one place. A step that lets a held cube go on the table reports, in `EnvStep.achieved`, the gripper minus
+  the goal (NaN elsewhere): the place goal is movable in hindsight (`hindsight_goal`, `runtime.envs.goals`),
+  for the training option `hindsight` (`runtime.hindsight`).
 - **Observation** (fixed size for a plan, `4 · max_objects + 11` floats, metres): the gripper's position
   relative to the box's floor centre (3), its width / open width (1), whether it holds a cube (1); per object
   slot (the setting `max_objects`, default 3, slots past the count are zero): the cube's position relative
