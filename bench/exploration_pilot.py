@@ -2,17 +2,20 @@
 
     PYTHONPATH=$PWD nice -n 10 .venv/bin/python bench/exploration_pilot.py PLAN.json --task n5
         [--budget 60000] [--seeds 0,1,2] [--set OPTION=VALUE ...] [--env-set SETTING=VALUE ...] [--out DIR]
+        [--init RUN/checkpoints/TASK.pt]
 
 Task `--task` of the plan (its env × DFA product, as `agcl run` builds it) is trained by `runtime.train`
-from scratch (no transfer, the plan's training options with `--set` DQN options over them, `--env-set`
-environment settings such as `action_repeat=4` over the plan's) for `--budget` interactions (env steps) per
-seed, against the plan's threshold for it (`source_threshold` for a source, `threshold` for the target),
-without the plateau stop, so every seed runs until the threshold or the budget. Printed per seed: the
-interactions when the threshold first held (or "-"), the episodes, the final and the best rolling success,
-the gradient steps and the training's wall time; the same command gives the same numbers (wall time
-aside). With `--out DIR`, each seed's trained network is kept as a run directory DIR/seed-S (run.json and
-checkpoints/TASK.pt, as `agcl run` writes them), so `agcl render PLAN --run DIR/seed-S --task TASK` draws it
-(unless `--env-set` changed the env: the render builds the plan's).
+from scratch, or with `--init` from the trained network of a checkpoint (a transferred start, as a
+successor of that task with one source would start: ε from `eps_start_transfer`), with the plan's
+training options with `--set` DQN options over them and `--env-set` environment settings such as
+`action_repeat=4` over the plan's, for `--budget` interactions (env steps) per seed, against the plan's
+threshold for it (`source_threshold` for a source, `threshold` for the target), without the plateau stop,
+so every seed runs until the threshold or the budget. Printed per seed: the interactions when the
+threshold first held (or "-"), the episodes, the final and the best rolling success, the gradient steps
+and the training's wall time (with `--set hindsight=true` also the relabelled episodes); the same command
+gives the same numbers (wall time aside). With `--out DIR`, each seed's trained network is kept as a run
+directory DIR/seed-S (run.json and checkpoints/TASK.pt, as `agcl run` writes them), so `agcl render PLAN
+--run DIR/seed-S --task TASK` draws it (unless `--env-set` changed the env: the render builds the plan's).
 
 The rolling success over the last `window` *finished* episodes favours short episodes: with 16 sub-envs a
 success that ends at step 40 finishes several times while a failure runs its 300 steps, so that rate can
@@ -75,6 +78,7 @@ def pilot(
     env_settings: dict[str, Any],
     out: Path | None = None,
     keep: bool = False,
+    init: Path | None = None,
 ) -> Any:
     """Train `task` of the plan once (see the module docstring); deterministic in its arguments: its result,
     or (result, network) with `keep`. With `out`, the outcome is kept there as a run directory."""
@@ -82,11 +86,12 @@ def pilot(
     spec = _spec(plan_path, task, env_settings)
     config = DQNConfig.from_options({**dict(plan.training.options), **options})
     threshold = plan.training.threshold if spec.is_target else plan.training.source_threshold
-    job = TaskJob(spec, config, threshold, budget, task_seed(seed, task), None)
+    start = None if init is None else load_checkpoint(init).network
+    job = TaskJob(spec, config, threshold, budget, task_seed(seed, task), start)
     outcome = train_task(job)
     if out is not None:
         digest = hashlib.sha256(plan_path.read_bytes()).hexdigest()
-        write_manifest(out, {"plan_sha256": digest, "seed": seed, "budget": budget, "scratch": True})
+        write_manifest(out, {"plan_sha256": digest, "seed": seed, "budget": budget, "scratch": init is None})
         save_checkpoint(out, outcome)
     return (outcome.result, outcome.network) if keep else outcome.result
 
@@ -137,13 +142,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--evaluate", type=int, default=0, metavar="N", help="N fresh episodes after training"
     )
+    parser.add_argument(
+        "--init", type=Path, metavar="CHECKPOINT", help="start from this task checkpoint's network"
+    )
     parser.add_argument("--from-runs", type=Path, metavar="DIR", help="evaluate DIR/seed-S, do not train")
     args = parser.parse_args(argv)
     options, env_settings = _pairs(args.set), _pairs(args.env_set)
     label = " ".join(f"{k}={v}" for k, v in {**options, **env_settings}.items()) or "default"
+    label += "" if args.init is None else f", from {args.init}"
     print(f"task {args.task}, budget {args.budget:,} interactions, {label}")
     head = ("seed", "threshold at", "episodes", "final", "best", "updates", "wall s")
     line = f"{head[0]:>4} {head[1]:>12} {head[2]:>8} {head[3]:>6} {head[4]:>6} {head[5]:>8} {head[6]:>7}"
+    line += " relabelled" if options.get("hindsight") in (True, "true") else ""
     print(line + ("  fresh: greedy  ε-greedy" if args.evaluate else ""))
     for seed in (int(s) for s in args.seeds.split(",")):
         if args.from_runs is not None:
@@ -152,7 +162,7 @@ def main(argv: list[str] | None = None) -> None:
         else:
             out = None if args.out is None else args.out / f"seed-{seed}"
             res, network = pilot(
-                args.plan, args.task, args.budget, seed, options, env_settings, out, keep=True
+                args.plan, args.task, args.budget, seed, options, env_settings, out, keep=True, init=args.init
             )
         best = max((p.success for p in res.curve), default=0.0)
         at = f"{res.threshold_interactions:,}" if res.threshold_interactions is not None else "-"
@@ -160,6 +170,7 @@ def main(argv: list[str] | None = None) -> None:
             f"{seed:>4} {at:>12} {res.episodes:>8} {res.final_success:>6.3f} {best:>6.3f} {res.updates:>8} "
             f"{res.wall_time_s:>7.1f}"
         )
+        text += f" {res.relabelled_episodes:>9}" if options.get("hindsight") in (True, "true") else ""
         if args.evaluate:
             spec = _spec(args.plan, args.task, env_settings)
             eval_seed = task_seed(seed, f"{args.task}/evaluation")

@@ -45,3 +45,12 @@ def test_evaluate_counts_fresh_episodes_deterministically(tmp_path):
     random = [evaluate(spec, network, 20, 7, 1.0) for _ in range(2)]
     assert random[0] == random[1] and 0 < random[0] <= 1  # one rock in a small world: chance finds it
     assert (random[0] * 20) == round(random[0] * 20)  # a share of exactly 20 episodes
+
+
+def test_init_starts_from_a_kept_checkpoint(tmp_path):
+    plan = write_plan("tree_and_rock", tmp_path / "plan.json")
+    pilot(plan, "n2", 400, 1, SMALL, {}, out=tmp_path / "run")
+    start = tmp_path / "run" / "checkpoints" / "n2.pt"
+    a = pilot(plan, "target", 800, 0, SMALL, {}, init=start)
+    assert a.transferred and a.numbers() == pilot(plan, "target", 800, 0, SMALL, {}, init=start).numbers()
+    assert a.numbers() != pilot(plan, "target", 800, 0, SMALL, {}).numbers()
