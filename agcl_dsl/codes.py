@@ -114,6 +114,12 @@ CODES: dict[str, Code] = {
         _c("E037", "check", "a proposition named by an LTLf keyword"),
         _c("E038", "check", "a required setting is missing (`sigma` of noise)"),
         _c(
+            "E039",
+            "check",
+            "the training option `hindsight` on an environment without a movable goal, or with "
+            "`action_repeat` above 1",
+        ),
+        _c(
             "E040",
             "check",
             "no longer raised: `agclc dfa` reports E052 with the limit it ran under",

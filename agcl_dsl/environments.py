@@ -72,6 +72,7 @@ class EnvironmentEntry:
     goal_reward: float = DEFAULT_GOAL_REWARD  # `goal_reward` when the settings do not say
     buildability: str | None = None  # "module:NAME" of its `Buildability`; None: it builds every task
     cost_model: bool = False  # whether `solver.cost` and `solver.total_cost` model its interactions
+    movable_goal: bool = False  # whether the option `hindsight` can move its goal (runtime.hindsight)
 
     def build_rule(self) -> Buildability | None:
         """The rule of which tasks it can build (imported when first asked for), or None: it builds every
@@ -142,6 +143,7 @@ ENVIRONMENTS: dict[str, EnvironmentEntry] = {
             "a Panda arm reaching, picking and placing, in PyBullet",
             "panda.agcl",
             100,
+            movable_goal=True,
         ),
     )
 }

@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterable
 
 from agcl_dsl.checks.context import Context
 from agcl_dsl.checks.effects import check_effects
-from agcl_dsl.checks.environment import check_environment, check_rewards
+from agcl_dsl.checks.environment import check_environment, check_hindsight, check_rewards
 from agcl_dsl.checks.names import check_names
 from agcl_dsl.checks.objective import check_objective_language
 from agcl_dsl.checks.propositions import check_propositions
@@ -32,6 +32,7 @@ PASSES: tuple[Pass, ...] = (
     check_settings,
     check_environment,
     check_rewards,
+    check_hindsight,
 )
 
 MODEL_PASSES: tuple[ModelPass, ...] = (check_effects, check_objective_language)

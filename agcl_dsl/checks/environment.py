@@ -1,7 +1,8 @@
 """Passes: the environment id is one the runtime knows (W002; a warning, the runtime may register more), a
 known environment accepts each of its settings (E019; the catalogue `agcl_dsl.environments`), and its
 rewards, with the training block's `reward_scale`, are within the learner's float32 bound (E027,
-`agcl_dsl.rewards`)."""
+`agcl_dsl.rewards`), and the training option `hindsight` is set only for an environment with a movable goal
+and without action repeat (E039, what `runtime.hindsight` refuses at run time as E215)."""
 
 from __future__ import annotations
 
@@ -52,3 +53,28 @@ def check_rewards(ctx: Context) -> Iterator[Diagnostic]:
     block = training if excess.key == SCALE_OPTION and training is not None else env
     setting = next((s for s in block.settings if s.key.text == excess.key), None)
     yield error("E027", excess.message, setting.value if setting is not None else block, excess.hint)
+
+
+def check_hindsight(ctx: Context) -> Iterator[Diagnostic]:
+    """E039 at `hindsight = true` when the first environment block's environment has no movable goal (a known
+    one; an unknown id is W002's) or repeats actions."""
+    env, training = ctx.first(ast.Environment), ctx.first(ast.Training)
+    if env is None or training is None or values("training", training.settings).get("hindsight") is not True:
+        return
+    setting = next(s for s in training.settings if s.key.text == "hindsight")
+    entry = ENVIRONMENTS.get(env.id.value)
+    if entry is not None and not entry.movable_goal:
+        movable = ", ".join(e.id for e in ENVIRONMENTS.values() if e.movable_goal)
+        yield error(
+            "E039",
+            f'the training option hindsight moves a goal, and environment "{entry.id}" has none to move',
+            setting.value,
+            f"environments with a movable goal: {movable}; remove `hindsight = true`",
+        )
+    elif values("environment", env.settings).get("action_repeat", 1) != 1:
+        yield error(
+            "E039",
+            "the training option hindsight relabels single steps, and this environment repeats actions",
+            setting.value,
+            "set `action_repeat = 1` in `environment`, or remove `hindsight = true`",
+        )

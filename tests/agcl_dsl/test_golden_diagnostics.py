@@ -245,6 +245,14 @@ CASES = [
         "'F' is an LTLf keyword and cannot name a proposition",
     ),
     (
+        "E039",
+        "training { th",
+        "training { hindsight = true; th",
+        14,
+        24,
+        'the training option hindsight moves a goal, and environment "agcl/Crafting-v0" has none to move',
+    ),
+    (
         "E038",
         "class rocks { env: int in [0, 2]; inv: int in [0, 2]; }",
         "class rocks { env: int in [0, 2]; inv: int in [0, 2]; }\n  noise gaussian { seed = 1; }",
