@@ -44,6 +44,7 @@ def result_of(name: str, outcome: RunOutcome, settings: RunSettings) -> MethodRe
                 "reached": o.result.reached_threshold,
                 "final_success": o.result.final_success,
                 "start": start_of(o.result.sources),
+                "relabelled_episodes": o.result.relabelled_episodes,
             }
             for vid, o in sorted(outcome.outcomes.items())
         }

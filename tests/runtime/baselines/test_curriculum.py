@@ -37,3 +37,9 @@ def test_a_target_whose_sources_all_failed_starts_from_scratch_when_they_are_dro
     assert tasks["target"]["start"] == result.details["target_start"] == start
     first = [vid for vid in sources if not plan.curriculum.in_edges(vid)]
     assert first and all(tasks[vid]["start"] == "scratch" for vid in first)
+
+
+def test_the_details_count_each_tasks_relabelled_episodes(tmp_path):
+    plan = compiled_plan("tree_and_rock")
+    result = run(plan, tmp_path / "run", RunSettings(budget=1_200, seed=0, workers=1), TINY)
+    assert {t["relabelled_episodes"] for t in result.details["tasks"].values()} == {0}  # no hindsight
