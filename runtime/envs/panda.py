@@ -25,8 +25,11 @@ run at ~0.5k steps/s and it has no discrete actions or events). One headless phy
   for the training option `hindsight` (`runtime.hindsight`).
 - **Observation** (fixed size for a plan, `4 · max_objects + 11` floats, metres): the gripper's position
   relative to the box's floor centre (3), its width / open width (1), whether it holds a cube (1); per object
-  slot (the setting `max_objects`, default 3, slots past the count are zero): the cube's position relative
-  to the gripper (3) and 1 (1); the goal relative to the gripper (3); the box size (3).
+  slot (the setting `max_objects`, default 3): the cube's position relative to the gripper (3) and 1 (1),
+  the slots holding the `max_objects` cubes nearest the gripper, nearest first (a held cube, at the
+  gripper, is first), and zero past the count; the goal relative to the gripper (3); the box size (3). A
+  task with more cubes than slots observes its nearest ones, so with `max_objects = 1` the observation is
+  the same whatever the count: what the scripted controller reads (the nearest cube, the goal).
 - **Settings**: `max_steps` (default 100), `step_reward` (−1), `goal_reward` (the product's), `max_objects`,
   and the goal tolerances in cm, `reach_radius` (default 4: `REACH`), `grasp_tolerance` (2: `GRASP`) and
   `place_tolerance` (4: `PLACE`), each a finite number in (0, `MAX_TOLERANCE_CM`]; `PandaLayout` holds them
@@ -92,6 +95,7 @@ GRIP_LINK = 11  # panda_grasptarget
 HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, math.pi / 4)
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down (x, y, z, w): a half turn about x
 DEFAULT_MAX_OBJECTS = 3
+MAX_CUBES = 16  # cubes in one world (each is a body in every sub-env's physics client)
 ARM_ITERATIONS = 1  # inverse-kinematics calls per step
 IK_ITERATIONS, IK_RESIDUAL = 60, 1e-4  # per call: the grasp frame then lags the command by ~2 mm on average
 
@@ -166,11 +170,8 @@ class PandaSpec:
                 )
             size.append(value / 100)
         count = whole_count(f"{OBJECT_CLASS}.count", config.get(f"{OBJECT_CLASS}.count", 0))
-        if count > layout.max_objects:
-            raise EnvironmentConfigError(
-                f"{count} objects exceed the observation's {layout.max_objects} slots; raise the setting "
-                f"max_objects"
-            )
+        if count > MAX_CUBES:
+            raise EnvironmentConfigError(f"{count} objects: the Panda world holds at most {MAX_CUBES} cubes")
         return PandaSpec((size[0], size[1], size[2]), count)
 
     @property
@@ -420,8 +421,11 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
         grip = self._grip[idx]
         floor_centre = np.array([BOX_X, 0.0, 0.0])
         slots = np.zeros((len(idx), m, 4))
-        slots[:, :k, :3] = self._objects[idx] - grip[:, None, :]
-        slots[:, :k, 3] = 1.0
+        offsets = self._objects[idx] - grip[:, None, :]
+        order = np.argsort(np.linalg.norm(offsets, axis=2), axis=1, kind="stable")[:, :m]  # the nearest m
+        seen = order.shape[1]
+        slots[:, :seen, :3] = np.take_along_axis(offsets, order[:, :, None], axis=1)
+        slots[:, :seen, 3] = 1.0
         parts = [
             grip - floor_centre,
             (self._width[idx] / OPEN_WIDTH)[:, None],

@@ -150,12 +150,36 @@ def test_settings_and_bad_worlds():
     assert (env.observation_size, env.max_steps, env.num_actions) == (15, 7, 8)
     with pytest.raises(EnvironmentConfigError, match="no setting 'friction'"):
         make_vec_env(PANDA_ID, TARGET_CLASSES, SMALL, 1, 0, {"friction": 1.0})
-    with pytest.raises(EnvironmentConfigError, match="exceed the observation's 1 slots"):
-        make_vec_env(PANDA_ID, TARGET_CLASSES, TARGET_CONFIG, 1, 0, {"max_objects": 1})
+    with pytest.raises(EnvironmentConfigError, match="at most 16 cubes"):
+        make_vec_env(
+            PANDA_ID, TARGET_CLASSES, TARGET_CONFIG | {"objects.count": 17}, 1, 0, {"max_objects": 1}
+        )
     with pytest.raises(EnvironmentConfigError, match="between 5 and 60 cm"):
         make_vec_env(PANDA_ID, TARGET_CLASSES, SMALL | {"world_size.height": 2.0}, 1, 0, {})
     with pytest.raises(EnvironmentConfigError, match="needs a class 'objects'"):
         make_vec_env(PANDA_ID, TARGET_CLASSES[:1], SMALL, 1, 0, {})
+
+
+@pytest.mark.parametrize("slots", [1, 2, 3, 4])
+def test_the_slots_hold_the_nearest_cubes_nearest_first(slots):
+    """3 cubes, `slots` slots: the nearest min(3, slots) cubes' offsets by distance, the rest zero; with one
+    slot the observation has the same size and meaning whatever the count (a held cube comes first)."""
+    env = make_vec_env(PANDA_ID, TARGET_CLASSES, TARGET_CONFIG, 2, 3, {"max_objects": slots})
+    obs = env.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        for i in range(2):
+            state = env.state(i)
+            offsets = state["objects"] - state["gripper"]
+            nearest = offsets[np.argsort(np.linalg.norm(offsets, axis=1), kind="stable")][:slots]
+            got = obs[i, 5 : 5 + 4 * slots].reshape(slots, 4)
+            seen = min(3, slots)
+            np.testing.assert_allclose(got[:seen, :3], nearest, atol=1e-6)
+            assert (got[:seen, 3] == 1).all() and (got[seen:] == 0).all()
+            if state["held"] >= 0:
+                np.testing.assert_allclose(got[0, :3], 0.0, atol=1e-6)
+        obs = env.step(rng.integers(8, size=2)).obs
+        assert obs.shape == (2, 4 * slots + 11)
 
 
 def test_observation_stays_in_its_space_and_the_gripper_in_the_box():
