@@ -417,7 +417,7 @@ class PandaPickPlaceVecEnv(VecEnvBase[PandaSnapshot]):
         return self._stepped(event, achieved)
 
     def _observe(self, idx: np.ndarray) -> np.ndarray:
-        m, k = self.layout.max_objects, self.spec.count
+        m = self.layout.max_objects
         grip = self._grip[idx]
         floor_centre = np.array([BOX_X, 0.0, 0.0])
         slots = np.zeros((len(idx), m, 4))

@@ -50,7 +50,11 @@ def _other_value(option: Option) -> tuple[str, object]:
 
 
 def _with_training(settings: str) -> str:
-    return BASE.replace("training { ", f"training {{ {settings} ", 1)
+    """BASE with `settings` in its training block, on the Panda: an environment where every option applies
+    (`hindsight` needs a movable goal, E039)."""
+    on_panda = BASE.replace(f'environment "{CRAFTING_ID}"', f'environment "{PANDA_ID}"', 1)
+    assert on_panda != BASE
+    return on_panda.replace("training { ", f"training {{ {settings} ", 1)
 
 
 def test_every_learner_has_a_runtime_and_the_plan_schema_allows_exactly_them():
