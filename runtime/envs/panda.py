@@ -25,7 +25,7 @@ run at ~0.5k steps/s and it has no discrete actions or events). One headless phy
   for the training option `hindsight` (`runtime.hindsight`).
 - **Observation** (fixed size for a plan, `4 · max_objects + 11` floats, metres): the gripper's position
   relative to the box's floor centre (3), its width / open width (1), whether it holds a cube (1); per object
-  slot (the setting `max_objects`, default 3): the cube's position relative to the gripper (3) and 1 (1),
+  slot (the setting `max_objects`, default 1): the cube's position relative to the gripper (3) and 1 (1),
   the slots holding the `max_objects` cubes nearest the gripper, nearest first (a held cube, at the
   gripper, is first), and zero past the count; the goal relative to the gripper (3); the box size (3). A
   task with more cubes than slots observes its nearest ones, so with `max_objects = 1` the observation is
@@ -94,7 +94,7 @@ FINGERS = (9, 10)
 GRIP_LINK = 11  # panda_grasptarget
 HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, math.pi / 4)
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down (x, y, z, w): a half turn about x
-DEFAULT_MAX_OBJECTS = 3
+DEFAULT_MAX_OBJECTS = 1  # the nearest cube: the same observation whatever the count
 MAX_CUBES = 16  # cubes in one world (each is a body in every sub-env's physics client)
 ARM_ITERATIONS = 1  # inverse-kinematics calls per step
 IK_ITERATIONS, IK_RESIDUAL = 60, 1e-4  # per call: the grasp frame then lags the command by ~2 mm on average

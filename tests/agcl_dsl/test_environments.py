@@ -68,12 +68,12 @@ def test_the_grid_says_why_a_task_cannot_be_built():
 
 def test_the_panda_declares_its_goal_tolerances_and_agclc_check_accepts_them():
     text = example_path(PANDA_ID).read_text()
-    assert "max_objects = 3;" in text
-    tolerances = "max_objects = 3;\n  reach_radius = 5;\n  grasp_tolerance = 5;\n  place_tolerance = 5.5;"
-    result = check_source(text.replace("max_objects = 3;", tolerances), "panda.agcl")
+    assert "max_steps = 100;" in text
+    tolerances = "max_steps = 100;\n  reach_radius = 5;\n  grasp_tolerance = 5;\n  place_tolerance = 5.5;"
+    result = check_source(text.replace("max_steps = 100;", tolerances), "panda.agcl")
     assert result.ok and not result.diagnostics, result.diagnostics
     settings = result.model.environment.settings_dict()
     assert (settings["reach_radius"], settings["grasp_tolerance"], settings["place_tolerance"]) == (5, 5, 5.5)
-    typo = check_source(text.replace("max_objects = 3;", "grasp_tolerence = 5;"), "panda.agcl")
+    typo = check_source(text.replace("max_steps = 100;", "grasp_tolerence = 5;"), "panda.agcl")
     assert [d.code for d in typo.diagnostics] == ["E019"]
     assert "grasp_tolerance" in " ".join(typo.diagnostics[0].hints)

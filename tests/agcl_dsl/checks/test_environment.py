@@ -14,7 +14,7 @@ EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 def _panda(environment: str = "", training: str = "hindsight = true;") -> str:
     text = (EXAMPLES / "panda.agcl").read_text()
-    text = text.replace("  max_objects = 3;", f"  max_objects = 3;\n  {environment}", 1)
+    text = text.replace("  max_steps = 100;", f"  max_steps = 100;\n  {environment}", 1)
     return text.replace("  algorithm = dqn;", f"  algorithm = dqn;\n  {training}", 1)
 
 

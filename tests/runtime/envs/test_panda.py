@@ -54,7 +54,7 @@ def test_check_env_and_gym_make_without_arguments():
     env = gym.make(PANDA_ID)
     obs, _ = env.reset(seed=0)
     state = env.unwrapped.state()
-    assert obs.shape == (23,) and state["objects"].shape == (3, 3)  # the paper's target: 3 objects
+    assert obs.shape == (15,) and state["objects"].shape == (3, 3)  # the paper's target: 3 objects
     assert np.allclose(obs[-3:], 0.5) and env.unwrapped._vec.max_steps == 100
     assert env.action_space.n == 8 and env.unwrapped.event_names == ("reach", "pick", "place")
     env.close()
