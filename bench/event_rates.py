@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agcl_dsl.plan import load_plan  # noqa: E402
 from runtime.checkpoints import load_checkpoint  # noqa: E402
-from runtime.dqn import network_from_state  # noqa: E402
+from runtime.dqn import epsilon_greedy, network_from_state  # noqa: E402
 from runtime.schedule import task_specs  # noqa: E402
 from runtime.train import TaskSpec, make_product_env  # noqa: E402
 
@@ -59,8 +59,7 @@ def rates(
     done = hits = wins = 0
     while done < episodes:
         with torch.no_grad():
-            greedy = net(torch.from_numpy(obs)).argmax(1).numpy()
-        actions = np.where(rng.random(SUB_ENVS) < eps, rng.integers(env.num_actions, size=SUB_ENVS), greedy)
+            actions = epsilon_greedy(net, obs, eps, env.num_actions, rng)
         out = env.step(actions)
         fired |= out.event == event
         for e in np.flatnonzero(out.done).tolist():

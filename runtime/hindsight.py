@@ -134,9 +134,7 @@ class Hindsight:
         self.recorder = Episodes(product)
         self.table = product.table
         self.initial = product.dfa.initial
-        self.accepting = np.zeros(len(self.table), dtype=bool)
-        self.accepting[list(product.accepting)] = True
-        self.live = product.goal_distance >= 0
+        self.accepting, self.live = product.goal_nodes, product.live_nodes
         self.goal_reward = product.goal_reward
         self.one_hot = product.env.observation_size if product.observe_dfa_state else None
         self.shaping = (env.potential, env.gamma) if isinstance(env, ShapedProductVecEnv) else None

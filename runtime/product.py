@@ -105,7 +105,8 @@ class ProductVecEnv:
     Attributes: `num_envs`, `num_actions`, `observation_size` (env observation + one-hot DFA node when
     `observe_dfa_state`), `table` (DFA successor per node and letter: column 0 is ∅, column 1 + e the
     letter of env event e), `goal_distance` (per node, fewest letters to the goal, -1 for dead ends),
-    `dfa_nodes`.
+    `goal_nodes` and `live_nodes` (per node: whether it is a goal node; whether a goal node can be reached
+    from it), `dfa_nodes`.
     """
 
     def __init__(
@@ -130,11 +131,11 @@ class ProductVecEnv:
         self.observation_size = env.observation_size + (dfa.num_states if observe_dfa_state else 0)
         letters = letters_by_event(env.event_names, propositions)
         self.table = np.array(transition_table(dfa, letters), dtype=np.int64).reshape(dfa.num_states, -1)
-        self._goal = np.zeros(dfa.num_states, dtype=bool)
-        self._goal[list(self.accepting)] = True
+        self.goal_nodes = np.zeros(dfa.num_states, dtype=bool)  # per DFA node: one of `accepting`
+        self.goal_nodes[list(self.accepting)] = True
         self.goal_distance = goal_distances(self.table, self.accepting)
-        self._live = self.goal_distance >= 0
-        if not self._live[dfa.initial]:
+        self.live_nodes = self.goal_distance >= 0  # per DFA node: a goal node is still reachable
+        if not self.live_nodes[dfa.initial]:
             raise ProductError(
                 f"no goal node {sorted(accepting)} can be reached from the DFA's initial node with the "
                 f"environment's events {', '.join(map(repr, env.event_names))}"
@@ -157,8 +158,8 @@ class ProductVecEnv:
     def step(self, actions: np.ndarray) -> ProductStep:
         out = self.env.step(actions)
         self._node = self.table[self._node, out.event.astype(np.int64) + 1]
-        success = self._goal[self._node]
-        terminated = success | ~self._live[self._node]
+        success = self.goal_nodes[self._node]
+        terminated = success | ~self.live_nodes[self._node]
         truncated = np.asarray(out.truncated, dtype=bool) & ~terminated
         done = terminated | truncated
         reward = (out.reward + np.float32(self.goal_reward) * success).astype(np.float32)
