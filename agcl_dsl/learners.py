@@ -172,6 +172,13 @@ _DQN_OPTIONS = (
     ),
     Option("eps_end", "float", 0.05, lo=0, hi=1),
     Option(
+        "eps_by_node",
+        "bool",
+        False,
+        doc="each sub-env's ε follows the interactions the task has spent in its current DFA node, so a "
+        "node first reached late (after a pick) starts exploring afresh (false: the task's interactions)",
+    ),
+    Option(
         "eps_decay",
         "int",
         20_000,

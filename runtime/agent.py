@@ -47,7 +47,7 @@ class Agent:
     def act(
         self,
         obs: np.ndarray,
-        eps: float,
+        eps: float | np.ndarray,
         rng: np.random.Generator,
         values: Callable[[torch.Tensor], torch.Tensor] | None = None,
     ) -> np.ndarray:

@@ -71,6 +71,7 @@ class DQNConfig:
     eps_end: float = _DEFAULTS["eps_end"]
     eps_decay: int = _DEFAULTS["eps_decay"]
     eps_decay_horizons: float = _DEFAULTS["eps_decay_horizons"]
+    eps_by_node: bool = _DEFAULTS["eps_by_node"]
     num_envs: int = _DEFAULTS["num_envs"]
     reward_scale: float = _DEFAULTS["reward_scale"]
     distill_before_training: bool = _DEFAULTS["distill_before_training"]
@@ -176,9 +177,51 @@ def sized_to_task(config: DQNConfig, horizon: int) -> DQNConfig:
 
 def epsilon(config: DQNConfig, interactions: int, transferred: bool) -> float:
     """Linear decay from the start value to eps_end over eps_decay interactions of the task, then constant."""
+    return float(epsilons(config, np.asarray(interactions, dtype=np.float64), transferred))
+
+
+def epsilons(config: DQNConfig, interactions: np.ndarray, transferred: bool) -> np.ndarray:
+    """`epsilon` of each entry of `interactions` (float64: the same arithmetic, element by element)."""
     start = config.eps_start_transfer if transferred else config.eps_start
-    frac = min(1.0, interactions / max(1, config.eps_decay))
+    frac = np.minimum(1.0, interactions / max(1, config.eps_decay))
     return start + frac * (config.eps_end - start)
+
+
+class NodeClock:
+    """The option `eps_by_node`: the interactions a task has spent in each DFA node, summed over its
+    sub-envs, and each sub-env's ε read from its current node's count (`epsilons`), so a node first reached
+    late starts from the start value. Counting draws no random number."""
+
+    def __init__(self, num_nodes: int):
+        self.spent = np.zeros(num_nodes, dtype=np.float64)
+
+    def epsilon(self, config: DQNConfig, nodes: np.ndarray, transferred: bool) -> np.ndarray:
+        """Each sub-env's ε, from the count of its DFA node in `nodes` before this step."""
+        return epsilons(config, self.spent[nodes], transferred)
+
+    def count(self, nodes: np.ndarray, env_steps: int) -> None:
+        """One step taken in `nodes` (the nodes the actions were chosen in), `env_steps` interactions in
+        all (each sub-env counted as env_steps / num_envs: its share under action repeat)."""
+        np.add.at(self.spent, nodes, env_steps / len(nodes))
+
+
+def exploration(
+    config: DQNConfig, clock: NodeClock | None, interactions: int, nodes: np.ndarray, transferred: bool
+) -> float | np.ndarray:
+    """The ε of a step: the task's (`epsilon`), or each sub-env's by its DFA node with a `NodeClock`."""
+    if clock is None:
+        return epsilon(config, interactions, transferred)
+    return clock.epsilon(config, nodes, transferred)
+
+
+def refuse_options(config: DQNConfig, method: str, names: tuple[str, ...], reason: str) -> None:
+    """A ValueError when any of the bool options `names` is set: `method` does not run with them."""
+    on = [name for name in names if getattr(config, name)]
+    if on:
+        options = " or ".join(on)
+        raise ValueError(
+            f"{method} {reason}, so it does not run with the training option {options}; leave it false"
+        )
 
 
 def gamma_powers(gamma: float, n_step: int) -> torch.Tensor:
@@ -394,9 +437,10 @@ class TDLearner:
 
 
 def epsilon_greedy(
-    net: FlatMLP, obs: np.ndarray, eps: float, num_actions: int, rng: np.random.Generator
+    net: FlatMLP, obs: np.ndarray, eps: float | np.ndarray, num_actions: int, rng: np.random.Generator
 ) -> np.ndarray:
-    """Greedy actions, each replaced by a uniform one with probability eps (one draw per sub-env)."""
+    """Greedy actions, each replaced by a uniform one with probability eps (one draw per sub-env; eps a
+    number, or one per sub-env)."""
     actions = net(torch.from_numpy(obs)).argmax(1).numpy()
     explore = rng.random(len(actions)) < eps
     random_actions = rng.integers(0, num_actions, size=len(actions))

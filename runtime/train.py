@@ -2,9 +2,10 @@
 
 `train_task(job)` is a pure function of the job (task, initial network, budget, seed): the same job gives the
 same weights and the same numbers, whichever process or machine runs it. That is what makes the executor's
-parallel stages and `--resume` reproducible. The loop: act ε-greedily in all sub-envs at once, store the
-transitions (n-step ones with `n_step` > 1, `runtime.nstep`; with `hindsight` also the relabelled copies
-of failed episodes, `runtime.hindsight`), take one gradient step per
+parallel stages and `--resume` reproducible. The loop: act ε-greedily in all sub-envs at once (with
+`eps_by_node`, each sub-env's ε by its DFA node: `runtime.dqn.NodeClock`), store the transitions (n-step
+ones with `n_step` > 1, `runtime.nstep`; with `hindsight` also the relabelled copies of failed episodes,
+`runtime.hindsight`), take one gradient step per
 `interactions_per_update` interactions (after `learning_starts`), sync the target network every
 `target_update` steps, and stop as soon as the rolling success rate (or mean
 return) over the last `window` episodes reaches the threshold, or (with `job.stop_on_plateau`, which the
@@ -40,9 +41,10 @@ from runtime.bookkeeping import CurvePoint, LearningLog, ProgressFn, UpdateSched
 from runtime.dqn import (
     Batch,
     DQNConfig,
+    NodeClock,
     ReplayBuffer,
     configure_torch,
-    epsilon,
+    exploration,
     mlp,
     network_from_state,
     network_state,
@@ -199,12 +201,16 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
     buffer, schedule = agent.buffer, agent.schedule
     hindsight = Hindsight(env, config.gamma, config.n_step, config.reward_scale) if config.hindsight else None
     log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
+    clock = NodeClock(env.table.shape[0]) if config.eps_by_node else None
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached and not plateau:
-        eps = epsilon(config, interactions, transferred)
+        nodes = env.dfa_nodes
+        eps = exploration(config, clock, interactions, nodes, transferred)
         actions = agent.act(obs, eps, rng)
         step = env.step(actions)
+        if clock is not None:
+            clock.count(nodes, step.env_steps)
         reward = step.reward * config.reward_scale
         agent.store(obs, actions, reward, step.next_obs, step.terminated, step.done)
         if hindsight is not None:
@@ -215,7 +221,7 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
         batches = schedule.due(interactions, rng)  # the gradient steps due (and their target syncs)
         if batches:
             yield UpdatesDue(schedule, tuple(batches))
-        if log.point(interactions, eps) and plateau_rule is not None and not log.reached:
+        if log.point(interactions, float(np.mean(eps))) and plateau_rule is not None and not log.reached:
             plateau = plateaued([p.success for p in log.curve], interactions, plateau_rule)
     distilled = False
     wide = needs_distillation(online, config.hidden, config.distill_width_factor)

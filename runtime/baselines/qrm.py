@@ -52,7 +52,16 @@ from runtime.agent import Agent
 from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_job
 from runtime.bookkeeping import LearningLog
-from runtime.dqn import Batch, DQNConfig, TDLearner, configure_torch, epsilon, mlp, sized_to_task
+from runtime.dqn import (
+    Batch,
+    DQNConfig,
+    NodeClock,
+    TDLearner,
+    configure_torch,
+    exploration,
+    mlp,
+    sized_to_task,
+)
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings
 from runtime.hindsight import Episodes
@@ -136,12 +145,16 @@ def run(
     buffer, schedule = agent.buffer, agent.schedule
     log = LearningLog(threshold, config.log_every, job.budget, spec.vertex_id, progress)
     episodes, relabelled = (Episodes(env) if config.hindsight else None), 0
+    clock = NodeClock(env.table.shape[0]) if config.eps_by_node else None
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached:
-        eps = epsilon(config, interactions, False)
-        actions = agent.act(obs, eps, rng, learner.act_values(env.dfa_nodes))
+        nodes = env.dfa_nodes
+        eps = exploration(config, clock, interactions, nodes, False)
+        actions = agent.act(obs, eps, rng, learner.act_values(nodes))
         step = env.step(actions)
+        if clock is not None:
+            clock.count(nodes, step.env_steps)
         env_reward = step.reward - np.float32(env.goal_reward) * step.success
         letter = step.event.astype(np.int64) + 1
         buffer.add(obs, actions, env_reward * config.reward_scale, step.next_obs, letter)
@@ -160,7 +173,7 @@ def run(
         log.record(step, interactions)
         obs = step.obs
         schedule.run(interactions, rng)
-        log.point(interactions, eps)
+        log.point(interactions, float(np.mean(eps)))
     details = {
         "episodes": log.episodes,
         "updates": schedule.updates,

@@ -73,7 +73,16 @@ from runtime.baselines import MethodResult, Progress
 from runtime.baselines.target import target_spec
 from runtime.bookkeeping import LearningLog
 from runtime.checkpoints import atomic_torch_save
-from runtime.dqn import DQNConfig, ReplayBuffer, configure_torch, epsilon, mlp, network_state, sized_to_task
+from runtime.dqn import (
+    DQNConfig,
+    ReplayBuffer,
+    configure_torch,
+    epsilon,
+    mlp,
+    network_state,
+    refuse_options,
+    sized_to_task,
+)
 from runtime.envs import action_repeat, episode_horizon
 from runtime.envs.snapshot import is_restorable
 from runtime.executor import RunSettings
@@ -134,11 +143,12 @@ class SelfPlayRun:
                 "asymmetric self-play counts its games in env steps (Alice's and Bob's turns), so it does "
                 "not run with the environment setting action_repeat; leave it at 1"
             )
-        if config.hindsight:
-            raise ValueError(
-                "asymmetric self-play does not relabel its games' goals, so it does not run with the "
-                "training option hindsight; leave it false"
-            )
+        refuse_options(
+            config,
+            "asymmetric self-play",
+            ("hindsight", "eps_by_node"),
+            "has no DFA path to relabel or to explore by (its games are Alice's and Bob's turns)",
+        )
         horizon = episode_horizon(spec.env_id, dict(spec.settings))
         config = sized_to_task(config, horizon)  # ε's decay from eps_decay_horizons, when set
         self.spec, self.settings, self.config = spec, settings, config

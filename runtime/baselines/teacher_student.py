@@ -40,7 +40,7 @@ from agcl_dsl.plan import Plan, PlanThreshold
 from runtime.agent import Agent
 from runtime.baselines import MethodResult, Progress
 from runtime.bookkeeping import rolling_mean, threshold_holds
-from runtime.dqn import DQNConfig, configure_torch, epsilon, mlp, sized_to_task
+from runtime.dqn import DQNConfig, configure_torch, epsilon, mlp, refuse_options, sized_to_task
 from runtime.envs import episode_horizon
 from runtime.executor import RunSettings
 from runtime.product import ProductStep, ProductVecEnv
@@ -209,11 +209,12 @@ def run(
 ) -> MethodResult:
     order = task_order(plan)
     target = order[-1]
-    if config.hindsight:
-        raise ValueError(
-            "Teacher-Student's student does not relabel its episodes' goals, so it does not run with the "
-            "training option hindsight; leave it false"
-        )
+    refuse_options(
+        config,
+        "Teacher-Student's student",
+        ("hindsight", "eps_by_node"),
+        "switches tasks every episode, with no goal relabelling and one ε for all of them",
+    )
     envs = make_envs(plan, order, config.num_envs, settings.seed)
     env = envs[target]
     config = sized_to_task(config, episode_horizon(plan.environment.id, dict(plan.environment.settings)))

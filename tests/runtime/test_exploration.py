@@ -1,5 +1,6 @@
 """The exploration levers, each off by default: ε's decay sized to the task's horizon (`eps_decay_horizons`,
-`runtime.dqn.sized_to_task`) and action repeat (the env setting `action_repeat`, `runtime.envs.repeat`).
+`runtime.dqn.sized_to_task`), ε by DFA node (`eps_by_node`, `runtime.dqn.NodeClock`) and action repeat (the
+env setting `action_repeat`, `runtime.envs.repeat`).
 Each is deterministic per seed and leaves every default run as it was."""
 
 from __future__ import annotations
@@ -12,7 +13,15 @@ import pytest
 from agcl_dsl.frontend import check_source
 from agcl_dsl.learners import LEARNERS
 from agcl_dsl.plan import PlanThreshold
-from runtime.dqn import DQNConfig, TrainingOptionError, epsilon, sized_to_task
+from runtime.dqn import (
+    DQNConfig,
+    NodeClock,
+    TrainingOptionError,
+    epsilon,
+    epsilons,
+    exploration,
+    sized_to_task,
+)
 from runtime.schedule import task_specs
 from runtime.train import TaskJob, train_task
 from tests.agcl_dsl.test_golden_diagnostics import BASE
@@ -74,6 +83,58 @@ def test_a_bad_value_is_refused_by_the_runtime_and_by_agclc_check():
     codes = [d.code for d in check_source(source, "bad.agcl").diagnostics]
     assert "E027" in codes
     ok = BASE.replace("training { ", "training { eps_decay_horizons = 25; ", 1)
+    assert not [d for d in check_source(ok, "ok.agcl").diagnostics if d.severity == "error"]
+
+
+# --- ε by DFA node ------------------------------------------------------------------------------------------
+
+
+def test_epsilons_is_epsilon_entry_by_entry():
+    config = DQNConfig(eps_decay=1_000)
+    counts = [0, 1, 333, 999, 1_000, 10**7]
+    for transferred in (False, True):
+        got = epsilons(config, np.array(counts, dtype=np.float64), transferred)
+        assert got.tolist() == [epsilon(config, c, transferred) for c in counts]
+    assert epsilons(config, np.array([999.5]), False)[0] == pytest.approx(1.0 + 0.9995 * (0.05 - 1.0))
+
+
+def test_a_node_reached_late_starts_exploring_from_the_start_value():
+    config = DQNConfig(eps_decay=100, eps_start_transfer=0.6)
+    clock = NodeClock(3)
+    for _ in range(25):  # 4 sub-envs in node 0: 100 interactions there
+        clock.count(np.zeros(4, dtype=np.int64), 4)
+    nodes = np.array([0, 0, 1, 2])
+    np.testing.assert_allclose(clock.epsilon(config, nodes, False), [0.05, 0.05, 1.0, 1.0])
+    np.testing.assert_allclose(clock.epsilon(config, nodes, True), [0.05, 0.05, 0.6, 0.6])
+    clock.count(nodes, 8)  # action repeat: 8 env steps over 4 sub-envs, 2 each
+    assert clock.spent.tolist() == [104.0, 2.0, 2.0]
+    np.testing.assert_allclose(clock.epsilon(config, nodes, False)[2:], 1.0 + 0.02 * (0.05 - 1.0))
+    assert exploration(config, None, 50, nodes, False) == epsilon(config, 50, False)
+    assert exploration(config, clock, 50, nodes, False).shape == (4,)
+
+
+def test_training_explores_by_node_deterministically():
+    """With eps_by_node every sub-env's ε is at least the task's (no node has more interactions than the
+    task), strictly more once an event moves a sub-env to a later node; the curve records their mean, and
+    the same job gives the same numbers."""
+    config = dataclasses.replace(TINY, eps_by_node=True, eps_decay=1_200)
+    a, b = train_task(_job(config)), train_task(_job(config))
+    assert a.result.numbers() == b.result.numbers()
+    plain = train_task(_job(dataclasses.replace(config, eps_by_node=False)))
+    by_node = [p.epsilon for p in a.result.curve]
+    task = [p.epsilon for p in plain.result.curve]
+    assert len(by_node) == len(task)
+    assert all(x >= y - 1e-12 for x, y in zip(by_node, task, strict=True))
+    assert any(x > y + 1e-3 for x, y in zip(by_node, task, strict=True))
+    assert a.result.numbers() != plain.result.numbers()
+
+
+def test_the_option_is_read_and_checked():
+    assert DQNConfig().eps_by_node is False
+    assert DQNConfig.from_options({"eps_by_node": "true"}).eps_by_node is True
+    with pytest.raises(TrainingOptionError, match="eps_by_node"):
+        DQNConfig.from_options({"eps_by_node": 2})
+    ok = BASE.replace("training { ", "training { eps_by_node = true; ", 1)
     assert not [d for d in check_source(ok, "ok.agcl").diagnostics if d.severity == "error"]
 
 

@@ -184,3 +184,13 @@ def test_with_hindsight_it_also_stores_relabelled_episodes_and_stays_determinist
     plain = run_method("qrm", plan, tmp_path / "c", settings, TINY)
     assert a.untimed() == b.untimed() and a.details["relabelled_episodes"] > 0
     assert plain.details["relabelled_episodes"] == 0
+
+
+def test_with_eps_by_node_it_explores_by_its_nodes_and_stays_deterministic(tmp_path):
+    plan, settings = compiled_plan("tree_and_rock"), RunSettings(budget=3_000, seed=2, workers=1)
+    config = dataclasses.replace(TINY, eps_by_node=True, eps_decay=1_200)
+    a = run_method("qrm", plan, tmp_path / "a", settings, config)
+    b = run_method("qrm", plan, tmp_path / "b", settings, config)
+    plain = run_method("qrm", plan, tmp_path / "c", settings, dataclasses.replace(config, eps_by_node=False))
+    assert a.untimed() == b.untimed()
+    assert a.untimed() != plain.untimed()

@@ -180,8 +180,9 @@ def test_on_the_robot_worlds_bob_starts_where_alice_started(example, env_id, mon
     assert run.result().details["match"] == f"{run.play.env.goal_rule} and DFA node"
 
 
+@pytest.mark.parametrize("option", ["hindsight", "eps_by_node"])
 @pytest.mark.parametrize("method", ["self-play", "teacher-student"])
-def test_hindsight_is_refused_by_the_loops_that_do_not_relabel(tmp_path, method):
-    config = dataclasses.replace(DQNConfig(), hindsight=True)
-    with pytest.raises(ValueError, match="hindsight"):
+def test_options_by_dfa_path_are_refused_by_the_loops_without_one(tmp_path, method, option):
+    config = dataclasses.replace(DQNConfig(), **{option: True})
+    with pytest.raises(ValueError, match=f"training option {option}; leave it false"):
         run_method(method, compiled_plan("panda"), tmp_path, RunSettings(budget=1_000, seed=0), config)
