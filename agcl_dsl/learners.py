@@ -172,13 +172,6 @@ _DQN_OPTIONS = (
     ),
     Option("eps_end", "float", 0.05, lo=0, hi=1),
     Option(
-        "eps_by_node",
-        "bool",
-        False,
-        doc="each sub-env's ε follows the interactions the task has spent in its current DFA node, so a "
-        "node first reached late (after a pick) starts exploring afresh (false: the task's interactions)",
-    ),
-    Option(
         "eps_decay",
         "int",
         20_000,
@@ -194,6 +187,13 @@ _DQN_OPTIONS = (
         hi=1e6,
         doc="when > 0, ε decays over this many episode horizons per sub-env instead of eps_decay: "
         "eps_decay_horizons × max_steps × num_envs interactions of the task (0: eps_decay)",
+    ),
+    Option(
+        "eps_by_node",
+        "bool",
+        False,
+        doc="each sub-env's ε follows the interactions the task has spent in its current DFA node, so a "
+        "node first reached late (after a pick) starts exploring afresh (false: the task's interactions)",
     ),
     Option("num_envs", "int", 16, lo=1, hi=1_024, doc="sub-envs stepped together (memory: ≤ 1024)"),
     Option(
