@@ -130,6 +130,26 @@ def evaluate(spec: TaskSpec, network: dict[str, Any], episodes: int, seed: int, 
     return wins / episodes
 
 
+def options_label(config: DQNConfig, given: dict[str, Any], env_settings: dict[str, Any]) -> str:
+    """The DQN options that differ from their defaults in `config` (the plan's options with `given`, the
+    --set ones, over them), each marked "(plan)" unless --set gave it, then the --env-set settings; "default"
+    when there are none. What a pilot trained with, not only what its command line said."""
+    default = DQNConfig()
+    names = [f.name for f in dataclasses.fields(config)]
+    changed = [k for k in names if getattr(config, k) != getattr(default, k)]
+    words = [f"{k}={_text(getattr(config, k))}{'' if k in given else ' (plan)'}" for k in changed]
+    words += [f"{k}={v}" for k, v in env_settings.items()]
+    return " ".join(words) or "default"
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, tuple):
+        return ",".join(map(str, value))
+    return str(value)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("plan", type=Path)
@@ -148,12 +168,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--from-runs", type=Path, metavar="DIR", help="evaluate DIR/seed-S, do not train")
     args = parser.parse_args(argv)
     options, env_settings = _pairs(args.set), _pairs(args.env_set)
-    label = " ".join(f"{k}={v}" for k, v in {**options, **env_settings}.items()) or "default"
+    config = DQNConfig.from_options({**dict(load_plan(args.plan).training.options), **options})
+    label = options_label(config, options, env_settings)
     label += "" if args.init is None else f", from {args.init}"
     print(f"task {args.task}, budget {args.budget:,} interactions, {label}")
     head = ("seed", "threshold at", "episodes", "final", "best", "updates", "wall s")
     line = f"{head[0]:>4} {head[1]:>12} {head[2]:>8} {head[3]:>6} {head[4]:>6} {head[5]:>8} {head[6]:>7}"
-    line += " relabelled" if options.get("hindsight") in (True, "true") else ""
+    line += " relabelled" if config.hindsight else ""
     print(line + ("  fresh: greedy  ε-greedy" if args.evaluate else ""))
     for seed in (int(s) for s in args.seeds.split(",")):
         if args.from_runs is not None:
@@ -170,15 +191,12 @@ def main(argv: list[str] | None = None) -> None:
             f"{seed:>4} {at:>12} {res.episodes:>8} {res.final_success:>6.3f} {best:>6.3f} {res.updates:>8} "
             f"{res.wall_time_s:>7.1f}"
         )
-        text += f" {res.relabelled_episodes:>9}" if options.get("hindsight") in (True, "true") else ""
+        text += f" {res.relabelled_episodes:>9}" if config.hindsight else ""
         if args.evaluate:
             spec = _spec(args.plan, args.task, env_settings)
             eval_seed = task_seed(seed, f"{args.task}/evaluation")
-            eps_end = DQNConfig.from_options(
-                {**dict(load_plan(args.plan).training.options), **options}
-            ).eps_end
             greedy = evaluate(spec, network, args.evaluate, eval_seed, 0.0)
-            noisy = evaluate(spec, network, args.evaluate, eval_seed, eps_end)
+            noisy = evaluate(spec, network, args.evaluate, eval_seed, config.eps_end)
             text += f"  {greedy:>13.3f} {noisy:>9.3f}"
         print(text, flush=True)
 

@@ -6,7 +6,8 @@ from __future__ import annotations
 import pytest
 
 from agcl.cli import main
-from bench.exploration_pilot import pilot
+from bench.exploration_pilot import options_label, pilot
+from runtime.dqn import DQNConfig
 from tests.runtime.compiled import write_plan
 
 SMALL = {"hidden": "16,16", "num_envs": 4, "learning_starts": 100, "batch_size": 16}
@@ -54,3 +55,16 @@ def test_init_starts_from_a_kept_checkpoint(tmp_path):
     a = pilot(plan, "target", 800, 0, SMALL, {}, init=start)
     assert a.transferred and a.numbers() == pilot(plan, "target", 800, 0, SMALL, {}, init=start).numbers()
     assert a.numbers() != pilot(plan, "target", 800, 0, SMALL, {}).numbers()
+
+
+def test_the_header_names_every_option_the_pilot_trains_with_and_where_it_came_from():
+    """A plan that sets options of its own (here hindsight and n_step) trains with them even where the
+    command line sets none: the header says so, so a run labelled "default" is one."""
+    plan_options = {"hindsight": True, "n_step": 3}
+    given = {"eps_by_node": "true", "n_step": "2"}
+    config = DQNConfig.from_options({**plan_options, **given})
+    label = options_label(config, given, {"action_repeat": "2"})
+    assert label == "n_step=2 hindsight=true (plan) eps_by_node=true action_repeat=2"
+    plan_only = options_label(DQNConfig.from_options(plan_options), {}, {})
+    assert plan_only == "n_step=3 (plan) hindsight=true (plan)"
+    assert options_label(DQNConfig(), {}, {}) == "default"

@@ -12,10 +12,11 @@ from agcl_dsl.frontend import check_source
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 
-def _panda(environment: str = "", training: str = "hindsight = true;") -> str:
+def _panda(environment: str = "") -> str:
+    """The shipped Panda example (which sets `hindsight = true`) with `environment` added to its block."""
     text = (EXAMPLES / "panda.agcl").read_text()
-    text = text.replace("  max_steps = 100;", f"  max_steps = 100;\n  {environment}", 1)
-    return text.replace("  algorithm = dqn;", f"  algorithm = dqn;\n  {training}", 1)
+    assert "  hindsight = true;" in text
+    return text.replace("  max_steps = 100;", f"  max_steps = 100;\n  {environment}", 1)
 
 
 @pytest.mark.parametrize("repeat", ["", "action_repeat = 1;"])
