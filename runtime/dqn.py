@@ -187,31 +187,27 @@ def epsilons(config: DQNConfig, interactions: np.ndarray, transferred: bool) -> 
     return start + frac * (config.eps_end - start)
 
 
-class NodeClock:
-    """The option `eps_by_node`: the interactions a task has spent in each DFA node, summed over its
-    sub-envs, and each sub-env's ε read from its current node's count (`epsilons`), so a node first reached
-    late starts from the start value. Counting draws no random number."""
+class Exploration:
+    """The ε of each step of one training loop: the task's schedule (`epsilon`, from the loop's
+    interactions), or with the option `eps_by_node` each sub-env's, read (`epsilons`) from the interactions
+    the task has spent so far in that sub-env's DFA node, summed over its sub-envs (`spent`), so a node first
+    reached late starts from the start value. Counting draws no random number."""
 
-    def __init__(self, num_nodes: int):
-        self.spent = np.zeros(num_nodes, dtype=np.float64)
+    def __init__(self, config: DQNConfig, num_nodes: int, transferred: bool):
+        self.config, self.transferred = config, transferred
+        self.spent = np.zeros(num_nodes, dtype=np.float64) if config.eps_by_node else None
 
-    def epsilon(self, config: DQNConfig, nodes: np.ndarray, transferred: bool) -> np.ndarray:
-        """Each sub-env's ε, from the count of its DFA node in `nodes` before this step."""
-        return epsilons(config, self.spent[nodes], transferred)
+    def epsilon(self, interactions: int, nodes: np.ndarray) -> float | np.ndarray:
+        """This step's ε: the task's, or by each sub-env's DFA node in `nodes` (its count before the step)."""
+        if self.spent is None:
+            return epsilon(self.config, interactions, self.transferred)
+        return epsilons(self.config, self.spent[nodes], self.transferred)
 
     def count(self, nodes: np.ndarray, env_steps: int) -> None:
-        """One step taken in `nodes` (the nodes the actions were chosen in), `env_steps` interactions in
-        all (each sub-env counted as env_steps / num_envs: its share under action repeat)."""
-        np.add.at(self.spent, nodes, env_steps / len(nodes))
-
-
-def exploration(
-    config: DQNConfig, clock: NodeClock | None, interactions: int, nodes: np.ndarray, transferred: bool
-) -> float | np.ndarray:
-    """The ε of a step: the task's (`epsilon`), or each sub-env's by its DFA node with a `NodeClock`."""
-    if clock is None:
-        return epsilon(config, interactions, transferred)
-    return clock.epsilon(config, nodes, transferred)
+        """With `eps_by_node`: one step taken in `nodes` (the nodes the actions were chosen in), `env_steps`
+        interactions in all, each sub-env counted as env_steps / num_envs (its share under action repeat)."""
+        if self.spent is not None:
+            np.add.at(self.spent, nodes, env_steps / len(nodes))
 
 
 def refuse_options(config: DQNConfig, method: str, names: tuple[str, ...], reason: str) -> None:

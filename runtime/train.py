@@ -3,7 +3,7 @@
 `train_task(job)` is a pure function of the job (task, initial network, budget, seed): the same job gives the
 same weights and the same numbers, whichever process or machine runs it. That is what makes the executor's
 parallel stages and `--resume` reproducible. The loop: act ε-greedily in all sub-envs at once (with
-`eps_by_node`, each sub-env's ε by its DFA node: `runtime.dqn.NodeClock`), store the transitions (n-step
+`eps_by_node`, each sub-env's ε by its DFA node: `runtime.dqn.Exploration`), store the transitions (n-step
 ones with `n_step` > 1, `runtime.nstep`; with `hindsight` also the relabelled copies of failed episodes,
 `runtime.hindsight`), take one gradient step per
 `interactions_per_update` interactions (after `learning_starts`), sync the target network every
@@ -41,10 +41,9 @@ from runtime.bookkeeping import CurvePoint, LearningLog, ProgressFn, UpdateSched
 from runtime.dqn import (
     Batch,
     DQNConfig,
-    NodeClock,
+    Exploration,
     ReplayBuffer,
     configure_torch,
-    exploration,
     mlp,
     network_from_state,
     network_state,
@@ -201,16 +200,15 @@ def training(job: TaskJob, progress: ProgressFn | None = None) -> TrainingLoop:
     buffer, schedule = agent.buffer, agent.schedule
     hindsight = Hindsight(env, config.gamma, config.n_step, config.reward_scale) if config.hindsight else None
     log = LearningLog(job.threshold, config.log_every, job.budget, spec.vertex_id, progress)
-    clock = NodeClock(env.table.shape[0]) if config.eps_by_node else None
+    explore = Exploration(config, env.table.shape[0], transferred)
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached and not plateau:
         nodes = env.dfa_nodes
-        eps = exploration(config, clock, interactions, nodes, transferred)
+        eps = explore.epsilon(interactions, nodes)
         actions = agent.act(obs, eps, rng)
         step = env.step(actions)
-        if clock is not None:
-            clock.count(nodes, step.env_steps)
+        explore.count(nodes, step.env_steps)
         reward = step.reward * config.reward_scale
         agent.store(obs, actions, reward, step.next_obs, step.terminated, step.done)
         if hindsight is not None:

@@ -55,10 +55,9 @@ from runtime.bookkeeping import LearningLog
 from runtime.dqn import (
     Batch,
     DQNConfig,
-    NodeClock,
+    Exploration,
     TDLearner,
     configure_torch,
-    exploration,
     mlp,
     sized_to_task,
 )
@@ -145,16 +144,15 @@ def run(
     buffer, schedule = agent.buffer, agent.schedule
     log = LearningLog(threshold, config.log_every, job.budget, spec.vertex_id, progress)
     episodes, relabelled = (Episodes(env) if config.hindsight else None), 0
-    clock = NodeClock(env.table.shape[0]) if config.eps_by_node else None
+    explore = Exploration(config, env.table.shape[0], False)
     interactions = 0
     obs = env.reset()
     while interactions < job.budget and not log.reached:
         nodes = env.dfa_nodes
-        eps = exploration(config, clock, interactions, nodes, False)
+        eps = explore.epsilon(interactions, nodes)
         actions = agent.act(obs, eps, rng, learner.act_values(nodes))
         step = env.step(actions)
-        if clock is not None:
-            clock.count(nodes, step.env_steps)
+        explore.count(nodes, step.env_steps)
         env_reward = step.reward - np.float32(env.goal_reward) * step.success
         letter = step.event.astype(np.int64) + 1
         buffer.add(obs, actions, env_reward * config.reward_scale, step.next_obs, letter)

@@ -1,5 +1,5 @@
 """The exploration levers, each off by default: ε's decay sized to the task's horizon (`eps_decay_horizons`,
-`runtime.dqn.sized_to_task`), ε by DFA node (`eps_by_node`, `runtime.dqn.NodeClock`) and action repeat (the
+`runtime.dqn.sized_to_task`), ε by DFA node (`eps_by_node`, `runtime.dqn.Exploration`) and action repeat (the
 env setting `action_repeat`, `runtime.envs.repeat`).
 Each is deterministic per seed and leaves every default run as it was."""
 
@@ -15,11 +15,10 @@ from agcl_dsl.learners import LEARNERS
 from agcl_dsl.plan import PlanThreshold
 from runtime.dqn import (
     DQNConfig,
-    NodeClock,
+    Exploration,
     TrainingOptionError,
     epsilon,
     epsilons,
-    exploration,
     sized_to_task,
 )
 from runtime.schedule import task_specs
@@ -99,18 +98,25 @@ def test_epsilons_is_epsilon_entry_by_entry():
 
 
 def test_a_node_reached_late_starts_exploring_from_the_start_value():
-    config = DQNConfig(eps_decay=100, eps_start_transfer=0.6)
-    clock = NodeClock(3)
+    config = DQNConfig(eps_decay=100, eps_start_transfer=0.6, eps_by_node=True)
+    explore, transferred = Exploration(config, 3, False), Exploration(config, 3, True)
     for _ in range(25):  # 4 sub-envs in node 0: 100 interactions there
-        clock.count(np.zeros(4, dtype=np.int64), 4)
+        explore.count(np.zeros(4, dtype=np.int64), 4)
+        transferred.count(np.zeros(4, dtype=np.int64), 4)
     nodes = np.array([0, 0, 1, 2])
-    np.testing.assert_allclose(clock.epsilon(config, nodes, False), [0.05, 0.05, 1.0, 1.0])
-    np.testing.assert_allclose(clock.epsilon(config, nodes, True), [0.05, 0.05, 0.6, 0.6])
-    clock.count(nodes, 8)  # action repeat: 8 env steps over 4 sub-envs, 2 each
-    assert clock.spent.tolist() == [104.0, 2.0, 2.0]
-    np.testing.assert_allclose(clock.epsilon(config, nodes, False)[2:], 1.0 + 0.02 * (0.05 - 1.0))
-    assert exploration(config, None, 50, nodes, False) == epsilon(config, 50, False)
-    assert exploration(config, clock, 50, nodes, False).shape == (4,)
+    np.testing.assert_allclose(explore.epsilon(0, nodes), [0.05, 0.05, 1.0, 1.0])
+    np.testing.assert_allclose(transferred.epsilon(0, nodes), [0.05, 0.05, 0.6, 0.6])
+    explore.count(nodes, 8)  # action repeat: 8 env steps over 4 sub-envs, 2 each
+    assert explore.spent is not None and explore.spent.tolist() == [104.0, 2.0, 2.0]
+    np.testing.assert_allclose(explore.epsilon(0, nodes)[2:], 1.0 + 0.02 * (0.05 - 1.0))
+
+
+def test_without_the_option_every_sub_env_has_the_tasks_epsilon():
+    config = DQNConfig(eps_decay=100)
+    explore = Exploration(config, 3, False)
+    explore.count(np.array([0, 1, 2]), 3)
+    assert explore.spent is None
+    assert explore.epsilon(50, np.array([0, 1, 2])) == epsilon(config, 50, False)
 
 
 def test_training_explores_by_node_deterministically():
